@@ -1,0 +1,14 @@
+# The DEM library: bodies, contact law, neighbour search, step loop, energies, scenes.
+add_library(talus_engine STATIC
+  src/body.cpp
+  src/broad_phase.cpp
+  src/contact/contact.cpp
+  src/contact/stiffness.cpp
+  src/energy.cpp
+  src/stability.cpp
+  src/time_step.cpp
+  src/world.cpp
+)
+target_include_directories(talus_engine PUBLIC src)
+target_link_libraries(talus_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_compile_options(talus_engine PRIVATE -O3)

@@ -1,0 +1,161 @@
+#include "broad_phase.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace talus {
+
+namespace {
+int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+// History of a contact that already existed is carried into its new slot.
+void carry(const std::vector<Contact>& old, std::uint32_t begin, std::uint32_t end, Contact& c) {
+  auto it = std::lower_bound(old.begin() + begin, old.begin() + end, c.b,
+                             [](const Contact& o, std::int32_t b) { return o.b < b; });
+  if (it != old.begin() + end && it->b == c.b) c = *it;
+}
+}  // namespace
+
+void BroadPhase::bin(const Bodies& B, std::size_t n_grid, double cell) {
+  Vec3 lo = Vec3::Constant(0), hi = Vec3::Constant(0);
+  if (n_grid > 0) lo = hi = B.x[0];
+  for (std::size_t i = 1; i < n_grid; ++i) {
+    lo = lo.cwiseMin(B.x[i]);
+    hi = hi.cwiseMax(B.x[i]);
+  }
+  // Grains flung far away must not blow the grid up: cells grow until there are at most a few
+  // per grain (a larger cell never misses a pair, it only tests more).
+  const double budget = std::max<double>(4.0 * n_grid, 64.0);
+  for (;;) {
+    nx_ = 1 + int((hi.x() - lo.x()) / cell);
+    ny_ = 1 + int((hi.y() - lo.y()) / cell);
+    nz_ = 1 + int((hi.z() - lo.z()) / cell);
+    if (double(nx_) * ny_ * nz_ <= budget) break;
+    cell *= 1.25;
+  }
+  cell_ = cell;
+  origin_ = lo;
+  const std::size_t ncell = std::size_t(nx_) * ny_ * nz_;
+  cell_of_.resize(n_grid);
+  cell_start_.assign(ncell + 1, 0);
+  for (std::size_t i = 0; i < n_grid; ++i) {
+    const Vec3 q = (B.x[i] - origin_) / cell_;
+    const int cx = clampi(int(q.x()), 0, nx_ - 1), cy = clampi(int(q.y()), 0, ny_ - 1),
+              cz = clampi(int(q.z()), 0, nz_ - 1);
+    cell_of_[i] = std::uint32_t((std::size_t(cz) * ny_ + cy) * nx_ + cx);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_items_.resize(n_grid);
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n_grid; ++i) cell_items_[fill[cell_of_[i]]++] = std::uint32_t(i);
+}
+
+// Calls visit(j) for every body j > i within r_i + r_j + skin of body i, j ascending.
+template <class Visit>
+void BroadPhase::for_each_candidate(const Bodies& B, std::size_t n_grid, double skin,
+                                    std::size_t i, Visit&& visit) const {
+  const std::size_t n = B.size();
+  const Vec3 xi = B.x[i];
+  const double ri = B.r[i];
+  auto near = [&](std::size_t j) {
+    const double reach = ri + B.r[j] + skin;
+    return (B.x[j] - xi).squaredNorm() < reach * reach;
+  };
+  if (i < n_grid) {
+    // Grid neighbours, gathered then visited in ascending order (at most a few dozen).
+    thread_local std::vector<std::uint32_t> found;
+    found.clear();
+    const std::uint32_t c = cell_of_[i];
+    const int cx = int(c % nx_), cy = int((c / nx_) % ny_), cz = int(c / (std::size_t(nx_) * ny_));
+    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, nz_ - 1); ++z)
+      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny_ - 1); ++y)
+        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, nx_ - 1); ++x) {
+          const std::size_t cell = (std::size_t(z) * ny_ + y) * nx_ + x;
+          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+            const std::uint32_t j = cell_items_[k];
+            if (j > i && near(j)) found.push_back(j);
+          }
+        }
+    std::sort(found.begin(), found.end());
+    for (std::uint32_t j : found) visit(j);
+  }
+  // Boulders (indices >= n_grid) against everything below them in index order.
+  for (std::size_t j = std::max(n_grid, i + 1); j < n; ++j)
+    if (near(j)) visit(j);
+}
+
+void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<Wall>& walls,
+                         const std::vector<Material>& materials, double skin, int threads,
+                         ContactSet& set) {
+  const std::size_t n = B.size();
+  ++rebuilds_;
+  double rmax = 0;
+  for (std::size_t i = 0; i < n_grid; ++i) rmax = std::max(rmax, B.r[i]);
+  bin(B, n_grid, 2 * rmax + skin);
+
+  ContactSet old;
+  std::swap(old, set);
+  const bool history = old.first.size() == n + 1 && old.wall_first.size() == n + 1;
+
+  // Sphere-sphere: count, prefix, fill in place (each body's own slice, so threads never meet).
+  count_.assign(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = 0;
+    for_each_candidate(B, n_grid, skin, i, [&](std::size_t) { ++k; });
+    count_[i + 1] = k;
+  }
+  set.first.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) set.first[i + 1] = set.first[i] + count_[i + 1];
+  set.pairs.resize(set.first[n]);
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = set.first[i];
+    for_each_candidate(B, n_grid, skin, i, [&](std::size_t j) {
+      Contact& c = set.pairs[k++];
+      c = Contact{};
+      c.a = std::int32_t(i);
+      c.b = std::int32_t(j);
+      if (history) carry(old.pairs, old.first[i], old.first[i + 1], c);
+      if (c.k.kn == 0)
+        c.k = pair_constants(materials[B.material[i]], B.r[i], materials[B.material[j]], B.r[j]);
+    });
+  }
+  // Reverse index: the pairs in which body i is b, in pair order.
+  set.rev_first.assign(n + 1, 0);
+  for (const Contact& c : set.pairs) ++set.rev_first[c.b + 1];
+  for (std::size_t i = 0; i < n; ++i) set.rev_first[i + 1] += set.rev_first[i];
+  set.rev.resize(set.pairs.size());
+  {
+    std::vector<std::uint32_t> fill(set.rev_first.begin(), set.rev_first.end() - 1);
+    for (std::size_t p = 0; p < set.pairs.size(); ++p) set.rev[fill[set.pairs[p].b]++] = std::uint32_t(p);
+  }
+
+  // Sphere-wall candidates.
+  set.wall_first.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = 0;
+    for (const Wall& wall : walls) k += wall.distance(B.x[i]) < B.r[i] + skin;
+    set.wall_first[i + 1] = set.wall_first[i] + k;
+  }
+  set.walls.resize(set.wall_first[n]);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t k = set.wall_first[i];
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      if (!(walls[w].distance(B.x[i]) < B.r[i] + skin)) continue;
+      Contact& c = set.walls[k++];
+      c = Contact{};
+      c.a = std::int32_t(i);
+      c.b = std::int32_t(w);
+      if (history) carry(old.walls, old.wall_first[i], old.wall_first[i + 1], c);
+      if (c.k.kn == 0)
+        c.k = pair_constants(materials[B.material[i]], B.r[i], materials[walls[w].material],
+                             B.r[i], walls[w].moments);
+    }
+  }
+  ref_ = B.x;
+}
+
+}  // namespace talus

@@ -1,0 +1,17 @@
+// Twisting sub-model: elastic-plastic moment about the normal (MODEL.md 2),
+//   dtheta_tw = (dtheta.n) n,   dM_tw = -k_tw dtheta_tw,   |M_tw| <= eta_tw F_n.
+// M_tw stays along n, so it is kept as the scalar mt (M_tw = mt n).
+#pragma once
+#include "contact/contact.h"
+#include "contact/plastic.h"
+
+namespace talus {
+
+inline double update_twisting(Contact& c, const Vec3& dtheta, double fn, bool& yielded) {
+  yielded = false;
+  if (c.k.kt <= 0) return 0;
+  c.mt -= c.k.kt * dtheta.dot(c.n);
+  return yield_to_limit(c.mt, c.k.eta * fn, c.k.kt, yielded);
+}
+
+}  // namespace talus

@@ -1,0 +1,101 @@
+// The DEM world: bodies, walls, materials, contacts, and the step loop (MODEL.md 1-3).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "body.h"
+#include "broad_phase.h"
+#include "material.h"
+#include "stability.h"
+#include "time_step.h"
+#include "wall.h"
+
+namespace talus {
+
+struct Settings {
+  int dimension = 3;                // 2: centres in y = 0, moving in x-z, spinning about y
+  Vec3 gravity{0, 0, -9.81};
+  double time_step_factor = 0.2;    // f in dt = f t_crit, when no step is fixed
+  double skin = 0;                  // Verlet skin [m]; 0: 0.2 x the largest grain radius
+  double newton_damping = 0;        // lambda; deposition and quasi-static runs only (MODEL.md 3)
+  double max_speed = 1e3;           // guard: a body faster than this [m/s] is a blow-up
+  double max_overlap = 0.5;         // guard: overlap / smaller radius beyond this is a blow-up
+  int threads = 0;                  // 0: every core
+};
+
+class World {
+ public:
+  explicit World(Settings settings = {});
+
+  const Settings& settings() const { return settings_; }
+  void set_newton_damping(double lambda) { settings_.newton_damping = lambda; }
+  void set_gravity(const Vec3& g) { settings_.gravity = g; }
+  void set_threads(int threads);
+  int threads() const { return threads_; }
+
+  // Materials: bodies and walls refer to them by index. Changing one updates every live
+  // contact's constants and keeps its history (the switch to the impact set, MODEL.md 5.2).
+  std::uint16_t add_material(const Material& m);
+  void set_material(std::uint16_t id, const Material& m);
+  const std::vector<Material>& materials() const { return materials_; }
+
+  // Grains come first, boulders after them (a boulder is any sphere kept out of the grid).
+  std::size_t add_grain(const Vec3& x, double r, std::uint16_t material = 0);
+  std::size_t add_boulder(const Vec3& x, double r, std::uint16_t material = 0);
+  std::size_t add_wall(const Wall& wall);
+  // Bottom z = 0 and the sides of the L x W box (2D: bottom, x = 0 and x = L).
+  void add_box(double length, double width, std::uint16_t material = 0, bool moments = false);
+  void remove_grains(const std::vector<char>& remove);
+
+  Bodies& bodies() { return bodies_; }
+  const Bodies& bodies() const { return bodies_; }
+  std::size_t grain_count() const { return n_grains_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const ContactSet& contacts() const { return contacts_; }
+
+  // Time step: fixed by set_time_step, else f x the critical step, recomputed when bodies,
+  // walls or materials change.
+  void set_time_step(double dt);
+  double time_step();
+  double dt() const { return dt_; }  // the step in use (0 before the first step when automatic)
+  CriticalStep critical_step() const;
+
+  // One leapfrog step: contact lists if stale, contact forces, then velocities and positions.
+  // Throws Unstable on NaN/Inf, runaway speed or excessive overlap.
+  void step();
+  void run(std::uint64_t steps);
+
+  double time() const { return time_; }
+  std::uint64_t steps() const { return steps_; }
+  std::size_t rebuilds() const { return broad_.rebuilds(); }
+  // Memory held by bodies and contacts [bytes].
+  std::size_t bytes() const;
+
+ private:
+  void prepare();
+  void compute_contacts();
+  void integrate();
+  void raise_unstable() const;
+  void structure_changed();
+
+  Settings settings_;
+  int threads_ = 1;
+  std::vector<Material> materials_;
+  Bodies bodies_;
+  std::size_t n_grains_ = 0;
+  std::vector<Wall> walls_;
+  ContactSet contacts_;
+  BroadPhase broad_;
+  bool lists_stale_ = true;
+  double max_disp_ = 0;
+  double skin_ = 0;
+  double dt_ = 0;
+  bool dt_fixed_ = false;
+  double time_ = 0;
+  std::uint64_t steps_ = 0;
+  // Guard readings of the last step.
+  std::size_t bad_bodies_ = 0;
+  double worst_overlap_ = 0;
+};
+
+}  // namespace talus
