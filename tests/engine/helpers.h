@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "energy.h"
+#include "scenes/medium.h"
 #include "world.h"
 
 namespace talus::test {
@@ -30,6 +31,33 @@ inline Material frictionless() {
   m.rolling_stiffness = 0;
   m.rolling_limit = 0;
   return m;
+}
+
+}  // namespace talus::test
+
+namespace talus::test {
+
+// A dense jittered lattice of n grains (radii per MODEL.md 1, R_m = 0.2) in a box, spacing
+// 2.5 R_m so that the largest neighbours start slightly overlapped: contacts from step one.
+inline void add_lattice(World& w, std::size_t n, double length, std::uint64_t seed = 7,
+                        double spacing = 0.5) {
+  Medium m;
+  m.seed = seed;
+  RadiusLaw radius(m);
+  std::uniform_real_distribution<double> jitter(-0.01, 0.01);
+  const int per_row = int(length / spacing);
+  const bool planar = w.settings().dimension == 2;
+  for (std::size_t k = 0; k < n; ++k) {
+    const int ix = int(k % per_row);
+    const int iy = planar ? 0 : int((k / per_row) % per_row);
+    const int iz = int(planar ? k / per_row : k / (per_row * per_row));
+    const double r = radius();
+    w.add_grain(Vec3((ix + 0.5) * spacing + jitter(radius.rng()),
+                     planar ? 0 : (iy + 0.5) * spacing + jitter(radius.rng()),
+                     (iz + 0.5) * spacing + 0.1),
+                r);
+  }
+  w.add_box(per_row * spacing, per_row * spacing);
 }
 
 }  // namespace talus::test

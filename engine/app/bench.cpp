@@ -1,0 +1,109 @@
+#include "bench.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "energy.h"
+#include "scenes/placement.h"
+#include "scenes/sample_io.h"
+#include "world.h"
+
+namespace talus {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+constexpr double kBoulderRadius = 1.17, kBoulderSpeed = 19.23;
+
+// The reference scene: the settled bed, impact parameters, the boulder touching its centre.
+World impact_world(const Sample& bed, int threads) {
+  Settings s;
+  s.threads = threads;
+  World w(s);
+  w.add_material(Material::impact());
+  add_sample(w, bed, 0);
+  const double cx = bed.medium.length / 2, cy = bed.medium.width / 2;
+  const std::size_t b = w.add_boulder(
+      Vec3(cx, cy, touching_height(w.bodies(), w.grain_count(), cx, cy, kBoulderRadius, false)),
+      kBoulderRadius);
+  w.bodies().v[b] = Vec3(0, 0, -kBoulderSpeed);
+  return w;
+}
+
+void export_scene(const std::string& dir, const Sample& bed, World& w, unsigned steps) {
+  std::filesystem::create_directories(dir);
+  std::ofstream g(dir + "/grains.txt");
+  char line[128];
+  for (std::size_t i = 0; i < bed.size(); ++i) {
+    std::snprintf(line, sizeof line, "%.9g %.9g %.9g %.9g\n", bed.x[i].x(), bed.x[i].y(),
+                  bed.x[i].z(), bed.r[i]);
+    g << line;
+  }
+  const Material m = Material::impact();
+  const std::size_t b = w.bodies().size() - 1;
+  nlohmann::json j = {
+      {"length", bed.medium.length}, {"width", bed.medium.width}, {"height", bed.height},
+      {"boulder", {{"x", w.bodies().x[b].x()}, {"y", w.bodies().x[b].y()}, {"z", w.bodies().x[b].z()},
+                   {"radius", kBoulderRadius}, {"vz", -kBoulderSpeed}}},
+      {"density", m.density}, {"normal_modulus", m.normal_modulus},
+      {"stiffness_ratio", m.stiffness_ratio}, {"friction_deg", m.friction_deg},
+      {"rolling_stiffness", m.rolling_stiffness}, {"rolling_limit", m.rolling_limit},
+      {"gravity", 9.81}, {"dt", w.time_step()}, {"steps", steps}};
+  std::ofstream(dir + "/scene.json") << j.dump(2) << "\n";
+  std::printf("exported %zu grains and the scene to %s\n", bed.size(), dir.c_str());
+}
+
+}  // namespace
+
+int run_bench(const BenchOptions& o) {
+  Medium m;
+  m.length = m.width = o.length;
+  DepositionOptions d;
+  d.thickness = o.height;
+  d.progress = [](const std::string& phase, double t) {
+    static int k = 0;
+    if (++k % 50 == 0) std::fprintf(stderr, "  deposition %s: t = %.2f s\n", phase.c_str(), t);
+  };
+  const auto t0 = Clock::now();
+  bool reused = false;
+  const Sample bed = cached_sample(o.cache, m, d, &reused);
+  std::printf("bed: %zu grains, %g x %g m, H = %.3f m (target %g), porosity %.3f, coordination %.2f\n",
+              bed.size(), m.length, m.width, bed.height, o.height, bed.porosity, bed.coordination);
+  if (reused)
+    std::printf("deposition: reused from %s (%.2f s to load)\n", o.cache.c_str(), seconds_since(t0));
+  else
+    std::printf("deposition: %.1f s wall, %.2f s simulated, %llu steps\n", seconds_since(t0),
+                bed.settle_time, (unsigned long long)bed.steps);
+
+  if (!o.export_dir.empty()) {
+    World w = impact_world(bed, 1);
+    export_scene(o.export_dir, bed, w, o.steps);
+    return 0;
+  }
+  for (int threads : o.threads) {
+    World w = impact_world(bed, threads);
+    w.step();  // first lists, untimed
+    const auto t1 = Clock::now();
+    w.run(o.steps);
+    const double wall = seconds_since(t1);
+    const double rate = double(w.bodies().size()) * o.steps / wall;
+    const Energy e = measure_energy(w);
+    std::printf("threads=%d: %.3g particle-steps/s (%u steps in %.2f s), dt = %.4g s, "
+                "%zu contacts, %zu list rebuilds, boulder vz = %.2f m/s\n",
+                threads, rate, o.steps, wall, w.time_step(), e.contacts, w.rebuilds(),
+                w.bodies().v.back().z());
+    std::printf("bytes per grain: %.0f (bodies and contact lists)\n",
+                double(w.bytes()) / double(w.grain_count()));
+    std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f\n", threads, rate, wall);
+  }
+  return 0;
+}
+
+}  // namespace talus

@@ -1,0 +1,18 @@
+// `talus-engine bench`: throughput of the reference impact bed (issue: engine core benchmark).
+#pragma once
+#include <string>
+#include <vector>
+
+namespace talus {
+
+struct BenchOptions {
+  std::vector<int> threads{1, 2};
+  unsigned steps = 2000;
+  double length = 20, height = 3;
+  std::string cache = "var/cache";
+  std::string export_dir;  // write the scene for the peers and stop
+};
+
+int run_bench(const BenchOptions& options);
+
+}  // namespace talus

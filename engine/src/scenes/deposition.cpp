@@ -1,0 +1,210 @@
+#include "scenes/deposition.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "energy.h"
+#include "world.h"
+
+namespace talus {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Grains needed for a layer of height h: solid fraction ~0.6 for poly-disperse spheres in 3D,
+// ~0.8 for the in-plane disks' area in 2D.
+std::size_t grains_for(const Medium& m, double h) {
+  if (m.dimension == 2) return std::size_t(0.8 * m.length * h / (kPi * m.mean_r2())) + 1;
+  return std::size_t(0.6 * m.length * m.width * h / (4.0 / 3.0 * kPi * m.mean_r3())) + 1;
+}
+
+// A loose cloud above height z0: one grain per node of a lattice of spacing 2 r_max (plus a
+// gap), jittered; `radius` continues the sample's seeded sequence.
+void cloud(const Medium& m, std::size_t n, double z0, RadiusLaw& radius, std::vector<Vec3>& x,
+           std::vector<double>& r) {
+  std::uniform_real_distribution<double> unit(-1, 1);
+  const double rmax = m.max_radius(), spacing = 2.05 * rmax;
+  const int nx = std::max(1, int(m.length / spacing));
+  const int ny = m.dimension == 2 ? 1 : std::max(1, int(m.width / spacing));
+  const double sx = m.length / nx, sy = m.dimension == 2 ? 0 : m.width / ny;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t layer = k / (std::size_t(nx) * ny), cell = k % (std::size_t(nx) * ny);
+    const int ix = int(cell % nx), iy = int(cell / nx);
+    const double ri = radius();
+    const double jx = (0.5 * sx - ri) * unit(radius.rng());
+    const double jy = m.dimension == 2 ? 0 : (0.5 * sy - ri) * unit(radius.rng());
+    const double jz = (0.5 * spacing - ri) * unit(radius.rng());
+    x.emplace_back((ix + 0.5) * sx + jx, m.dimension == 2 ? 0 : (iy + 0.5) * sy + jy,
+                   z0 + (layer + 0.5) * spacing + jz);
+    r.push_back(ri);
+  }
+}
+
+// Mean out-of-balance force of the grains relative to their mean weight (Yade's
+// "unbalanced force" with the weight as the scale): grains merely rolling on the surface
+// (no rolling resistance while depositing) have none, unlike kinetic energy.
+double unbalanced(const World& w) {
+  const Bodies& B = w.bodies();
+  const Vec3 g = w.settings().gravity;
+  double out = 0, weight = 0;
+  for (std::size_t i = 0; i < w.grain_count(); ++i) {
+    out += (B.f[i] + B.m[i] * g).norm();
+    weight += B.m[i] * g.norm();
+  }
+  return weight > 0 ? out / weight : 0.0;
+}
+
+void settle(World& w, const DepositionOptions& o, const char* phase) {
+  const double t0 = w.time();
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, std::uint64_t(0.01 / w.time_step()));
+  for (;;) {
+    w.run(chunk);
+    if (o.progress) o.progress(phase, w.time());
+    const double u = unbalanced(w);
+    if (w.time() - t0 >= 0.05 && u < o.settle_ratio) break;
+    if (w.time() - t0 > o.max_time) {
+      std::ostringstream msg;
+      msg << "deposition did not settle within " << o.max_time << " s (" << phase
+          << "): unbalanced force ratio " << u;
+      throw std::runtime_error(msg.str());
+    }
+  }
+  // At rest: what still rolls or jiggles is stopped.
+  for (std::size_t i = 0; i < w.grain_count(); ++i) {
+    w.bodies().v[i].setZero();
+    w.bodies().w[i].setZero();
+  }
+}
+
+}  // namespace
+
+double interior_porosity(const Medium& m, double height, const std::vector<Vec3>& x,
+                         const std::vector<double>& r) {
+  // The box keeps 2 r_max away from the walls, the bottom and the free surface; a grain counts
+  // whole when its centre is inside (unbiased for a homogeneous packing).
+  double margin = 2 * m.max_radius();
+  if (height < 3 * margin) margin = height / 3;
+  const Vec3 lo(margin, m.dimension == 2 ? -1.0 : margin, margin);
+  const Vec3 hi(m.length - margin, m.dimension == 2 ? 1.0 : m.width - margin, height - margin);
+  double solid = 0;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if ((x[i].array() >= lo.array()).all() && (x[i].array() <= hi.array()).all())
+      solid += m.dimension == 2 ? kPi * r[i] * r[i] : 4.0 / 3.0 * kPi * r[i] * r[i] * r[i];
+  const double box = m.dimension == 2 ? (hi.x() - lo.x()) * (hi.z() - lo.z())
+                                       : (hi - lo).prod();
+  return 1 - solid / box;
+}
+
+double surface_height(const Medium& m, const std::vector<Vec3>& x, const std::vector<double>& r) {
+  const double col = 2 * m.mean_radius;
+  const int nx = std::max(1, int(m.length / col));
+  const int ny = m.dimension == 2 ? 1 : std::max(1, int(m.width / col));
+  std::vector<double> top(std::size_t(nx) * ny, -1);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const int ix = std::clamp(int(x[i].x() / m.length * nx), 0, nx - 1);
+    const int iy = m.dimension == 2 ? 0 : std::clamp(int(x[i].y() / m.width * ny), 0, ny - 1);
+    double& t = top[std::size_t(iy) * nx + ix];
+    t = std::max(t, x[i].z() + r[i]);
+  }
+  double sum = 0;
+  int n = 0;
+  for (double t : top)
+    if (t >= 0) {
+      sum += t;
+      ++n;
+    }
+  return n ? sum / n : 0.0;
+}
+
+void add_sample(World& world, const Sample& s, std::uint16_t material) {
+  for (std::size_t i = 0; i < s.size(); ++i) world.add_grain(s.x[i], s.r[i], material);
+  world.add_box(s.medium.length, s.medium.width, material);
+}
+
+Sample deposit(const Medium& m, const DepositionOptions& o) {
+  if (o.thickness < 2 * m.max_radius())
+    throw std::invalid_argument("thickness: smaller than one grain diameter");
+  Sample s;
+  s.medium = m;
+  s.target = o.thickness;
+  // Deposit a little more than needed, then cut.
+  RadiusLaw radius(m);
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  cloud(m, grains_for(m, 1.1 * o.thickness + 2 * m.mean_radius), 0.0, radius, x, r);
+
+  Settings settings;
+  settings.dimension = m.dimension;
+  settings.newton_damping = o.damping;
+  settings.time_step_factor = o.time_step_factor;
+  settings.threads = o.threads;
+  World w(settings);
+  Material mat = Material::deposition();
+  mat.density = m.density;
+  w.add_material(mat);
+  for (std::size_t i = 0; i < x.size(); ++i) w.add_grain(x[i], r[i]);
+  w.add_box(m.length, m.width);
+  settle(w, o, "settling");
+
+  // Top up while the layer is too thin: a further cloud above it, settled in turn.
+  const double need = o.thickness + m.mean_radius;
+  for (int round = 0; surface_height(m, w.bodies().x, w.bodies().r) < need; ++round) {
+    if (round == 4) throw std::runtime_error("deposition: could not reach the thickness");
+    double top = 0;
+    for (std::size_t i = 0; i < w.grain_count(); ++i)
+      top = std::max(top, w.bodies().x[i].z() + w.bodies().r[i]);
+    const double missing = need - surface_height(m, w.bodies().x, w.bodies().r);
+    x.clear();
+    r.clear();
+    cloud(m, grains_for(m, 1.2 * missing + 2 * m.mean_radius), top, radius, x, r);
+    for (std::size_t i = 0; i < x.size(); ++i) w.add_grain(x[i], r[i]);
+    settle(w, o, "top-up");
+  }
+
+  // Cut: grains whose top stands above a level c go, c chosen (by bisection) so that the free
+  // surface of what remains stands at H; the rest settles again.
+  auto keep = [&](double c) {
+    const Bodies& B = w.bodies();
+    std::vector<char> cut(B.size(), 0);
+    for (std::size_t i = 0; i < B.size(); ++i) cut[i] = B.x[i].z() + B.r[i] > c;
+    return cut;
+  };
+  auto surface_after = [&](double c) {
+    const std::vector<char> cut = keep(c);
+    std::vector<Vec3> kx;
+    std::vector<double> kr;
+    for (std::size_t i = 0; i < cut.size(); ++i)
+      if (!cut[i]) {
+        kx.push_back(w.bodies().x[i]);
+        kr.push_back(w.bodies().r[i]);
+      }
+    return surface_height(m, kx, kr);
+  };
+  double lo = o.thickness - 2 * m.max_radius(), hi = o.thickness + 2 * m.max_radius();
+  for (int k = 0; k < 30; ++k) {
+    const double c = 0.5 * (lo + hi);
+    (surface_after(c) < o.thickness ? lo : hi) = c;
+  }
+  w.remove_grains(keep(0.5 * (lo + hi)));
+  settle(w, o, "cut");
+
+  s.x = w.bodies().x;
+  s.r = w.bodies().r;
+  // Rest exactly: the stored sample is at rest at the positions it settled in.
+  s.height = surface_height(m, s.x, s.r);
+  s.porosity = interior_porosity(m, s.height, s.x, s.r);
+  s.bulk_density = m.density * (1 - s.porosity);
+  s.coordination = measure_energy(w).coordination;
+  s.settle_time = w.time();
+  s.steps = w.steps();
+  std::ostringstream c;
+  c << "unbalanced force < " << o.settle_ratio << " of the mean grain weight, then velocities zeroed";
+  s.criterion = c.str();
+  return s;
+}
+
+}  // namespace talus

@@ -1,0 +1,148 @@
+#include "scenes/sample_io.h"
+
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <iterator>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace talus {
+
+namespace {
+
+constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'S', 'M', 'P'};
+
+// FNV-1a, 64 bit.
+std::uint64_t fnv(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+class Writer {
+ public:
+  template <class T>
+  void put(const T& v) {
+    const auto* p = reinterpret_cast<const char*>(&v);
+    buf.insert(buf.end(), p, p + sizeof(T));
+  }
+  void put_string(const std::string& s) {
+    put<std::uint32_t>(std::uint32_t(s.size()));
+    buf.insert(buf.end(), s.begin(), s.end());
+  }
+  std::vector<char> buf;
+};
+
+class Reader {
+ public:
+  Reader(const char* p, std::size_t n) : p_(p), end_(p + n) {}
+  template <class T>
+  bool get(T& v) {
+    if (std::size_t(end_ - p_) < sizeof(T)) return false;
+    std::memcpy(&v, p_, sizeof(T));
+    p_ += sizeof(T);
+    return true;
+  }
+  bool get_string(std::string& s) {
+    std::uint32_t n;
+    if (!get(n) || std::size_t(end_ - p_) < n) return false;
+    s.assign(p_, n);
+    p_ += n;
+    return true;
+  }
+  bool done() const { return p_ == end_; }
+
+ private:
+  const char* p_;
+  const char* end_;
+};
+
+void put_medium(Writer& w, const Medium& m) {
+  w.put(m.dimension); w.put(m.mean_radius); w.put(m.radius_spread);
+  w.put(m.length); w.put(m.width); w.put(m.density); w.put(m.seed);
+}
+bool get_medium(Reader& r, Medium& m) {
+  return r.get(m.dimension) && r.get(m.mean_radius) && r.get(m.radius_spread) && r.get(m.length) &&
+         r.get(m.width) && r.get(m.density) && r.get(m.seed);
+}
+
+}  // namespace
+
+std::string sample_key(const Medium& m, const DepositionOptions& o) {
+  Writer w;
+  put_medium(w, m);
+  w.put(o.thickness); w.put(o.damping); w.put(o.settle_ratio); w.put(o.time_step_factor);
+  w.put(kSampleFormat);
+  std::ostringstream s;
+  s << (m.dimension == 2 ? "2d-" : "3d-") << std::hex << fnv(w.buf.data(), w.buf.size());
+  return s.str();
+}
+
+bool save_sample(const std::string& path, const Sample& s) {
+  Writer w;
+  w.buf.assign(std::begin(kMagic), std::end(kMagic));
+  w.put(kSampleFormat);
+  put_medium(w, s.medium);
+  w.put(s.target); w.put(s.height); w.put(s.porosity); w.put(s.bulk_density);
+  w.put(s.coordination); w.put(s.settle_time); w.put(s.steps);
+  w.put_string(s.criterion);
+  w.put<std::uint64_t>(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    w.put(s.x[i].x()); w.put(s.x[i].y()); w.put(s.x[i].z()); w.put(s.r[i]);
+  }
+  w.put(fnv(w.buf.data(), w.buf.size()));
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(path).parent_path(), ec);
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(w.buf.data(), std::streamsize(w.buf.size()));
+    if (!out.flush()) return false;
+  }
+  fs::rename(tmp, path, ec);
+  return !ec;
+}
+
+std::optional<Sample> load_sample(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (buf.size() < 8 + 4 + 8 || std::memcmp(buf.data(), kMagic, 8) != 0) return std::nullopt;
+  std::uint64_t sum;
+  std::memcpy(&sum, buf.data() + buf.size() - 8, 8);
+  if (fnv(buf.data(), buf.size() - 8) != sum) return std::nullopt;
+  Reader r(buf.data() + 8, buf.size() - 16);
+  std::uint32_t version;
+  Sample s;
+  std::uint64_t n;
+  if (!r.get(version) || version != kSampleFormat || !get_medium(r, s.medium) || !r.get(s.target) ||
+      !r.get(s.height) || !r.get(s.porosity) || !r.get(s.bulk_density) || !r.get(s.coordination) ||
+      !r.get(s.settle_time) || !r.get(s.steps) || !r.get_string(s.criterion) || !r.get(n))
+    return std::nullopt;
+  s.x.resize(n);
+  s.r.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!r.get(s.x[i].x()) || !r.get(s.x[i].y()) || !r.get(s.x[i].z()) || !r.get(s.r[i]))
+      return std::nullopt;
+  if (!r.done()) return std::nullopt;
+  return s;
+}
+
+Sample cached_sample(const std::string& dir, const Medium& m, const DepositionOptions& o,
+                     bool* reused) {
+  const std::string path = dir + "/" + sample_key(m, o) + ".sample";
+  if (auto s = load_sample(path)) {
+    if (reused) *reused = true;
+    return *s;
+  }
+  if (reused) *reused = false;
+  Sample s = deposit(m, o);
+  save_sample(path, s);
+  return s;
+}
+
+}  // namespace talus

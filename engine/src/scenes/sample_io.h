@@ -1,0 +1,27 @@
+// The sample cache: a prepared sample saved in a versioned, checksummed binary file named by a
+// hash of everything that determines it, so every impact on it reuses it. Files are written to
+// a temporary name and renamed into place (atomic), so concurrent writers never corrupt one; a
+// file that fails its checks is rebuilt, never trusted.
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "scenes/deposition.h"
+
+namespace talus {
+
+constexpr std::uint32_t kSampleFormat = 1;
+
+// Hash of the medium, the deposition options that shape the sample, and the format version.
+std::string sample_key(const Medium& medium, const DepositionOptions& options);
+
+bool save_sample(const std::string& path, const Sample& sample);
+// nullopt when missing, truncated, foreign, of another version or failing its checksum.
+std::optional<Sample> load_sample(const std::string& path);
+
+// Loads the sample from dir/<key>.sample, or deposits it and saves it there.
+Sample cached_sample(const std::string& dir, const Medium& medium, const DepositionOptions& options,
+                     bool* reused = nullptr);
+
+}  // namespace talus

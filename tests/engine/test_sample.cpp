@@ -1,0 +1,90 @@
+// Deposition and the sample cache (MODEL.md 5.1).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "helpers.h"
+#include "scenes/deposition.h"
+#include "scenes/sample_io.h"
+
+using namespace talus;
+
+namespace {
+Medium small_medium(int dimension) {
+  Medium m;
+  m.dimension = dimension;
+  m.length = dimension == 2 ? 6.0 : 3.0;
+  m.width = 3.0;
+  return m;
+}
+}  // namespace
+
+class Deposition : public ::testing::TestWithParam<int> {};
+
+TEST_P(Deposition, LayerOfRequestedThicknessAndPlausiblePorosity) {
+  const Medium m = small_medium(GetParam());
+  DepositionOptions o;
+  o.thickness = 1.6;  // 8 R_m
+  o.threads = 2;
+  const Sample s = deposit(m, o);
+  EXPECT_NEAR(s.height, o.thickness, m.mean_radius) << "free-surface height";
+  if (m.dimension == 3) {
+    EXPECT_GT(s.porosity, 0.33);
+    EXPECT_LT(s.porosity, 0.48);
+  } else {
+    EXPECT_GT(s.porosity, 0.10);  // in-plane disk area fraction
+    EXPECT_LT(s.porosity, 0.25);
+  }
+  EXPECT_GT(s.coordination, 3.0);
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    ASSERT_GE(s.x[i].z(), s.r[i] * 0.9);
+    ASSERT_LE(s.x[i].z() + s.r[i], o.thickness + 1e-9 + 2 * m.max_radius());
+    if (m.dimension == 2) {
+      ASSERT_EQ(s.x[i].y(), 0.0);
+    }
+  }
+  std::printf("%dD: %zu grains, H = %.3f, porosity %.3f, coordination %.2f\n", m.dimension,
+              s.size(), s.height, s.porosity, s.coordination);
+}
+
+INSTANTIATE_TEST_SUITE_P(Dimensions, Deposition, ::testing::Values(2, 3));
+
+TEST(SampleCache, RoundTripReuseAndCorruptionDetected) {
+  const std::string dir = ::testing::TempDir() + "/talus-cache-test";
+  std::filesystem::remove_all(dir);
+  Medium m = small_medium(2);
+  DepositionOptions o;
+  o.thickness = 1.0;
+  bool reused = true;
+  const Sample a = cached_sample(dir, m, o, &reused);
+  EXPECT_FALSE(reused);
+  const Sample b = cached_sample(dir, m, o, &reused);
+  EXPECT_TRUE(reused);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.x[i], b.x[i]);
+    ASSERT_EQ(a.r[i], b.r[i]);
+  }
+  EXPECT_EQ(a.porosity, b.porosity);
+  // Another seed is another sample.
+  Medium m2 = m;
+  m2.seed = 2;
+  EXPECT_NE(sample_key(m, o), sample_key(m2, o));
+  // A flipped byte is detected and the sample rebuilt.
+  const std::string path = dir + "/" + sample_key(m, o) + ".sample";
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x7f');
+  }
+  EXPECT_FALSE(load_sample(path).has_value());
+  const Sample c = cached_sample(dir, m, o, &reused);
+  EXPECT_FALSE(reused);
+  EXPECT_EQ(c.size(), a.size());
+  // A truncated or foreign file likewise.
+  std::filesystem::resize_file(path, 50);
+  EXPECT_FALSE(load_sample(path).has_value());
+  std::ofstream(path) << "not a sample";
+  EXPECT_FALSE(load_sample(path).has_value());
+}
