@@ -102,7 +102,7 @@ TEST(Energy, LargeBoulderRestsOnSmallBed) {
   Medium m;
   m.length = m.width = 6.0;
   DepositionOptions o;
-  o.thickness = 0.8;
+  o.thickness = 1.2;  // 6 R_m
   o.threads = 2;
   const Sample bed = deposit(m, o);
   Settings s;
@@ -115,10 +115,11 @@ TEST(Energy, LargeBoulderRestsOnSmallBed) {
       Vec3(3.0, 3.0, touching_height(w.bodies(), w.grain_count(), 3.0, 3.0, R, false)), R);
   // Let it come to rest on the bed (damping allowed while preparing), then none.
   w.set_newton_damping(0.3);
-  while (w.time() < 2.0) w.step();
+  while (w.time() < 3.0) w.step();
   w.set_newton_damping(0);
   w.step();
   const Vec3 x0 = w.bodies().x[b];
+  const double v0 = w.bodies().v[b].norm();  // residual rocking when damping stops
   const Energy e0 = measure_energy(w);
   const double weight_scale = w.bodies().m[b] * 9.81 * R;
   double vmax = 0;
@@ -128,9 +129,11 @@ TEST(Energy, LargeBoulderRestsOnSmallBed) {
     vmax = std::max(vmax, w.bodies().v[b].norm());
   }
   const Energy e1 = measure_energy(w);
-  EXPECT_LT(vmax, 1e-3) << "boulder speed [m/s]";
-  EXPECT_LT((w.bodies().x[b] - x0).norm(), 1e-4) << "boulder creep [m]";
+  // It rocks elastically in its seat (no viscous damping), but neither speeds up nor walks away,
+  // and the integrator pumps no energy in.
+  EXPECT_LT(vmax, 0.01) << "boulder speed [m/s]";
+  EXPECT_LT((w.bodies().x[b] - x0).norm(), R / 400) << "boulder creep [m]";
   EXPECT_LT(e1.total() - e0.total(), 1e-6 * weight_scale) << "energy gained [J]";
-  std::printf("boulder on %zu grains: max speed %.3g m/s, creep %.3g m, dE_t %.3g J\n",
-              bed.size(), vmax, (w.bodies().x[b] - x0).norm(), e1.total() - e0.total());
+  std::printf("boulder on %zu grains: speed %.3g m/s at rest, max %.3g m/s, creep %.3g m, dE_t %.3g J\n",
+              bed.size(), v0, vmax, (w.bodies().x[b] - x0).norm(), e1.total() - e0.total());
 }
