@@ -6,6 +6,7 @@ add_library(talus_engine STATIC
   src/contact/stiffness.cpp
   src/energy.cpp
   src/scenes/deposition.cpp
+  src/scenes/impact.cpp
   src/scenes/medium.cpp
   src/scenes/sample_io.cpp
   src/stability.cpp

@@ -146,3 +146,35 @@ Sample cached_sample(const std::string& dir, const Medium& m, const DepositionOp
 }
 
 }  // namespace talus
+
+namespace talus {
+
+const Sample& SampleStore::get(const Medium& m, const DepositionOptions& o, bool* reused) {
+  const std::string key = sample_key(m, o);
+  for (auto& [k, s] : memory_)
+    if (k == key) {
+      ++hits_;
+      if (reused) *reused = true;
+      return s;
+    }
+  Sample s;
+  bool from_disk = false;
+  if (!dir_.empty()) {
+    if (auto loaded = load_sample(dir_ + "/" + key + ".sample")) {
+      s = std::move(*loaded);
+      from_disk = true;
+      ++loaded_;
+    }
+  }
+  if (!from_disk) {
+    s = deposit(m, o);
+    ++prepared_;
+    if (!dir_.empty()) save_sample(dir_ + "/" + key + ".sample", s);
+  }
+  if (reused) *reused = from_disk;
+  if (memory_.size() >= 4) memory_.erase(memory_.begin());
+  memory_.emplace_back(key, std::move(s));
+  return memory_.back().second;
+}
+
+}  // namespace talus

@@ -25,3 +25,24 @@ Sample cached_sample(const std::string& dir, const Medium& medium, const Deposit
                      bool* reused = nullptr);
 
 }  // namespace talus
+
+namespace talus {
+
+// Samples of a process: kept in memory after first use, backed by the disk cache (a worker
+// serves many runs in a row on the same sample).
+class SampleStore {
+ public:
+  explicit SampleStore(std::string cache_dir = "") : dir_(std::move(cache_dir)) {}
+  // `reused`: true when no deposition ran for this call.
+  const Sample& get(const Medium& medium, const DepositionOptions& options, bool* reused = nullptr);
+  std::size_t prepared() const { return prepared_; }      // depositions run
+  std::size_t loaded() const { return loaded_; }          // read from the disk cache
+  std::size_t memory_hits() const { return hits_; }
+
+ private:
+  std::string dir_;
+  std::vector<std::pair<std::string, Sample>> memory_;    // small: most recent last
+  std::size_t prepared_ = 0, loaded_ = 0, hits_ = 0;
+};
+
+}  // namespace talus

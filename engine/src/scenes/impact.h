@@ -1,0 +1,107 @@
+// Boulder impact on a prepared layer (MODEL.md 5.2-5.3): the scene, its time series and the
+// metrics derived from them.
+#pragma once
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "material.h"
+#include "scenes/deposition.h"
+#include "vec.h"
+
+namespace talus {
+
+class SampleStore;
+
+struct BoulderSpec {
+  double radius = 1.17;          // R_b [m]
+  double density = 2700;         // rho_b
+  double speed = 20;             // |v| at release [m/s]
+  double incidence_deg = 0;      // angle of the velocity from the downward vertical, in x-z
+  Vec3 spin = Vec3::Zero();      // initial spin [rad/s]
+  double x = -1, y = -1;         // impact location; < 0: the centre of the box
+};
+
+struct ImpactSpec {
+  Medium medium;
+  DepositionOptions deposition;       // thickness H and how the sample is prepared
+  Material contact = Material::impact();
+  BoulderSpec boulder;
+  double duration = 3.0;              // [s], at most
+  double series_interval = 5e-4;      // [s]
+  double time_step_factor = 0.2;      // f in dt = f t_crit
+  double alpha_cri = 0.2;             // the scene's own bouncing criterion
+  double window = 0.05;               // t_w [s]
+  // "Model no more than the scene needs" (each reported when used):
+  bool early_stop = true;             // stop once the verdict can no longer change
+  bool auto_domain = false;           // cut the box to the wave criterion's extent
+  double domain_margin = 1.5;         // auto domain: factor on the wave-criterion extent
+  double energy_tolerance = 0.1;      // energy drift / boulder's initial kinetic energy
+  int threads = 0;
+};
+
+struct Progress {
+  double time, fraction, particle_steps_per_s, wall;
+};
+
+// Time series columns (positive up unless said).
+struct Series {
+  static const std::vector<std::string>& columns();  // t, F_boul, V_boul, Z_boul, F_bott, ...
+  std::vector<std::vector<double>> rows;
+};
+
+struct ImpactMetrics {
+  double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
+  double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
+  double rebound_velocity = 0;              // max V_boul after the first impact [m/s]
+  double max_penetration = 0, final_penetration = 0;
+  double max_df_bott = 0, amplification = 0;
+  double wave_arrival = -1, wave_speed = -1;
+  bool lateral_ok = false;                  // (L / H) t_a > T_imp
+  double energy_drift = 0;                  // max |E_t - E_t0| / E_kb0 over the run
+  double impulse_error = 0;                 // |int (F_boul - W) dt - M_b dV| / (M_b |V_0|)
+  // Bouncing inputs (MODEL.md 5.3): t' and the window averages F_i of the scene's window.
+  double t_prime = -1;                      // first time V_boul > 0; -1 if never
+  std::vector<double> window_forces;        // F_i [N]
+  double weight = 0;                        // W = M_b g [N]
+  bool bounced = false;                     // verdict for the scene's own alpha_cri
+  // Restitution of the first rebound: normal, tangential, velocity and energy ratios.
+  double r_n = 0, r_t = 0, r_v = 0, r_e = 0;
+};
+
+struct ImpactResult {
+  ImpactMetrics metrics;
+  Series series;
+  // What the run was.
+  double dt = 0, time_step_factor = 0, simulated = 0, wall = 0, particle_steps_per_s = 0;
+  std::uint64_t steps = 0;
+  std::size_t grains = 0;
+  double length = 0, width = 0;             // the box used (auto domain may cut it)
+  bool early_stopped = false, auto_domain = false;
+  std::string early_stop_rule;
+  Sample sample_info;                       // porosity, H, ... (positions dropped)
+  bool sample_reused = false;
+};
+
+// Bouncing verdict for any alpha_cri from stored inputs (MODEL.md 5.3).
+bool bounces(double t_prime, const std::vector<double>& window_forces, double weight,
+             double alpha_cri);
+
+ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
+                        const std::function<void(const Progress&)>& progress = {},
+                        const std::atomic<bool>* cancel = nullptr);
+
+// MODEL.md 5.5: a grain of radius R_m dropped on a fixed boulder of radius R_b (no gravity in
+// the contact, linear law): its contact time, measured and analytic pi sqrt(m / k_n).
+struct CollisionResult {
+  double measured = 0, analytic = 0, rebound_ratio = 0;
+};
+CollisionResult grain_on_boulder(const Medium& medium, const Material& contact, double boulder_radius);
+
+// Thrown when a run is cancelled through its flag.
+struct Cancelled : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace talus
