@@ -217,21 +217,30 @@ void World::integrate() {
     const double ri = B.r[i];
     for (std::uint32_t p = cs.first[i]; p < cs.first[i + 1]; ++p) {  // i is A
       const Contact& c = cs.pairs[p];
-      if (!c.touching()) continue;
+      if (!c.touching()) {
+        if (c.state) { ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t; }
+        continue;
+      }
       F -= c.force();
       T -= (ri - 0.5 * c.un) * c.n.cross(c.fs) + c.moment();
       ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t;
     }
     for (std::uint32_t k = cs.rev_first[i]; k < cs.rev_first[i + 1]; ++k) {  // i is B
       const Contact& c = cs.pairs[cs.rev[k]];
-      if (!c.touching()) continue;
+      if (!c.touching()) {
+        if (c.state) { ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t; }
+        continue;
+      }
       F += c.force();
       T += c.moment() - (ri - 0.5 * c.un) * c.n.cross(c.fs);
       ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t;
     }
     for (std::uint32_t k = cs.wall_first[i]; k < cs.wall_first[i + 1]; ++k) {  // i is B
       const Contact& c = cs.walls[k];
-      if (!c.touching()) continue;
+      if (!c.touching()) {
+        if (c.state) { ws += c.work_s; wb += c.work_b; wt += c.work_t; }
+        continue;
+      }
       F += c.force();
       T += c.moment() - (ri - 0.5 * c.un) * c.n.cross(c.fs);
       ws += c.work_s; wb += c.work_b; wt += c.work_t;

@@ -12,12 +12,14 @@ double Contact::strain_energy() const {
 }
 
 void Contact::release() {
-  state = 0;
+  work_s = k.ks > 0 ? 0.5 * fs.squaredNorm() / k.ks : 0;
+  work_b = k.kb > 0 ? 0.5 * mb.squaredNorm() / k.kb : 0;
+  work_t = k.kt > 0 ? 0.5 * mt * mt / k.kt : 0;
+  state = (work_s + work_b + work_t > 0) ? kReleased : 0;
   fs.setZero();
   mb.setZero();
   mt = 0;
   un = 0;
-  work_s = work_b = work_t = 0;
 }
 
 }  // namespace talus

@@ -13,6 +13,7 @@ enum ContactState : std::uint8_t {
   kSliding = 2,   // shear force at its Coulomb limit
   kBending = 4,   // bending moment at its limit
   kTwisting = 8,  // twisting moment at its limit
+  kReleased = 16, // lost this step: its springs' elastic energy is booked as plastic work
 };
 
 // Sphere-sphere: body a < body b, normal n from a to b, forces and moments act on b
@@ -37,7 +38,10 @@ struct Contact {
   Vec3 moment() const { return mb + mt * n; }      // moment on the "B" side
   // Elastic energy stored in the contact (MODEL.md 4, E_s).
   double strain_energy() const;
-  void release();  // contact lost: forget history
+  // Contact lost (u_n <= 0): the normal force, hence every limit, is zero, so the shear and
+  // moment springs relax to zero; their elastic energy is this step's plastic work
+  // (plastic.h), and the history is forgotten.
+  void release();
 };
 
 }  // namespace talus

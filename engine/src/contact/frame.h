@@ -11,7 +11,7 @@ inline void rotate_with_frame(Vec3& v, const Vec3& n_old, const Vec3& n_new, dou
   const Vec3 k = n_old.cross(n_new);  // |k| = sin of the turn
   const double c = n_old.dot(n_new);  // cos of the turn
   if (c > -0.5) v = c * v + k.cross(v) + (k.dot(v) / (1 + c)) * k;  // Rodrigues, exact
-  v += spin_angle * n_new.cross(v);
+  v = (1 - 0.5 * spin_angle * spin_angle) * (v + spin_angle * n_new.cross(v));  // |v| kept to O(a^4)
   v -= v.dot(n_new) * n_new;
 }
 

@@ -19,17 +19,24 @@ struct ContactMotion {
 };
 
 inline void apply_contact_law(Contact& c, const ContactMotion& m, double dt) {
+  // A new contact began within this step: it slipped and turned only for the part of the step
+  // since first touch, estimated from the approach (u_n grew from 0 at the approach speed).
+  double share = 1;
   if (c.touching()) {
     rotate_with_frame(c.fs, c.n, m.n, m.spin);
     rotate_with_frame(c.mb, c.n, m.n, m.spin);
+  } else {
+    const double approach = -m.v_rel.dot(m.n) * dt;
+    if (approach > m.un) share = m.un / approach;
   }
+  const double fn_before = c.touching() ? c.fn() : 0.0;
   c.n = m.n;
   c.un = m.un;
   const double fn = normal_force(c.k.kn, m.un);
   bool sliding, bending, twisting;
-  c.work_s = update_shear(c, m.v_rel, fn, dt, sliding);
-  c.work_b = update_bending(c, m.dtheta, fn, bending);
-  c.work_t = update_twisting(c, m.dtheta, fn, twisting);
+  c.work_s = update_shear(c, m.v_rel, fn, fn_before, share * dt, sliding);
+  c.work_b = update_bending(c, share * m.dtheta, fn, fn_before, bending);
+  c.work_t = update_twisting(c, share * m.dtheta, fn, fn_before, twisting);
   c.state = kTouching | (sliding ? kSliding : 0) | (bending ? kBending : 0) |
             (twisting ? kTwisting : 0);
 }

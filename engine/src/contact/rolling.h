@@ -7,11 +7,12 @@
 namespace talus {
 
 // dtheta = (omega_B - omega_A) dt. Returns the plastic (bending) work.
-inline double update_bending(Contact& c, const Vec3& dtheta, double fn, bool& yielded) {
+inline double update_bending(Contact& c, const Vec3& dtheta, double fn, double fn_before,
+                             bool& yielded) {
   yielded = false;
   if (c.k.kb <= 0) return 0;
-  c.mb -= c.k.kb * (dtheta - dtheta.dot(c.n) * c.n);
-  return yield_to_limit(c.mb, c.k.eta * fn, c.k.kb, yielded);
+  return plastic_update(c.mb, -c.k.kb * (dtheta - dtheta.dot(c.n) * c.n), c.k.eta * fn,
+                        c.k.eta * fn_before, c.k.kb, yielded);
 }
 
 }  // namespace talus

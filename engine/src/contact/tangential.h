@@ -6,11 +6,12 @@
 
 namespace talus {
 
-// v_rel: velocity of B's contact point relative to A's. Returns the plastic (sliding) work.
-inline double update_shear(Contact& c, const Vec3& v_rel, double fn, double dt, bool& sliding) {
+// v_rel: velocity of B's contact point relative to A's; fn_before: the last step's normal force.
+// Returns the plastic (sliding) work.
+inline double update_shear(Contact& c, const Vec3& v_rel, double fn, double fn_before, double dt,
+                           bool& sliding) {
   const Vec3 du = (v_rel - v_rel.dot(c.n) * c.n) * dt;
-  c.fs -= c.k.ks * du;
-  return yield_to_limit(c.fs, c.k.mu * fn, c.k.ks, sliding);
+  return plastic_update(c.fs, -c.k.ks * du, c.k.mu * fn, c.k.mu * fn_before, c.k.ks, sliding);
 }
 
 }  // namespace talus

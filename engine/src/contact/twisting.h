@@ -7,11 +7,12 @@
 
 namespace talus {
 
-inline double update_twisting(Contact& c, const Vec3& dtheta, double fn, bool& yielded) {
+inline double update_twisting(Contact& c, const Vec3& dtheta, double fn, double fn_before,
+                              bool& yielded) {
   yielded = false;
   if (c.k.kt <= 0) return 0;
-  c.mt -= c.k.kt * dtheta.dot(c.n);
-  return yield_to_limit(c.mt, c.k.eta * fn, c.k.kt, yielded);
+  return plastic_update(c.mt, -c.k.kt * dtheta.dot(c.n), c.k.eta * fn, c.k.eta * fn_before,
+                        c.k.kt, yielded);
 }
 
 }  // namespace talus

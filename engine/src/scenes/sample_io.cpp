@@ -26,8 +26,9 @@ class Writer {
  public:
   template <class T>
   void put(const T& v) {
-    const auto* p = reinterpret_cast<const char*>(&v);
-    buf.insert(buf.end(), p, p + sizeof(T));
+    const std::size_t n = buf.size();
+    buf.resize(n + sizeof(T));
+    std::memcpy(buf.data() + n, &v, sizeof(T));
   }
   void put_string(const std::string& s) {
     put<std::uint32_t>(std::uint32_t(s.size()));
