@@ -16,6 +16,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(valijson REQUIRED)  # header-only; libvalijson-dev ships valijsonConfig.cmake
 find_package(GTest REQUIRED)
 
 enable_testing()

@@ -4,7 +4,9 @@
 #include <exception>
 
 #include "bench.h"
+#include "run.h"
 #include "stability.h"
+#include "worker.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"talus-engine: DEM simulations of a boulder impacting a granular layer"};
@@ -19,7 +21,24 @@ int main(int argc, char** argv) {
   b->add_option("--cache", bench.cache, "sample cache directory");
   b->add_option("--export", bench.export_dir, "write grains.txt and scene.json for the peers, then stop");
 
+  talus::app::RunOptions run;
+  CLI::App* r = app.add_subcommand("run", "run one scene file (schemas/scene.schema.json)");
+  r->add_option("scene", run.scene, "scene file (JSON)")->required();
+  r->add_option("--out", run.out, "output directory (metrics.json, series.csv, ...)")->capture_default_str();
+  r->add_option("--cache", run.cache, "sample cache directory")->capture_default_str();
+  r->add_option("--threads", run.threads, "threads (overrides run.threads)")->check(CLI::NonNegativeNumber);
+  r->add_option("--duration", run.duration, "simulated duration [s] (overrides run.duration)")
+      ->check(CLI::PositiveNumber);
+
+  talus::app::WorkerOptions worker;
+  CLI::App* w = app.add_subcommand("worker", "serve the worker protocol on stdin/stdout (SERVICE.md)");
+  w->add_option("--cache", worker.cache, "sample cache directory")->capture_default_str();
+  w->add_option("--threads", worker.threads, "threads per run (overrides the scenes' run.threads)")
+      ->check(CLI::NonNegativeNumber);
+
   CLI11_PARSE(app, argc, argv);
+  if (*r) return talus::app::run_scene_file(run);
+  if (*w) return talus::app::run_worker(worker);
   try {
     if (*b) return talus::run_bench(bench);
   } catch (const talus::Unstable& e) {

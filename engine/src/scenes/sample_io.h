@@ -11,7 +11,8 @@
 
 namespace talus {
 
-constexpr std::uint32_t kSampleFormat = 1;
+// Bump when the file layout or the physics that prepares a sample changes.
+constexpr std::uint32_t kSampleFormat = 2;
 
 // Hash of the medium, the deposition options that shape the sample, and the format version.
 std::string sample_key(const Medium& medium, const DepositionOptions& options);

@@ -1,0 +1,195 @@
+#include "run.h"
+
+#include <signal.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "scene_json.h"
+#include "scenes/impact.h"
+#include "scenes/sample_io.h"
+#include "stability.h"
+
+namespace talus::app {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted = true; }
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+bool write_file(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f << text;
+  f.close();
+  if (!f) {
+    std::fprintf(stderr, "talus-engine run: cannot write %s\n", path.c_str());
+    return false;
+  }
+  return true;
+}
+
+// One progress line on stderr at most every second.
+class Ticker {
+ public:
+  bool due() {
+    const auto now = Clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < 1.0) return false;
+    last_ = now;
+    return true;
+  }
+
+ private:
+  Clock::time_point last_ = Clock::now();
+};
+
+int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) {
+    std::fprintf(stderr, "talus-engine run: cannot create %s: %s\n", o.out.c_str(), ec.message().c_str());
+    return 1;
+  }
+  ImpactSpec spec = scene.spec;
+  if (o.threads > 0) spec.threads = spec.deposition.threads = o.threads;
+  Ticker deposition_tick, impact_tick;
+  spec.deposition.progress = [&](const std::string& phase, double t) {
+    if (g_interrupted) throw Cancelled("interrupted while preparing the sample");
+    if (deposition_tick.due())
+      std::fprintf(stderr, "deposition (%s): t = %.3f s\n", phase.c_str(), t);
+  };
+  SampleStore samples(o.cache);
+  const auto t0 = Clock::now();
+  const fs::path out(o.out);
+
+  switch (scene.kind) {
+    case SceneKind::impact: {
+      const ImpactResult r = run_impact(
+          spec, samples,
+          [&](const Progress& p) {
+            if (impact_tick.due())
+              std::fprintf(stderr, "impact: t = %.4f s (%.1f %%), %.3g particle-steps/s, wall %.1f s\n",
+                           p.time, 100 * p.fraction, p.particle_steps_per_s, p.wall);
+          },
+          &g_interrupted);
+      const json metrics = {{"kind", "impact"},
+                            {"name", scene.name},
+                            {"scene", where},
+                            {"metrics", metrics_json(r.metrics)},
+                            {"run", run_info_json(r)}};
+      if (!write_file(out / "metrics.json", metrics.dump(2) + "\n") ||
+          !write_file(out / "series.csv", series_csv(r.series)))
+        return 1;
+      const ImpactMetrics& m = r.metrics;
+      std::printf("impact: %zu grains, %llu steps (dt = %.3g s), %.3f s simulated%s in %.1f s\n",
+                  r.grains, static_cast<unsigned long long>(r.steps), r.dt, r.simulated,
+                  r.early_stopped ? (" (early stop: " + r.early_stop_rule + ")").c_str() : "",
+                  r.wall);
+      std::printf("max F_boul = %.4g N at %.4f s, rebound velocity %.3g m/s, max penetration %.3g m, "
+                  "bounced: %s\n",
+                  m.max_f_boul, m.t_max_f_boul, m.rebound_velocity, m.max_penetration,
+                  m.bounced ? "yes" : "no");
+      std::printf("wrote %s and %s\n", (out / "metrics.json").c_str(), (out / "series.csv").c_str());
+      break;
+    }
+    case SceneKind::deposition: {
+      bool reused = false;
+      const Sample& s = samples.get(spec.medium, spec.deposition, &reused);
+      const json j = {{"kind", "deposition"},
+                      {"name", scene.name},
+                      {"scene", where},
+                      {"sample", sample_json(s, reused)},
+                      {"wall", seconds_since(t0)}};
+      if (!write_file(out / "sample.json", j.dump(2) + "\n")) return 1;
+      std::printf("sample: %zu grains, H = %.3f m (target %.3f), porosity %.3f, bulk density %.0f kg/m3, "
+                  "coordination %.2f%s\n",
+                  s.size(), s.height, s.target, s.porosity, s.bulk_density, s.coordination,
+                  reused ? " (reused)" : "");
+      std::printf("wrote %s\n", (out / "sample.json").c_str());
+      break;
+    }
+    case SceneKind::collision: {
+      const CollisionResult c = grain_on_boulder(spec.medium, spec.contact, spec.boulder.radius);
+      const json j = {{"kind", "collision"},
+                      {"name", scene.name},
+                      {"scene", where},
+                      {"boulder_radius", spec.boulder.radius},
+                      {"metrics", collision_json(c)}};
+      if (!write_file(out / "collision.json", j.dump(2) + "\n")) return 1;
+      std::printf("t_c measured = %.6g s, analytic = %.6g s (pi sqrt(m / k_n)), rebound ratio %.4f\n",
+                  c.measured, c.analytic, c.rebound_ratio);
+      std::printf("wrote %s\n", (out / "collision.json").c_str());
+      break;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+int run_scene_file(const RunOptions& o) {
+  std::ifstream f(o.scene, std::ios::binary);
+  if (!f) {
+    std::fprintf(stderr, "%s: cannot read the scene file\n", o.scene.c_str());
+    return 2;
+  }
+  std::stringstream text;
+  text << f.rdbuf();
+  json doc;
+  try {
+    doc = json::parse(text.str());
+  } catch (const json::exception& e) {
+    std::fprintf(stderr, "%s: not JSON: %s\n", o.scene.c_str(), e.what());
+    return 2;
+  }
+  if (o.duration > 0 && doc.is_object()) {
+    if (!doc.contains("run")) doc["run"] = json::object();
+    if (doc["run"].is_object()) doc["run"]["duration"] = o.duration;
+  }
+  Scene scene;
+  try {
+    scene = parse_scene(doc);
+  } catch (const InvalidScene& e) {
+    std::fprintf(stderr, "%s: invalid scene (%zu violation%s):\n", o.scene.c_str(), e.violations().size(),
+                 e.violations().size() == 1 ? "" : "s");
+    for (const Violation& v : e.violations())
+      std::fprintf(stderr, "  %s: %s\n", v.pointer.empty() ? "(document)" : v.pointer.c_str(),
+                   v.message.c_str());
+    return 2;
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+  try {
+    return execute(scene, o, o.scene);
+  } catch (const Cancelled& e) {
+    std::fprintf(stderr, "interrupted: %s\n", e.what());
+    return 130;
+  } catch (const Unstable& e) {
+    std::fprintf(stderr, "error unstable: %s\n", e.what());
+    return 3;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "error invalid_scene: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error internal: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace talus::app
