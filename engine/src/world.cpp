@@ -112,6 +112,7 @@ double World::time_step() {
 
 void World::prepare() {
   time_step();
+  active_threads_ = bodies_.size() < 4000 ? 1 : threads_;
   if (skin_ <= 0 || lists_stale_) {
     double rmax = 0;
     for (std::size_t i = 0; i < n_grains_; ++i) rmax = std::max(rmax, bodies_.r[i]);
@@ -120,7 +121,7 @@ void World::prepare() {
     skin_ = settings_.skin > 0 ? settings_.skin : 0.2 * rmax;
   }
   if (lists_stale_ || 2 * max_disp_ > skin_) {
-    broad_.rebuild(bodies_, n_grains_, walls_, materials_, skin_, threads_, contacts_);
+    broad_.rebuild(bodies_, n_grains_, walls_, materials_, skin_, active_threads_, contacts_);
     lists_stale_ = false;
     max_disp_ = 0;
   }
@@ -149,7 +150,7 @@ void World::compute_contacts() {
   const double* r = bodies_.r.data();
   double worst = 0;
   std::vector<Contact>& pairs = contacts_.pairs;
-#pragma omp parallel num_threads(threads_) reduction(max : worst)
+#pragma omp parallel num_threads(active_threads_) reduction(max : worst)
   {
 #pragma omp for schedule(static) nowait
     for (std::size_t p = 0; p < pairs.size(); ++p) {
@@ -210,7 +211,7 @@ void World::integrate() {
   const std::vector<Vec3>& ref = broad_.reference();
   std::size_t bad = 0;
   double disp2 = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(+ : bad) reduction(max : disp2)
+#pragma omp parallel for schedule(static) num_threads(active_threads_) reduction(+ : bad) reduction(max : disp2)
   for (std::size_t i = 0; i < B.size(); ++i) {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     double ws = 0, wb = 0, wt = 0;

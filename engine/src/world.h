@@ -20,7 +20,7 @@ struct Settings {
   double newton_damping = 0;        // lambda; deposition and quasi-static runs only (MODEL.md 3)
   double max_speed = 1e3;           // guard: a body faster than this [m/s] is a blow-up
   double max_overlap = 0.5;         // guard: overlap / smaller radius beyond this is a blow-up
-  int threads = 0;                  // 0: every core
+  int threads = 0;                  // 0: every core; small worlds (< 4000 bodies) run on one
 };
 
 class World {
@@ -79,7 +79,8 @@ class World {
   void structure_changed();
 
   Settings settings_;
-  int threads_ = 1;
+  int threads_ = 1;         // asked for
+  int active_threads_ = 1;  // used: 1 for small worlds, where fork-join costs more than it saves
   std::vector<Material> materials_;
   Bodies bodies_;
   std::size_t n_grains_ = 0;

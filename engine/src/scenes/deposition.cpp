@@ -84,19 +84,46 @@ void settle(World& w, const DepositionOptions& o, const char* phase) {
 
 double interior_porosity(const Medium& m, double height, const std::vector<Vec3>& x,
                          const std::vector<double>& r) {
-  // The box keeps 2 r_max away from the walls, the bottom and the free surface; a grain counts
-  // whole when its centre is inside (unbiased for a homogeneous packing).
+  // Void fraction of a box 2 r_max away from the walls, the bottom and the free surface, measured
+  // on a regular grid of points (spacing R_m / 4; in 2D, the plane y = 0 cuts the spheres into
+  // disks of their radius): exact up to the grid's resolution, whatever the box size.
   double margin = 2 * m.max_radius();
   if (height < 3 * margin) margin = height / 3;
-  const Vec3 lo(margin, m.dimension == 2 ? -1.0 : margin, margin);
-  const Vec3 hi(m.length - margin, m.dimension == 2 ? 1.0 : m.width - margin, height - margin);
-  double solid = 0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if ((x[i].array() >= lo.array()).all() && (x[i].array() <= hi.array()).all())
-      solid += m.dimension == 2 ? kPi * r[i] * r[i] : 4.0 / 3.0 * kPi * r[i] * r[i] * r[i];
-  const double box = m.dimension == 2 ? (hi.x() - lo.x()) * (hi.z() - lo.z())
-                                       : (hi - lo).prod();
-  return 1 - solid / box;
+  const bool planar = m.dimension == 2;
+  const Vec3 lo(margin, planar ? 0.0 : margin, margin);
+  const Vec3 hi(m.length - margin, planar ? 0.0 : m.width - margin, height - margin);
+  const double cell = 2 * m.max_radius();
+  const int nx = std::max(1, int(m.length / cell) + 1), ny = planar ? 1 : std::max(1, int(m.width / cell) + 1);
+  const int nz = std::max(1, int((height + cell) / cell) + 1);
+  std::vector<std::vector<std::uint32_t>> bins(std::size_t(nx) * ny * nz);
+  auto index = [&](int ix, int iy, int iz) { return (std::size_t(iz) * ny + iy) * nx + ix; };
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const int ix = std::clamp(int(x[i].x() / cell), 0, nx - 1);
+    const int iy = planar ? 0 : std::clamp(int(x[i].y() / cell), 0, ny - 1);
+    const int iz = std::clamp(int(x[i].z() / cell), 0, nz - 1);
+    bins[index(ix, iy, iz)].push_back(std::uint32_t(i));
+  }
+  const double h = m.mean_radius / 4;
+  std::size_t points = 0, solid = 0;
+  for (double pz = lo.z(); pz <= hi.z(); pz += h)
+    for (double py = lo.y(); py <= hi.y() + 1e-12; py += h)
+      for (double px = lo.x(); px <= hi.x(); px += h) {
+        ++points;
+        const Vec3 p(px, py, pz);
+        const int cx = std::clamp(int(px / cell), 0, nx - 1), cy = planar ? 0 : std::clamp(int(py / cell), 0, ny - 1),
+                  cz = std::clamp(int(pz / cell), 0, nz - 1);
+        bool inside = false;
+        for (int iz = std::max(cz - 1, 0); iz <= std::min(cz + 1, nz - 1) && !inside; ++iz)
+          for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, ny - 1) && !inside; ++iy)
+            for (int ix = std::max(cx - 1, 0); ix <= std::min(cx + 1, nx - 1) && !inside; ++ix)
+              for (std::uint32_t g : bins[index(ix, iy, iz)])
+                if ((x[g] - p).squaredNorm() < r[g] * r[g]) {
+                  inside = true;
+                  break;
+                }
+        solid += inside;
+      }
+  return points ? 1 - double(solid) / double(points) : 0.0;
 }
 
 double surface_height(const Medium& m, const std::vector<Vec3>& x, const std::vector<double>& r) {

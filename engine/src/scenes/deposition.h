@@ -47,7 +47,8 @@ Sample deposit(const Medium& medium, const DepositionOptions& options);
 // The grains of a sample, plus the walls of its box, into a world (grains first).
 void add_sample(World& world, const Sample& sample, std::uint16_t material);
 
-// Porosity of the interior (2 r_max away from walls, bottom and surface); 2D: of the plane.
+// Porosity of the interior (2 r_max away from walls, bottom and surface), on a grid of points;
+// 2D: the void fraction of the plane y = 0.
 double interior_porosity(const Medium& medium, double height, const std::vector<Vec3>& x,
                          const std::vector<double>& r);
 

@@ -26,7 +26,9 @@ constexpr const char* kEarlyStopRule =
 
 // Per-step readings the metrics need.
 struct Step {
-  double t, f_boul, v_boul, z_boul, f_bott, ekb;
+  double t, f_boul, v_boul, z_boul, f_bott;
+  double vx;   // horizontal (x) boulder velocity, for the tangential restitution
+  double ek;   // boulder kinetic energy (translation and spin), synchronised
 };
 
 double bottom_force(const World& w, std::size_t bottom) {
@@ -46,14 +48,16 @@ bool boulder_touching(const World& w, std::size_t b) {
 }
 
 // Window averages of F_boul from t' on: whole windows only (one partial one if none is whole).
+// A step at time t belongs to the window [start, start + t_w) when t < start + t_w - dt / 2.
 std::vector<double> window_averages(const std::vector<Step>& steps, double t_prime, double tw,
                                     double dt) {
   std::vector<double> out;
   if (t_prime < 0) return out;
+  const std::size_t whole = std::size_t(std::llround(tw / dt));
   double sum = 0, start = t_prime;
   std::size_t n = 0;
   for (const Step& s : steps) {
-    if (s.t < t_prime) continue;
+    if (s.t < t_prime - 0.5 * dt) continue;
     if (s.t >= start + tw - 0.5 * dt) {
       if (n) out.push_back(sum / double(n));
       sum = 0;
@@ -63,7 +67,7 @@ std::vector<double> window_averages(const std::vector<Step>& steps, double t_pri
     sum += s.f_boul;
     ++n;
   }
-  if (out.empty() && n) out.push_back(sum / double(n));
+  if (n && (out.empty() || n + 1 >= whole)) out.push_back(sum / double(n));
   return out;
 }
 
@@ -96,6 +100,7 @@ ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
     throw std::invalid_argument("fidelity/domain: \"auto\" is not available yet; use \"fixed\"");
 
   const Sample& sample = samples.get(m, spec.deposition, &res.sample_reused);
+  const auto impact0 = Clock::now();  // rates and progress count the impact phase only
   res.sample_info = sample;
   res.sample_info.x.clear();
   res.sample_info.r.clear();
@@ -167,7 +172,10 @@ ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
       f_bott0 = f_bott;
       e_t0 = measure_energy(w).total();
     }
-    steps.push_back({t, f_boul, v_sync, z0 - z, f_bott, 0.0});
+    const Vec3 v_all = B.v[b] - 0.5 * dt * (B.f[b] / M + settings.gravity);
+    const Vec3 w_all = B.w[b] - 0.5 * dt * B.t[b] * B.inv_i[b];
+    steps.push_back({t, f_boul, v_sync, z0 - z, f_bott, v_all.x(),
+                     0.5 * M * v_all.squaredNorm() + 0.5 * B.inertia(b) * w_all.squaredNorm()});
     if (t_first < 0 && boulder_touching(w, b)) t_first = t;
     if (t_first >= 0 && t_prime < 0 && v_sync > 0) t_prime = t;
 
@@ -223,7 +231,7 @@ ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
       }
     }
 
-    const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+    const double wall = std::chrono::duration<double>(Clock::now() - impact0).count();
     if (progress && wall - last_progress >= 1.0) {
       last_progress = wall;
       progress({w.time(), w.time() / spec.duration,
@@ -292,13 +300,15 @@ ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
     std::size_t ir = 0;
     for (std::size_t i = 0; i < steps.size(); ++i)
       if (steps[i].t >= t_prime && steps[i].v_boul > steps[ir].v_boul) ir = i;
-    // Horizontal rebound velocity is not recorded per step; the normal one is.
-    mt.r_n = -steps[ir].v_boul / v0.z();
-    mt.r_v = std::abs(steps[ir].v_boul) / v0.norm();
-    mt.r_e = (steps[ir].v_boul * steps[ir].v_boul) / v0.squaredNorm();
+    const Step& r = steps[ir];
+    mt.r_n = -r.v_boul / v0.z();
+    mt.r_t = v0.x() != 0 ? r.vx / v0.x() : 0.0;
+    mt.r_v = std::hypot(r.vx, r.v_boul) / v0.norm();
+    mt.r_e = r.ek / ekb0;
   }
   res.wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-  res.particle_steps_per_s = double(B.size()) * double(w.steps()) / std::max(res.wall, 1e-9);
+  const double impact_wall = std::chrono::duration<double>(Clock::now() - impact0).count();
+  res.particle_steps_per_s = double(B.size()) * double(w.steps()) / std::max(impact_wall, 1e-9);
   return res;
 }
 

@@ -74,7 +74,9 @@ struct ImpactResult {
   ImpactMetrics metrics;
   Series series;
   // What the run was.
-  double dt = 0, time_step_factor = 0, simulated = 0, wall = 0, particle_steps_per_s = 0;
+  double dt = 0, time_step_factor = 0, simulated = 0;
+  double wall = 0;                  // whole run, sample preparation included [s]
+  double particle_steps_per_s = 0;  // impact phase only
   std::uint64_t steps = 0;
   std::size_t grains = 0;
   double length = 0, width = 0;             // the box used (auto domain may cut it)

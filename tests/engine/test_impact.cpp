@@ -1,0 +1,158 @@
+// Boulder impacts (MODEL.md 5.2-5.3): physics of a small 3D case, sample reuse, early stop.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "helpers.h"
+#include "scenes/impact.h"
+#include "scenes/sample_io.h"
+
+using namespace talus;
+
+namespace {
+
+std::string cache_dir() {
+  const std::string d = ::testing::TempDir() + "/talus-impact-cache";
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+ImpactSpec small_case(int dimension, double length, double rb_over_rm, double duration) {
+  ImpactSpec s;
+  s.medium.dimension = dimension;
+  s.medium.length = s.medium.width = length;
+  s.deposition.thickness = 10 * s.medium.mean_radius;  // H = 10 R_m
+  s.boulder.radius = rb_over_rm * s.medium.mean_radius;
+  s.duration = duration;
+  s.threads = 2;
+  return s;
+}
+
+}  // namespace
+
+// R_b = 2 R_m, H = 10 R_m, a 4 m x 4 m box, 0.15 s.
+TEST(Impact, SmallCasePhysics) {
+  SampleStore store(cache_dir());
+  const ImpactSpec spec = small_case(3, 4.0, 2.0, 0.15);
+  const ImpactResult r = run_impact(spec, store);
+  const ImpactMetrics& m = r.metrics;
+  const auto& rows = r.series.rows;
+  ASSERT_GT(rows.size(), 100u);
+  const double M = r.metrics.weight / 9.81, v0 = spec.boulder.speed;
+
+  // Impulse from the recorded series alone: sum of (F_boul - W) x interval = M_b (V_end - V_0).
+  double impulse = 0, t_prev = -r.dt;
+  for (const auto& row : rows) {
+    impulse += (row[1] - m.weight) * (row[0] - t_prev);
+    t_prev = row[0];
+  }
+  const double dv = rows.back()[2] - (-v0);
+  EXPECT_NEAR(impulse / (M * dv), 1.0, 0.01) << "impulse check";
+  EXPECT_LT(m.impulse_error, 0.01);
+
+  // Energy balance relative to the boulder's initial kinetic energy.
+  EXPECT_LT(m.energy_drift, 0.01);
+  std::printf("drift %.3g %%, max F_boul %.4g N at %.4f s, T_imp %.4f s, t_a %.4f s, c %.0f m/s\n",
+              m.energy_drift * 100, m.max_f_boul, m.t_max_f_boul, m.impact_duration,
+              m.wave_arrival, m.wave_speed);
+
+  // Placed just touching: the first contact comes within the first steps, and no force acts
+  // on the boulder before it.
+  EXPECT_GE(m.t_first_contact, 0.0);
+  EXPECT_LE(m.t_first_contact, 3 * r.dt);
+  for (const auto& row : rows) {
+    if (row[0] < m.t_first_contact) {
+      EXPECT_EQ(row[1], 0.0);
+    }
+  }
+  EXPECT_GT(m.max_f_boul, m.weight);
+  EXPECT_GT(m.impact_duration, 0.0);
+  EXPECT_GT(m.max_penetration, 0.0);
+
+  // The bottom feels the impact only after the wave has crossed the layer: no faster than the
+  // fastest signal a chain of the stiffest contacts between the lightest grains can carry,
+  // c_max = 2 r_max sqrt(k_n,max / m_min).
+  const Medium& md = spec.medium;
+  const double kmax = 2 * spec.contact.normal_modulus * md.max_radius() / 2;  // equal large radii
+  const double mmin = test::sphere_mass(md.min_radius(), md.density);
+  const double c_max = 2 * md.max_radius() * std::sqrt(2 * kmax / mmin);
+  ASSERT_GT(m.wave_arrival, 0.0);
+  EXPECT_GT(m.wave_arrival, r.sample_info.height / c_max);
+  EXPECT_GT(m.max_df_bott, 0.0);
+  for (const auto& row : rows) {
+    if (row[0] < m.t_first_contact + m.wave_arrival) {
+      EXPECT_LE(row[5], 0.01 * m.max_df_bott);
+    }
+  }
+  EXPECT_NEAR(m.wave_speed, r.sample_info.height / m.wave_arrival, 1e-9);
+  EXPECT_EQ(m.lateral_ok, (std::min(md.length, md.width) / r.sample_info.height) * m.wave_arrival >
+                              m.impact_duration);
+}
+
+// Two impacts at different locations on one sample: it is prepared once.
+TEST(Impact, SampleIsPreparedOnceForTwoLocations) {
+  SampleStore store;  // memory only
+  ImpactSpec a = small_case(2, 6.0, 2.0, 0.02);
+  ImpactSpec b = a;
+  a.boulder.x = 2.5;
+  b.boulder.x = 3.5;
+  const ImpactResult ra = run_impact(a, store);
+  const ImpactResult rb = run_impact(b, store);
+  EXPECT_EQ(store.prepared(), 1u);
+  EXPECT_FALSE(ra.sample_reused);
+  EXPECT_TRUE(rb.sample_reused);
+  EXPECT_EQ(ra.grains, rb.grains);
+  EXPECT_NE(ra.metrics.max_f_boul, rb.metrics.max_f_boul);  // really another location
+}
+
+// Early stop changes neither the verdict, for any alpha_cri in [0, 0.2], nor the metrics
+// already known when it stops (they come from the same, deterministic, steps).
+struct Case {
+  double rb, h;  // R_b / R_m, H / R_m
+  bool stops;    // expected to stop early
+};
+class EarlyStop : public ::testing::TestWithParam<Case> {};
+
+TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
+  SampleStore store(cache_dir());
+  ImpactSpec full = small_case(2, 8.0, GetParam().rb, 1.2);
+  full.deposition.thickness = GetParam().h * full.medium.mean_radius;
+  full.early_stop = false;
+  ImpactSpec early = full;
+  early.early_stop = true;
+  const ImpactResult f = run_impact(full, store);
+  const ImpactResult e = run_impact(early, store);
+  const ImpactMetrics &mf = f.metrics, &me = e.metrics;
+  std::printf("R_b = %g R_m, H = %g R_m: stopped early %d at %.3f s of %.3f; t' %.3f; bounced %d\n",
+              GetParam().rb, GetParam().h,
+              e.early_stopped, e.simulated, f.simulated, mf.t_prime, mf.bounced);
+  for (double alpha : {0.0, 0.05, 0.1, 0.15, 0.2})
+    EXPECT_EQ(bounces(me.t_prime, me.window_forces, me.weight, alpha),
+              bounces(mf.t_prime, mf.window_forces, mf.weight, alpha))
+        << "alpha_cri " << alpha;
+  EXPECT_EQ(me.max_f_boul, mf.max_f_boul);
+  EXPECT_EQ(me.t_max_f_boul, mf.t_max_f_boul);
+  EXPECT_EQ(me.impact_duration, mf.impact_duration);
+  EXPECT_EQ(me.t_prime, mf.t_prime);
+  EXPECT_EQ(me.rebound_velocity, mf.rebound_velocity);
+  EXPECT_EQ(me.max_df_bott, mf.max_df_bott);
+  EXPECT_LE(e.simulated, f.simulated);
+  EXPECT_FALSE(f.early_stopped);
+  if (GetParam().stops) {
+    EXPECT_TRUE(e.early_stopped);
+    EXPECT_LT(e.simulated, 0.5 * f.simulated);
+  }
+}
+
+// Small boulders that fly off (stopped by the bounce rule) and a large one on a thick layer.
+INSTANTIATE_TEST_SUITE_P(Boulders, EarlyStop,
+                         ::testing::Values(Case{1, 10, true}, Case{3, 10, true}, Case{4, 30, true},
+                                           Case{8, 30, false}));
+
+TEST(Impact, GrainOnBoulderCollisionTime) {
+  for (double rb : {0.2, 2.2}) {
+    const CollisionResult c = grain_on_boulder(Medium{}, Material::impact(), rb);
+    EXPECT_NEAR(c.measured / c.analytic, 1.0, 1e-3);
+    EXPECT_NEAR(c.rebound_ratio, 1.0, 1e-3);  // elastic: leaves as fast as it came
+  }
+}
