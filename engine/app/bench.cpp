@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "energy.h"
+#include "scenes/impact.h"
 #include "scenes/placement.h"
 #include "scenes/sample_io.h"
 #include "world.h"
@@ -103,6 +104,37 @@ int run_bench(const BenchOptions& o) {
                 double(w.bytes()) / double(w.grain_count()));
     std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f\n", threads, rate, wall);
   }
+  return 0;
+}
+
+int run_bench_impact(const BenchOptions& o) {
+  ImpactSpec spec;
+  spec.medium.length = spec.medium.width = o.length;
+  spec.deposition.thickness = o.height;
+  spec.boulder.radius = kBoulderRadius;
+  spec.boulder.speed = kBoulderSpeed;
+  spec.duration = o.duration;
+  spec.early_stop = false;
+  spec.threads = o.threads.empty() ? 0 : o.threads.back();
+  SampleStore store(o.cache);
+  const ImpactResult r = run_impact(spec, store);
+  const ImpactMetrics& m = r.metrics;
+  std::printf("reference impact: %zu grains, H = %.3f m, R_b = %g m at %g m/s, %d threads\n", r.grains,
+              r.sample_info.height, kBoulderRadius, kBoulderSpeed, spec.threads);
+  std::printf("sample: %s\n", r.sample_reused ? "reused from the cache" : "deposited now");
+  std::printf("simulated %.3f s in %llu steps of %.4g s (f = %g): wall %.2f s, %.3g particle-steps/s\n",
+              r.simulated, (unsigned long long)r.steps, r.dt, r.time_step_factor, r.wall,
+              r.particle_steps_per_s);
+  std::printf("max F_boul %.4g N at %.4f s; T_imp %.4f s; max penetration %.3f m\n", m.max_f_boul,
+              m.t_max_f_boul, m.impact_duration, m.max_penetration);
+  std::printf("rebound velocity %.3f m/s; t' %.4f s; R_n %.3f, R_E %.3f\n", m.rebound_velocity,
+              m.t_prime, m.r_n, m.r_e);
+  std::printf("max dF_bott %.4g N (amplification %.3f); wave arrival %.4f s, speed %.0f m/s; "
+              "lateral boundaries %s\n",
+              m.max_df_bott, m.amplification, m.wave_arrival, m.wave_speed,
+              m.lateral_ok ? "late enough" : "too close");
+  std::printf("energy drift %.3f %% of E_kb0; impulse check %.2g\n", m.energy_drift * 100,
+              m.impulse_error);
   return 0;
 }
 

@@ -11,8 +11,11 @@ struct BenchOptions {
   double length = 20, height = 3;
   std::string cache = "var/cache";
   std::string export_dir;  // write the scene for the peers and stop
+  double duration = 0.2;   // bench impact: simulated time
 };
 
 int run_bench(const BenchOptions& options);
+// `bench impact`: the reference scene through run_impact, as a campaign job would run it.
+int run_bench_impact(const BenchOptions& options);
 
 }  // namespace talus

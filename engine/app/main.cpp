@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   b->add_option("--height", bench.height, "layer thickness H [m]")->check(CLI::PositiveNumber);
   b->add_option("--cache", bench.cache, "sample cache directory");
   b->add_option("--export", bench.export_dir, "write grains.txt and scene.json for the peers, then stop");
+  CLI::App* bi = b->add_subcommand("impact", "the full reference impact for its first 0.2 s: wall time, rate, metrics");
+  bi->add_option("--duration", bench.duration, "simulated time [s]")->check(CLI::PositiveNumber);
 
   talus::app::RunOptions run;
   CLI::App* r = app.add_subcommand("run", "run one scene file (schemas/scene.schema.json)");
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
   if (*r) return talus::app::run_scene_file(run);
   if (*w) return talus::app::run_worker(worker);
   try {
+    if (*b && *bi) return talus::run_bench_impact(bench);
     if (*b) return talus::run_bench(bench);
   } catch (const talus::Unstable& e) {
     std::fprintf(stderr, "error unstable: %s\n", e.what());
