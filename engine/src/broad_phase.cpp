@@ -94,16 +94,25 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
   for (std::size_t i = 0; i < n_grid; ++i) rmax = std::max(rmax, B.r[i]);
   bin(B, n_grid, 2 * rmax + skin);
 
-  ContactSet old;
-  std::swap(old, set);
+  // The lists just used become `old` (history to carry); the ones before them are refilled, so
+  // rebuilds reuse their memory instead of allocating it anew.
+  std::swap(spare_, set);
+  const ContactSet& old = spare_;
   const bool history = old.first.size() == n + 1 && old.wall_first.size() == n + 1;
 
-  // Sphere-sphere: count, prefix, fill in place (each body's own slice, so threads never meet).
+  // Sphere-sphere, in one search: each body's candidates into its scratch row (kRow slots; a
+  // rare longer list is searched again), then counted, placed and filled in its own slice.
+  constexpr std::size_t kRow = 48;
+  scratch_.resize(n * kRow);
   count_.assign(n + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = 0;
-    for_each_candidate(B, n_grid, skin, i, [&](std::size_t) { ++k; });
+    std::uint32_t* row = scratch_.data() + i * kRow;
+    for_each_candidate(B, n_grid, skin, i, [&](std::size_t j) {
+      if (k < kRow) row[k] = std::uint32_t(j);
+      ++k;
+    });
     count_[i + 1] = k;
   }
   set.first.assign(n + 1, 0);
@@ -112,7 +121,7 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = set.first[i];
-    for_each_candidate(B, n_grid, skin, i, [&](std::size_t j) {
+    auto add = [&](std::size_t j) {
       Contact& c = set.pairs[k++];
       c = Contact{};
       c.a = std::int32_t(i);
@@ -120,7 +129,13 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
       if (history) carry(old.pairs, old.first[i], old.first[i + 1], c);
       if (c.k.kn == 0)
         c.k = pair_constants(materials[B.material[i]], B.r[i], materials[B.material[j]], B.r[j]);
-    });
+    };
+    if (count_[i + 1] <= kRow) {
+      const std::uint32_t* row = scratch_.data() + i * kRow;
+      for (std::uint32_t q = 0; q < count_[i + 1]; ++q) add(row[q]);
+    } else {
+      for_each_candidate(B, n_grid, skin, i, add);
+    }
   }
   // Reverse index: the pairs in which body i is b, in pair order.
   set.rev_first.assign(n + 1, 0);
@@ -134,11 +149,13 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
 
   // Sphere-wall candidates.
   set.wall_first.assign(n + 1, 0);
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = 0;
     for (const Wall& wall : walls) k += wall.distance(B.x[i]) < B.r[i] + skin;
-    set.wall_first[i + 1] = set.wall_first[i] + k;
+    set.wall_first[i + 1] = k;
   }
+  for (std::size_t i = 0; i < n; ++i) set.wall_first[i + 1] += set.wall_first[i];
   set.walls.resize(set.wall_first[n]);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {

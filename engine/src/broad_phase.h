@@ -47,7 +47,8 @@ class BroadPhase {
   double cell_ = 1;
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_;
-  std::vector<std::uint32_t> count_;
+  std::vector<std::uint32_t> count_, scratch_;
+  ContactSet spare_;  // the lists of the last rebuild (history source), memory for the next
   std::size_t rebuilds_ = 0;
 };
 
