@@ -140,6 +140,15 @@ void World::run(std::uint64_t steps) {
   for (std::uint64_t s = 0; s < steps; ++s) step();
 }
 
+// What a touching contact hands its two bodies: the force on B (A gets the opposite), each
+// body's moment (the shear force's lever arm plus the rolling and twisting moments), and the
+// step's plastic work. ra, rb: the branch lengths r - u_n/2.
+World::Exchange World::exchange(const Contact& c, double ra, double rb) {
+  const Vec3 nxfs = c.n.cross(c.fs);
+  const Vec3 moment = c.moment();
+  return {c.force(), -ra * nxfs - moment, moment - rb * nxfs, c.work_s, c.work_b, c.work_t};
+}
+
 // Contact forces: every contact from its two bodies' state alone, so contacts are independent
 // and the result does not depend on the thread count.
 void World::compute_contacts() {
@@ -150,6 +159,11 @@ void World::compute_contacts() {
   const double* r = bodies_.r.data();
   double worst = 0;
   std::vector<Contact>& pairs = contacts_.pairs;
+  std::vector<Contact>& wc = contacts_.walls;
+  pair_out_.resize(pairs.size());
+  wall_out_.resize(wc.size());
+  pair_live_.resize(pairs.size());
+  wall_live_.resize(wc.size());
 #pragma omp parallel num_threads(active_threads_) reduction(max : worst)
   {
 #pragma omp for schedule(static) nowait
@@ -161,6 +175,8 @@ void World::compute_contacts() {
       const double d2 = d.squaredNorm();
       if (d2 >= reach * reach || d2 == 0) {
         if (c.state) c.release();
+        pair_live_[p] = c.state;
+        if (c.state) pair_out_[p] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), c.work_s, c.work_b, c.work_t};
         continue;
       }
       const double dist = std::sqrt(d2);
@@ -172,9 +188,10 @@ void World::compute_contacts() {
       m.dtheta = (w[b] - w[a]) * dt;
       m.spin = 0.5 * dt * (w[a] + w[b]).dot(m.n);
       apply_contact_law(c, m, dt);
+      pair_out_[p] = exchange(c, ra, rb);
+      pair_live_[p] = c.state;
       worst = std::max(worst, m.un / std::min(r[a], r[b]));
     }
-    std::vector<Contact>& wc = contacts_.walls;
 #pragma omp for schedule(static)
     for (std::size_t k = 0; k < wc.size(); ++k) {
       Contact& c = wc[k];
@@ -183,6 +200,8 @@ void World::compute_contacts() {
       const double un = r[i] - wall.distance(x[i]);
       if (un <= 0) {
         if (c.state) c.release();
+        wall_live_[k] = c.state;
+        if (c.state) wall_out_[k] = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), c.work_s, c.work_b, c.work_t};
         continue;
       }
       ContactMotion m;
@@ -192,6 +211,8 @@ void World::compute_contacts() {
       m.dtheta = w[i] * dt;
       m.spin = 0.5 * dt * w[i].dot(m.n);
       apply_contact_law(c, m, dt);
+      wall_out_[k] = exchange(c, 0.0, r[i] - 0.5 * un);
+      wall_live_[k] = c.state;
       worst = std::max(worst, un / r[i]);
     }
   }
@@ -215,36 +236,27 @@ void World::integrate() {
   for (std::size_t i = 0; i < B.size(); ++i) {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     double ws = 0, wb = 0, wt = 0;
-    const double ri = B.r[i];
     for (std::uint32_t p = cs.first[i]; p < cs.first[i + 1]; ++p) {  // i is A
-      const Contact& c = cs.pairs[p];
-      if (!c.touching()) {
-        if (c.state) { ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t; }
-        continue;
-      }
-      F -= c.force();
-      T -= (ri - 0.5 * c.un) * c.n.cross(c.fs) + c.moment();
-      ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t;
+      if (!pair_live_[p]) continue;
+      const Exchange& e = pair_out_[p];
+      F -= e.f;
+      T += e.ta;
+      ws += 0.5 * e.ws; wb += 0.5 * e.wb; wt += 0.5 * e.wt;
     }
     for (std::uint32_t k = cs.rev_first[i]; k < cs.rev_first[i + 1]; ++k) {  // i is B
-      const Contact& c = cs.pairs[cs.rev[k]];
-      if (!c.touching()) {
-        if (c.state) { ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t; }
-        continue;
-      }
-      F += c.force();
-      T += c.moment() - (ri - 0.5 * c.un) * c.n.cross(c.fs);
-      ws += 0.5 * c.work_s; wb += 0.5 * c.work_b; wt += 0.5 * c.work_t;
+      const std::uint32_t p = cs.rev[k];
+      if (!pair_live_[p]) continue;
+      const Exchange& e = pair_out_[p];
+      F += e.f;
+      T += e.tb;
+      ws += 0.5 * e.ws; wb += 0.5 * e.wb; wt += 0.5 * e.wt;
     }
     for (std::uint32_t k = cs.wall_first[i]; k < cs.wall_first[i + 1]; ++k) {  // i is B
-      const Contact& c = cs.walls[k];
-      if (!c.touching()) {
-        if (c.state) { ws += c.work_s; wb += c.work_b; wt += c.work_t; }
-        continue;
-      }
-      F += c.force();
-      T += c.moment() - (ri - 0.5 * c.un) * c.n.cross(c.fs);
-      ws += c.work_s; wb += c.work_b; wt += c.work_t;
+      if (!wall_live_[k]) continue;
+      const Exchange& e = wall_out_[k];
+      F += e.f;
+      T += e.tb;
+      ws += e.ws; wb += e.wb; wt += e.wt;
     }
     B.f[i] = F;
     B.t[i] = T;
@@ -307,8 +319,9 @@ std::size_t World::bytes() const {
   const std::size_t per_body = 5 * sizeof(Vec3) + 4 * sizeof(double) + sizeof(std::uint16_t) +
                                2 * sizeof(std::uint8_t) + sizeof(B.dissipated[0]) +
                                sizeof(Vec3) /* rebuild reference */ + 3 * sizeof(std::uint32_t);
-  return B.size() * per_body + contacts_.pairs.capacity() * (sizeof(Contact) + sizeof(std::uint32_t)) +
-         contacts_.walls.capacity() * sizeof(Contact);
+  const std::size_t per_pair = sizeof(Contact) + sizeof(Exchange) + 1 + sizeof(std::uint32_t);
+  return B.size() * per_body + contacts_.pairs.capacity() * per_pair +
+         contacts_.walls.capacity() * (sizeof(Contact) + sizeof(Exchange) + 1);
 }
 
 }  // namespace talus

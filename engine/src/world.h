@@ -76,6 +76,11 @@ class World {
   void compute_contacts();
   void integrate();
   void raise_unstable() const;
+  struct Exchange {
+    Vec3 f, ta, tb;
+    double ws, wb, wt;
+  };
+  static Exchange exchange(const Contact& c, double ra, double rb);
   void structure_changed();
 
   Settings settings_;
@@ -86,6 +91,10 @@ class World {
   std::size_t n_grains_ = 0;
   std::vector<Wall> walls_;
   ContactSet contacts_;
+  // Per-step results of the contacts, written by the contact pass, read by the body pass: the
+  // bodies then gather compact records instead of whole contacts (live: the contact's state).
+  std::vector<Exchange> pair_out_, wall_out_;
+  std::vector<std::uint8_t> pair_live_, wall_live_;
   BroadPhase broad_;
   bool lists_stale_ = true;
   double max_disp_ = 0;
