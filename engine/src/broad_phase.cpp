@@ -94,15 +94,15 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
   for (std::size_t i = 0; i < n_grid; ++i) rmax = std::max(rmax, B.r[i]);
   bin(B, n_grid, 2 * rmax + skin);
 
-  // The lists just used become `old` (history to carry); the ones before them are refilled, so
-  // rebuilds reuse their memory instead of allocating it anew.
-  std::swap(spare_, set);
-  const ContactSet& old = spare_;
+  // The lists just used become `old`, the history to carry; freed when the new ones stand (the
+  // memory is twice the lists only while rebuilding).
+  ContactSet old;
+  std::swap(old, set);
   const bool history = old.first.size() == n + 1 && old.wall_first.size() == n + 1;
 
   // Sphere-sphere, in one search: each body's candidates into its scratch row (kRow slots; a
   // rare longer list is searched again), then counted, placed and filled in its own slice.
-  constexpr std::size_t kRow = 48;
+  constexpr std::size_t kRow = 32;
   scratch_.resize(n * kRow);
   count_.assign(n + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
@@ -173,6 +173,13 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
     }
   }
   ref_ = B.x;
+}
+
+std::size_t BroadPhase::bytes() const {
+  const auto u32 = sizeof(std::uint32_t);
+  return ref_.capacity() * sizeof(Vec3) +
+         (cell_of_.capacity() + cell_start_.capacity() + cell_items_.capacity() + count_.capacity() +
+          scratch_.capacity()) * u32;
 }
 
 }  // namespace talus

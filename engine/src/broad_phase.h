@@ -34,6 +34,8 @@ class BroadPhase {
   // Positions at the last rebuild (the step loop measures displacements against them).
   const std::vector<Vec3>& reference() const { return ref_; }
   std::size_t rebuilds() const { return rebuilds_; }
+  // Memory held by the search itself: grid, scratch rows, reference positions.
+  std::size_t bytes() const;
 
  private:
   void bin(const Bodies& bodies, std::size_t n_grid, double cell);
@@ -48,7 +50,6 @@ class BroadPhase {
   int nx_ = 1, ny_ = 1, nz_ = 1;
   std::vector<std::uint32_t> cell_of_, cell_start_, cell_items_;
   std::vector<std::uint32_t> count_, scratch_;
-  ContactSet spare_;  // the lists of the last rebuild (history source), memory for the next
   std::size_t rebuilds_ = 0;
 };
 

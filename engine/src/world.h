@@ -68,7 +68,7 @@ class World {
   double time() const { return time_; }
   std::uint64_t steps() const { return steps_; }
   std::size_t rebuilds() const { return broad_.rebuilds(); }
-  // Memory held by bodies and contacts [bytes].
+  // Memory held by bodies, contacts, step records and the neighbour search [bytes].
   std::size_t bytes() const;
 
  private:
