@@ -147,8 +147,33 @@ double surface_height(const Medium& m, const std::vector<Vec3>& x, const std::ve
   return n ? sum / n : 0.0;
 }
 
+namespace {
+// Interleaves the bits of three 10-bit cell coordinates (a Morton, or Z-order, code).
+std::uint32_t morton(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
+  auto spread = [](std::uint32_t v) {
+    v &= 0x3ff;
+    v = (v | (v << 16)) & 0x030000ff;
+    v = (v | (v << 8)) & 0x0300f00f;
+    v = (v | (v << 4)) & 0x030c30c3;
+    v = (v | (v << 2)) & 0x09249249;
+    return v;
+  };
+  return spread(x) | (spread(y) << 1) | (spread(z) << 2);
+}
+}  // namespace
+
 void add_sample(World& world, const Sample& s, std::uint16_t material) {
-  for (std::size_t i = 0; i < s.size(); ++i) world.add_grain(s.x[i], s.r[i], material);
+  // Grains enter in Z-order of cells of one grain diameter, so that neighbours in space are
+  // neighbours in memory (the step loop then reads its bodies and contacts in cache order).
+  // The order is a function of the sample alone: runs stay reproducible.
+  const double cell = 2 * s.medium.max_radius();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> order(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto c = [&](double v) { return std::uint32_t(std::clamp(v / cell, 0.0, 1023.0)); };
+    order[i] = {morton(c(s.x[i].x()), c(s.x[i].y()), c(s.x[i].z())), std::uint32_t(i)};
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [code, i] : order) world.add_grain(s.x[i], s.r[i], material);
   world.add_box(s.medium.length, s.medium.width, material);
 }
 
