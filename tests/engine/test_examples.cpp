@@ -255,7 +255,7 @@ TEST(SceneSchema, MappingToTheEngine) {
     "run": {"duration": 1.5, "series_interval": 0.001, "threads": 2},
     "criteria": {"alpha_cri": 0.1, "window": 0.04},
     "fidelity": {"time_step_factor": 0.1, "early_stop": false, "domain": "auto", "domain_margin": 2,
-                 "energy_tolerance": 0.05},
+                 "energy_tolerance": 0.07},
     "deposition": {"damping": 0.2, "settle_ratio": 0.01, "max_time": 10}
   })"));
   const ImpactSpec& x = s.spec;
@@ -289,7 +289,7 @@ TEST(SceneSchema, MappingToTheEngine) {
   EXPECT_FALSE(x.early_stop);
   EXPECT_TRUE(x.auto_domain);
   EXPECT_EQ(x.domain_margin, 2);
-  EXPECT_EQ(x.energy_tolerance, 0.05);
+  EXPECT_EQ(x.energy_tolerance, 0.07);
   EXPECT_EQ(x.deposition.damping, 0.2);
   EXPECT_EQ(x.deposition.settle_ratio, 0.01);
   EXPECT_EQ(x.deposition.max_time, 10);

@@ -37,7 +37,7 @@ struct ImpactSpec {
   bool early_stop = true;             // stop once the verdict can no longer change
   bool auto_domain = false;           // cut the box to the wave criterion's extent
   double domain_margin = 1.5;         // auto domain: factor on the wave-criterion extent
-  double energy_tolerance = 0.1;      // energy drift / boulder's initial kinetic energy
+  double energy_tolerance = 0.05;     // energy drift / boulder's initial kinetic energy
   int threads = 0;
 };
 
