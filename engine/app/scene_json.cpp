@@ -614,6 +614,7 @@ json run_info_json(const ImpactResult& r) {
           {"early_stopped", r.early_stopped},
           {"early_stop_rule", r.early_stop_rule},
           {"auto_domain", r.auto_domain},
+          {"domain_attempts", r.domain_attempts},
           {"sample", sample_json(r.sample_info, r.sample_reused)}};
 }
 

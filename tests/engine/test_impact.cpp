@@ -156,3 +156,29 @@ TEST(Impact, GrainOnBoulderCollisionTime) {
     EXPECT_NEAR(c.rebound_ratio, 1.0, 1e-3);  // elastic: leaves as fast as it came
   }
 }
+
+// fidelity.domain = "auto": a box cut to the wave criterion's extent passes the lateral check,
+// holds fewer grains than the fixed box, and gives the fixed box's verdict and peak force.
+TEST(Impact, AutoDomainIsSmallerAndAgrees) {
+  SampleStore store(cache_dir());
+  ImpactSpec fixed = small_case(2, 30.0, 2.0, 0.3);
+  fixed.early_stop = false;
+  ImpactSpec automatic = fixed;
+  automatic.auto_domain = true;
+  const ImpactResult f = run_impact(fixed, store);
+  const ImpactResult a = run_impact(automatic, store);
+  std::printf("auto domain: L = %.2f m of %.2f (%d attempt%s), %zu of %zu grains; lateral %d/%d; "
+              "max F_boul %.4g vs %.4g N\n",
+              a.length, f.length, a.domain_attempts, a.domain_attempts > 1 ? "s" : "", a.grains,
+              f.grains, a.metrics.lateral_ok, f.metrics.lateral_ok, a.metrics.max_f_boul,
+              f.metrics.max_f_boul);
+  EXPECT_TRUE(a.auto_domain);
+  EXPECT_FALSE(f.auto_domain);
+  EXPECT_TRUE(a.metrics.lateral_ok);
+  EXPECT_LT(a.length, 0.7 * f.length);
+  EXPECT_LT(a.grains, f.grains);
+  for (double alpha : {0.0, 0.1, 0.2})
+    EXPECT_EQ(bounces(a.metrics.t_prime, a.metrics.window_forces, a.metrics.weight, alpha),
+              bounces(f.metrics.t_prime, f.metrics.window_forces, f.metrics.weight, alpha));
+  EXPECT_NEAR(a.metrics.max_f_boul / f.metrics.max_f_boul, 1.0, 0.1);
+}

@@ -88,18 +88,17 @@ const std::vector<std::string>& Series::columns() {
   return c;
 }
 
-ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
-                        const std::function<void(const Progress&)>& progress,
-                        const std::atomic<bool>* cancel) {
+namespace {
+
+// One impact on a prepared sample, in the sample's own box.
+ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused,
+                       const std::function<void(const Progress&)>& progress,
+                       const std::atomic<bool>* cancel) {
   const auto wall0 = Clock::now();
   ImpactResult res;
-  const Medium& m = spec.medium;
+  res.sample_reused = reused;
+  const Medium& m = sample.medium;
   const bool planar = m.dimension == 2;
-  if (spec.boulder.radius <= 0) throw std::invalid_argument("boulder/radius: must be positive");
-  if (spec.auto_domain)
-    throw std::invalid_argument("fidelity/domain: \"auto\" is not available yet; use \"fixed\"");
-
-  const Sample& sample = samples.get(m, spec.deposition, &res.sample_reused);
   const auto impact0 = Clock::now();  // rates and progress count the impact phase only
   res.sample_info = sample;
   res.sample_info.x.clear();
@@ -310,6 +309,79 @@ ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
   const double impact_wall = std::chrono::duration<double>(Clock::now() - impact0).count();
   res.particle_steps_per_s = double(B.size()) * double(w.steps()) / std::max(impact_wall, 1e-9);
   return res;
+}
+
+// The part of a sample inside a square (2D: a segment) of side L centred on (cx, cy): grains
+// lying wholly inside, shifted so the new box starts at 0; its walls stand at the cut.
+Sample crop(const Sample& s, double cx, double cy, double L) {
+  Sample c = s;
+  c.x.clear();
+  c.r.clear();
+  const bool planar = s.medium.dimension == 2;
+  const double x0 = cx - L / 2, y0 = planar ? 0.0 : cy - L / 2;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vec3& p = s.x[i];
+    const double r = s.r[i];
+    if (p.x() - r < x0 || p.x() + r > x0 + L) continue;
+    if (!planar && (p.y() - r < y0 || p.y() + r > y0 + L)) continue;
+    c.x.push_back(p - Vec3(x0, y0, 0));
+    c.r.push_back(r);
+  }
+  c.medium.length = L;
+  if (!planar) c.medium.width = L;
+  return c;
+}
+
+}  // namespace
+
+// Automatic lateral extent (fidelity.domain = "auto"): the smallest box that passes the lateral
+// boundary check of MODEL.md 5.2, (L/H) t_a > T_imp, i.e. L > c T_imp, with a margin:
+//  - first guess L = margin x c x T, with c = sqrt(E_n / rho_g) (within 20 % of the wave speeds
+//    measured on the default medium) and T = 1.6 pi sqrt(M_b / k_n) (k_n of a boulder-grain
+//    contact of R_m; the measured T_imp of R_b = 2 R_m and of the 1.17 m reference boulder);
+//  - when a run fails the check, again with L = max(1.5 L, margin x H T_imp / t_a) from what
+//    it measured; the whole sample's box is the upper bound (then the run is the fixed one).
+ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
+                        const std::function<void(const Progress&)>& progress,
+                        const std::atomic<bool>* cancel) {
+  if (spec.boulder.radius <= 0) throw std::invalid_argument("boulder/radius: must be positive");
+  bool reused = false;
+  const Sample& sample = samples.get(spec.medium, spec.deposition, &reused);
+  if (!spec.auto_domain) return impact_on(spec, sample, reused, progress, cancel);
+
+  const Medium& m = spec.medium;
+  const bool planar = m.dimension == 2;
+  const double full = planar ? m.length : std::min(m.length, m.width);
+  const double cx = spec.boulder.x >= 0 ? spec.boulder.x : m.length / 2;
+  const double cy = planar ? 0.0 : (spec.boulder.y >= 0 ? spec.boulder.y : m.width / 2);
+  // Room for the box around the location inside the sample.
+  const double room = 2 * std::min({cx, m.length - cx, planar ? full : cy, planar ? full : m.width - cy});
+  const double R = spec.boulder.radius;
+  const double mass = spec.boulder.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  const double kn = pair_constants(spec.contact, m.mean_radius, spec.contact, R).kn;
+  const double c = std::sqrt(spec.contact.normal_modulus / m.density);
+  double L = spec.domain_margin * c * 1.6 * std::numbers::pi * std::sqrt(mass / kn);
+  L = std::max(L, 2 * R + 10 * m.mean_radius);
+  for (int attempt = 1;; ++attempt) {
+    if (L >= room) {
+      ImpactResult r = impact_on(spec, sample, reused, progress, cancel);
+      r.auto_domain = true;
+      r.domain_attempts = attempt;
+      return r;
+    }
+    ImpactSpec local = spec;
+    local.boulder.x = L / 2;
+    local.boulder.y = planar ? -1 : L / 2;
+    ImpactResult r = impact_on(local, crop(sample, cx, cy, L), reused, progress, cancel);
+    r.auto_domain = true;
+    r.domain_attempts = attempt;
+    if (r.metrics.lateral_ok) return r;
+    double need = 1.5 * L;
+    if (r.metrics.wave_arrival > 0 && r.metrics.impact_duration > 0)
+      need = std::max(need, spec.domain_margin * r.sample_info.height * r.metrics.impact_duration /
+                                r.metrics.wave_arrival);
+    L = need;
+  }
 }
 
 CollisionResult grain_on_boulder(const Medium& m, const Material& contact, double boulder_radius) {

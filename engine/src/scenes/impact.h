@@ -35,7 +35,7 @@ struct ImpactSpec {
   double window = 0.05;               // t_w [s]
   // "Model no more than the scene needs" (each reported when used):
   bool early_stop = true;             // stop once the verdict can no longer change
-  bool auto_domain = false;           // cut the box to the wave criterion's extent
+  bool auto_domain = false;           // cut the box to the wave criterion's extent (impact.cpp)
   double domain_margin = 1.5;         // auto domain: factor on the wave-criterion extent
   double energy_tolerance = 0.05;     // energy drift / boulder's initial kinetic energy
   int threads = 0;
@@ -81,6 +81,7 @@ struct ImpactResult {
   std::size_t grains = 0;
   double length = 0, width = 0;             // the box used (auto domain may cut it)
   bool early_stopped = false, auto_domain = false;
+  int domain_attempts = 0;                  // auto domain: boxes tried (the last one is this run)
   std::string early_stop_rule;
   Sample sample_info;                       // porosity, H, ... (positions dropped)
   bool sample_reused = false;
