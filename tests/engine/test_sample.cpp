@@ -37,6 +37,22 @@ TEST_P(Deposition, LayerOfRequestedThicknessAndPlausiblePorosity) {
     EXPECT_LT(s.porosity, 0.25);
   }
   EXPECT_GT(s.coordination, 3.0);
+  // A flat free surface: probed on a grid of vertical lines 2 R_m apart away from the walls
+  // (the highest sphere point above each), every probe lies within a grain diameter of the
+  // measured height.
+  const double step = 2 * m.mean_radius, edge = 2 * m.max_radius();
+  for (double px = edge; px <= m.length - edge; px += step)
+    for (double py = (m.dimension == 2 ? 0.0 : edge); py <= (m.dimension == 2 ? 0.0 : m.width - edge);
+         py += step) {
+      double h = 0;
+      for (std::size_t i = 0; i < s.size(); ++i) {
+        const double dx = s.x[i].x() - px, dy = s.x[i].y() - py;
+        const double d2 = s.r[i] * s.r[i] - dx * dx - dy * dy;
+        if (d2 > 0) h = std::max(h, s.x[i].z() + std::sqrt(d2));
+      }
+      EXPECT_NEAR(h, s.height, 2 * m.max_radius()) << "probe at " << px << ", " << py;
+      if (m.dimension == 2) break;
+    }
   for (std::size_t i = 0; i < s.size(); ++i) {
     ASSERT_GE(s.x[i].z(), s.r[i] * 0.9);
     ASSERT_LE(s.x[i].z() + s.r[i], o.thickness + 1e-9 + 2 * m.max_radius());
