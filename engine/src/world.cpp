@@ -306,11 +306,12 @@ void World::raise_unstable() const {
     msg << bad_bodies_ << " bodies with non-finite or runaway velocity (> " << settings_.max_speed
         << " m/s)";
     if (i < bodies_.size()) msg << ", first body " << i << " |v| = " << bodies_.v[i].norm() << " m/s";
+    msg << "; the time step is probably too large for the stiffnesses";
   } else {
     msg << "overlap reached " << worst_overlap_ << " of the smaller radius (limit "
-        << settings_.max_overlap << ")";
+        << settings_.max_overlap << "): the contacts are too soft for these loads, or the step "
+           "too large";
   }
-  msg << "; the time step is probably too large for the stiffnesses";
   throw Unstable(msg.str());
 }
 

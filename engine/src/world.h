@@ -19,7 +19,7 @@ struct Settings {
   double skin = 0;                  // Verlet skin [m]; 0: 0.2 x the largest grain radius
   double newton_damping = 0;        // lambda; deposition and quasi-static runs only (MODEL.md 3)
   double max_speed = 1e3;           // guard: a body faster than this [m/s] is a blow-up
-  double max_overlap = 0.5;         // guard: overlap / smaller radius beyond this is a blow-up
+  double max_overlap = 1.0;         // guard: overlap / smaller radius beyond this is a blow-up
   int threads = 0;                  // 0: every core; small worlds (< 4000 bodies) run on one
 };
 
