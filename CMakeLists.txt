@@ -23,3 +23,14 @@ enable_testing()
 
 add_subdirectory(engine)
 add_subdirectory(tests)
+
+# --- talusd (orchestrator/, api/): the daemon of SERVICE.md ---
+find_package(SQLite3 REQUIRED)                 # libsqlite3-dev (CMake's FindSQLite3)
+find_package(ZLIB REQUIRED)                    # zlib1g-dev: compressed series in the store
+find_package(spdlog REQUIRED)                  # libspdlog-dev
+find_package(Boost 1.74 REQUIRED)              # libboost-math-dev: header-only Boost.Math
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # libcpp-httplib-dev ships only a .pc
+add_subdirectory(orchestrator)
+add_subdirectory(api)

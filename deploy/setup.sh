@@ -5,9 +5,11 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config
-  libsqlite3-dev nlohmann-json3-dev libcpp-httplib-dev libeigen3-dev libspdlog-dev
+  libsqlite3-dev zlib1g-dev nlohmann-json3-dev libcpp-httplib-dev libeigen3-dev libspdlog-dev
   libvalijson-dev libboost-math-dev libcli11-dev libgtest-dev libomp-dev
+  libjs-chart.js   # the dashboard's charts, served by talusd
   python3
+  chromium         # the dashboard's end-to-end test (headless)
 )
 PACKAGES+=("$@")   # callers may ask for more (e.g. yade liggghts for the peer benchmark)
 

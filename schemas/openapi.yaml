@@ -107,6 +107,11 @@ paths:
       summary: The dashboard (HTML page polling the API).
       responses:
         "200": { description: HTML page, content: { text/html: {} } }
+  /assets/chart.min.js:
+    get:
+      summary: Chart.js for the dashboard (Debian's libjs-chart.js; a stub comment when it is not installed).
+      responses:
+        "200": { description: JavaScript, content: { text/javascript: {} } }
   /healthz:
     get:
       summary: Liveness, with worker and store summary.
@@ -169,7 +174,7 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/cancel:
     post:
-      summary: "Cancel: stop scheduling; queued jobs are cancelled, running ones get a cancel."
+      summary: "Cancel: stop scheduling; queued jobs are cancelled, running ones get a cancel (a campaign with nothing left to run stays completed)."
       security: [{ bearer: [] }]
       parameters:
         - $ref: "#/components/parameters/CampaignId"

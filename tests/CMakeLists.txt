@@ -24,3 +24,22 @@ target_compile_definitions(protocol_tests PRIVATE
   TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")
 add_dependencies(protocol_tests talus-engine)
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# talusd: orchestrator, API and daemon tests (tests/daemon/CMakeLists.txt).
+add_subdirectory(daemon)
+
+# End to end, as a user would: the README's run command on a reduced campaign (talusd on a
+# spare port, stopped at the end), and the dashboard in headless Chromium.
+add_test(NAME MainJob.RunCommandOnReducedCampaign
+         COMMAND ${CMAKE_COMMAND} -E env BUILD_DIR=${CMAKE_BINARY_DIR} TALUS_STOP=1 TALUS_PORT=18563
+                 TALUS_DATA=${CMAKE_BINARY_DIR}/e2e-run
+                 TALUS_CAMPAIGN=${PROJECT_SOURCE_DIR}/schemas/examples/campaigns/campaign-2d-tiny.json
+                 bash ${PROJECT_SOURCE_DIR}/deploy/run.sh)
+set_tests_properties(MainJob.RunCommandOnReducedCampaign PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+                     PASS_REGULAR_EXPRESSION "bouncing occurrence diagram")
+add_test(NAME Dashboard.EndToEndInChromium
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/e2e/dashboard.sh $<TARGET_FILE:talusd>
+                 $<TARGET_FILE:talus-engine>
+                 ${PROJECT_SOURCE_DIR}/schemas/examples/campaigns/campaign-2d-tiny.json
+                 ${CMAKE_BINARY_DIR}/artifacts)
+set_tests_properties(Dashboard.EndToEndInChromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

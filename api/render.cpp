@@ -1,0 +1,221 @@
+#include "render.h"
+
+#include <fstream>
+#include <iterator>
+
+#include "dashboard_html.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace talus::api {
+
+using nlohmann::json;
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t') out += ' ';
+        else out += c;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::string num(double v, const char* f = "%g") {
+  char b[40];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string px(double v) { return num(v, "%.1f"); }
+
+// Axis range around grid values: half a (smallest) step beyond the extremes.
+struct Axis {
+  double lo, hi;
+  double pixel_lo, pixel_hi;
+  double operator()(double v) const {
+    return pixel_lo + (v - lo) / (hi - lo) * (pixel_hi - pixel_lo);
+  }
+};
+
+Axis axis_for(const std::vector<double>& values, double p0, double p1) {
+  double lo = values.empty() ? 0 : values.front(), hi = values.empty() ? 1 : values.back();
+  double step = hi - lo;
+  for (std::size_t i = 1; i < values.size(); ++i) step = std::min(step, values[i] - values[i - 1]);
+  if (!(step > 0)) step = std::max(1.0, std::fabs(lo) * 0.2);
+  return {lo - step / 2, hi + step / 2, p0, p1};
+}
+
+}  // namespace
+
+std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std::string& name) {
+  const double W = 720, H = 560, left = 80, right = 190, top = 78, bottom = 70;
+  const Axis x = axis_for(d.radii, left, W - right);
+  const Axis y = axis_for(d.thicknesses, H - bottom, top);
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 "
+    << W << " " << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  const std::string title = "Bouncing occurrence diagram: " + (name.empty() ? id : name + " (" + id + ")");
+  s << "<title>" << xml_escape(title) << "</title>\n";
+  s << "<text x=\"" << left << "\" y=\"24\" font-size=\"16\" font-weight=\"bold\">" << xml_escape(title)
+    << "</text>\n";
+  s << "<text x=\"" << left << "\" y=\"44\">criteria: alpha_cri = " << num(d.criteria.alpha_cri)
+    << " (local: min window force &lt;= alpha_cri W), p_cri = " << num(d.criteria.p_cri)
+    << " (case: n/N &gt;= p_cri)</text>\n";
+  std::string status;
+  if (d.incomplete.empty()) {
+    status = "complete: all " + std::to_string(d.cases.size()) + " cases";
+  } else {
+    status = std::to_string(d.incomplete.size()) + " of " + std::to_string(d.cases.size()) +
+             " cases incomplete (verdicts from the locations done so far): case";
+    status += d.incomplete.size() > 1 ? "s " : " ";
+    for (std::size_t i = 0; i < d.incomplete.size() && i < 20; ++i)
+      status += (i ? ", " : "") + std::to_string(d.incomplete[i]);
+    if (d.incomplete.size() > 20) status += ", ...";
+  }
+  s << "<text x=\"" << left << "\" y=\"62\" fill=\"" << (d.incomplete.empty() ? "#333" : "#b35900") << "\">"
+    << xml_escape(status) << "</text>\n";
+
+  // Frame, grid lines and ticks.
+  s << "<rect x=\"" << px(x.pixel_lo) << "\" y=\"" << px(y.pixel_hi) << "\" width=\"" << px(x.pixel_hi - x.pixel_lo)
+    << "\" height=\"" << px(y.pixel_lo - y.pixel_hi) << "\" fill=\"none\" stroke=\"#333\"/>\n";
+  for (double v : d.radii) {
+    s << "<line x1=\"" << px(x(v)) << "\" y1=\"" << px(y.pixel_hi) << "\" x2=\"" << px(x(v)) << "\" y2=\""
+      << px(y.pixel_lo) << "\" stroke=\"#eee\"/>\n";
+    s << "<text x=\"" << px(x(v)) << "\" y=\"" << px(y.pixel_lo + 18) << "\" text-anchor=\"middle\">" << num(v)
+      << "</text>\n";
+  }
+  for (double v : d.thicknesses) {
+    s << "<line x1=\"" << px(x.pixel_lo) << "\" y1=\"" << px(y(v)) << "\" x2=\"" << px(x.pixel_hi) << "\" y2=\""
+      << px(y(v)) << "\" stroke=\"#eee\"/>\n";
+    s << "<text x=\"" << px(x.pixel_lo - 8) << "\" y=\"" << px(y(v) + 4) << "\" text-anchor=\"end\">" << num(v)
+      << "</text>\n";
+  }
+  s << "<text x=\"" << px((x.pixel_lo + x.pixel_hi) / 2) << "\" y=\"" << px(H - 24)
+    << "\" text-anchor=\"middle\" font-size=\"14\">boulder radius R_b / R_m</text>\n";
+  s << "<text transform=\"translate(24 " << px((y.pixel_lo + y.pixel_hi) / 2)
+    << ") rotate(-90)\" text-anchor=\"middle\" font-size=\"14\">layer thickness H / R_m</text>\n";
+
+  // Boundary: through the midpoints between the last bouncing and the first non-bouncing H of
+  // each radius; "above" / "below" drawn at the edge of the plot.
+  std::vector<std::pair<double, double>> pts;
+  for (const orch::BoundaryPoint& b : d.boundary) {
+    double h;
+    if (b.kind == "between") h = *b.thickness_rm;
+    else if (b.kind == "above") h = y.hi;
+    else if (b.kind == "below") h = y.lo;
+    else continue;
+    pts.push_back({x(b.radius_rm), y(h)});
+  }
+  if (!pts.empty()) {
+    s << "<polyline fill=\"none\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\" points=\"";
+    for (auto& [px_, py_] : pts) s << px(px_) << "," << px(py_) << " ";
+    s << "\"><title>regime boundary</title></polyline>\n";
+  }
+
+  // Marks.
+  const double r = std::clamp(std::min((x.pixel_hi - x.pixel_lo) / (2.5 * double(std::max<std::size_t>(1, d.radii.size()))),
+                                       (y.pixel_lo - y.pixel_hi) / (2.5 * double(std::max<std::size_t>(1, d.thicknesses.size())))),
+                              4.0, 14.0);
+  for (const orch::CaseResult& c : d.cases) {
+    const double cx = x(c.spec.radius_rm), cy = y(c.spec.thickness_rm);
+    const std::string tip = "case " + std::to_string(c.spec.index) + ": R_b/R_m = " + num(c.spec.radius_rm) +
+                            ", H/R_m = " + num(c.spec.thickness_rm) + ", " + std::to_string(c.bounced) + "/" +
+                            std::to_string(c.done) + " locations bounce" +
+                            (c.complete ? "" : " (" + std::to_string(c.done) + " of " + std::to_string(c.locations) + " done)");
+    const std::string opacity = c.complete ? "1" : "0.45";
+    s << "<g opacity=\"" << opacity << "\"><title>" << xml_escape(tip) << "</title>";
+    if (!c.bounce) {
+      s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r * 0.8)
+        << "\" fill=\"none\" stroke=\"#999\" stroke-dasharray=\"3 2\"/>";
+      s << "<text x=\"" << px(cx) << "\" y=\"" << px(cy + 4) << "\" text-anchor=\"middle\" fill=\"#999\">?</text>";
+    } else if (*c.bounce) {
+      s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r) << "\" fill=\"#d7301f\"/>";
+    } else {
+      s << "<rect x=\"" << px(cx - r) << "\" y=\"" << px(cy - r) << "\" width=\"" << px(2 * r) << "\" height=\""
+        << px(2 * r) << "\" fill=\"none\" stroke=\"#2166ac\" stroke-width=\"2.5\"/>";
+    }
+    s << "</g>\n";
+  }
+
+  // Legend.
+  const double lx = W - right + 24, ly = top + 10;
+  s << "<circle cx=\"" << lx << "\" cy=\"" << ly << "\" r=\"7\" fill=\"#d7301f\"/><text x=\"" << lx + 14 << "\" y=\""
+    << ly + 4 << "\">bounce</text>\n";
+  s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 18 << "\" width=\"14\" height=\"14\" fill=\"none\" stroke=\"#2166ac\" "
+       "stroke-width=\"2.5\"/><text x=\""
+    << lx + 14 << "\" y=\"" << ly + 29 << "\">no bounce</text>\n";
+  s << "<circle cx=\"" << lx << "\" cy=\"" << ly + 50 << "\" r=\"6\" fill=\"none\" stroke=\"#999\" "
+       "stroke-dasharray=\"3 2\"/><text x=\""
+    << lx + 14 << "\" y=\"" << ly + 54 << "\">no result yet</text>\n";
+  s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 68 << "\" width=\"14\" height=\"14\" fill=\"#d7301f\" "
+       "opacity=\"0.45\"/><text x=\""
+    << lx + 14 << "\" y=\"" << ly + 79 << "\">partial case</text>\n";
+  s << "<line x1=\"" << lx - 8 << "\" y1=\"" << ly + 100 << "\" x2=\"" << lx + 8 << "\" y2=\"" << ly + 100
+    << "\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\"/><text x=\"" << lx + 14 << "\" y=\""
+    << ly + 104 << "\">boundary</text>\n";
+  s << "</svg>\n";
+  return s.str();
+}
+
+std::string csv_table(const std::vector<std::string>& columns, const json& rows) {
+  auto cell = [](const json& v) -> std::string {
+    if (v.is_null()) return "";
+    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+    if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
+    if (v.is_number()) {
+      const double d = v.get<double>();
+      if (!std::isfinite(d)) return "";
+      char b[40];
+      std::snprintf(b, sizeof b, "%.10g", d);
+      return b;
+    }
+    const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+  };
+  std::string out;
+  for (std::size_t i = 0; i < columns.size(); ++i) out += (i ? "," : "") + columns[i];
+  out += "\n";
+  for (const json& row : rows) {
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      if (i) out += ",";
+      if (row.is_array()) out += i < row.size() ? cell(row[i]) : "";
+      else out += row.contains(columns[i]) ? cell(row[columns[i]]) : "";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+const std::string& dashboard_html() {
+  static const std::string page = embedded::kDashboard;
+  return page;
+}
+
+const std::string& chart_js() {
+  static const std::string script = [] {
+    std::ifstream in(TALUS_CHARTJS_PATH, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    // Without Chart.js the page still works: `Chart` stays undefined and it says so.
+    return text.empty() ? std::string("/* Chart.js is not installed (libjs-chart.js) */\n") : text;
+  }();
+  return script;
+}
+
+}  // namespace talus::api

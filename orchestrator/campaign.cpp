@@ -1,0 +1,201 @@
+// GCC 12 reports false -Wrestrict positives in std::string code (GCC bug 105329); silence that one
+// diagnostic for this file only, before any header.
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wrestrict"
+#endif
+#include "campaign.h"
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "talusd_assets.h"  // generated from schemas/ by orchestrator/CMakeLists.txt
+
+namespace talus::orch {
+
+namespace {
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+std::string text_of(const std::vector<Violation>& v) { return app::violations_text(v); }
+
+}  // namespace
+
+InvalidCampaign::InvalidCampaign(std::vector<Violation> v)
+    : std::invalid_argument("invalid campaign: " + text_of(v)), violations_(std::move(v)) {}
+
+const std::string& campaign_schema_text() {
+  static const std::string text = assets::kCampaignSchema;
+  return text;
+}
+
+const app::JsonSchema& campaign_schema() {
+  static const app::JsonSchema schema(campaign_schema_text());
+  return schema;
+}
+
+std::string hash_text(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+
+json with_defaults(const json& document, const json& schema) {
+  json out = document;
+  if (!out.is_object() || !schema.is_object()) return out;
+  auto props = schema.find("properties");
+  if (props == schema.end() || !props->is_object()) return out;
+  for (auto it = props->begin(); it != props->end(); ++it) {
+    const json& sub = it.value();
+    if (!out.contains(it.key())) {
+      if (sub.contains("default")) out[it.key()] = sub["default"];
+      else continue;
+    }
+    if (out[it.key()].is_object() && sub.contains("properties"))
+      out[it.key()] = with_defaults(out[it.key()], sub);
+  }
+  return out;
+}
+
+namespace {
+
+// The spec with defaults (only called on specs the schema accepted).
+Plan expand(const json& spec) {
+  Plan p;
+  p.normalized = with_defaults(spec, campaign_schema().document());
+  const json& n = p.normalized;
+  p.hash = hash_text(n.dump());
+  p.dimension = n["dimension"].get<int>();
+  const json& m = n["medium"];
+  const double L = m["length"].get<double>(), W = m["width"].get<double>();
+  const double area = n["locations"]["area"].get<double>();
+  const int a = n["locations"]["per_side"].get<int>();
+  auto coordinate = [&](double centre, int i) {
+    return a == 1 ? centre : centre - area / 2 + area * double(i) / double(a - 1);
+  };
+  if (p.dimension == 2) {
+    for (int i = 0; i < a; ++i) p.locations.push_back({i, coordinate(L / 2, i), 0.0});
+  } else {
+    for (int iy = 0; iy < a; ++iy)
+      for (int ix = 0; ix < a; ++ix)
+        p.locations.push_back({iy * a + ix, coordinate(L / 2, ix), coordinate(W / 2, iy)});
+  }
+  // A sample is determined by the dimension, the medium (box, law, seed) and the thickness;
+  // deposition options are the engine's defaults for every campaign.
+  json medium = m;
+  if (p.dimension == 2) medium.erase("width");
+  int index = 0;
+  for (const json& rb : n["grid"]["boulder_radius_rm"])
+    for (const json& h : n["grid"]["thickness_rm"]) {
+      CaseSpec c;
+      c.index = index++;
+      c.radius_rm = rb.get<double>();
+      c.thickness_rm = h.get<double>();
+      const json key = {{"dimension", p.dimension}, {"medium", medium}, {"thickness_rm", c.thickness_rm}};
+      c.sample = "s" + hash_text(key.dump());
+      p.cases.push_back(std::move(c));
+    }
+  return p;
+}
+
+// Where in the campaign a violation of one of its scenes comes from.
+std::string campaign_pointer(const std::string& scene_pointer, const json& spec, const CaseSpec& c) {
+  auto index_of = [&](const char* list, double v) {
+    const json& a = spec["grid"][list];
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].get<double>() == v) return std::to_string(i);
+    return std::string("0");
+  };
+  if (scene_pointer == "/medium/thickness_rm")
+    return "/grid/thickness_rm/" + index_of("thickness_rm", c.thickness_rm);
+  if (scene_pointer == "/boulder/radius_rm")
+    return "/grid/boulder_radius_rm/" + index_of("boulder_radius_rm", c.radius_rm);
+  if (scene_pointer == "/boulder/x" || scene_pointer == "/boulder/y") return "/locations/area";
+  if (scene_pointer == "/kind" || scene_pointer == "/name") return "";
+  return scene_pointer;  // /medium/..., /contact/..., /run/..., /criteria/..., /fidelity/...
+}
+
+}  // namespace
+
+std::vector<Violation> campaign_violations(const json& spec, const Limits& limits) {
+  std::vector<Violation> v = campaign_schema().validate(spec);
+  if (!v.empty() || !spec.is_object()) return v;
+
+  const Plan p = expand(spec);
+  const json& n = p.normalized;
+  std::set<std::pair<std::string, std::string>> seen;
+  auto add = [&](const std::string& pointer, const std::string& message) {
+    if (seen.insert({pointer, message}).second) v.push_back({pointer, message});
+  };
+
+  const int a = n["locations"]["per_side"].get<int>();
+  if (a > 1 && !(n["locations"]["area"].get<double>() > 0))
+    add("/locations/area", "must be > 0 when per_side > 1 (the locations would coincide)");
+  const std::size_t total = p.jobs();
+  if (total > limits.max_jobs)
+    add("/grid", std::to_string(p.cases.size()) + " cases x " + std::to_string(p.locations.size()) +
+                     " locations = " + std::to_string(total) + " jobs, more than the limit of " +
+                     std::to_string(limits.max_jobs) + " per campaign");
+  if (!v.empty()) return v;
+
+  // The engine's checks on the scenes that bound the campaign: every radius at the two extreme
+  // locations (the boulder must stay inside the box), every thickness once.
+  std::vector<std::pair<const CaseSpec*, const LocationSpec*>> probes;
+  const std::size_t nh = n["grid"]["thickness_rm"].size();
+  for (std::size_t i = 0; i < p.cases.size(); i += nh) {
+    probes.push_back({&p.cases[i], &p.locations.front()});
+    probes.push_back({&p.cases[i], &p.locations.back()});
+  }
+  for (std::size_t j = 0; j < nh; ++j) probes.push_back({&p.cases[j], &p.locations[p.locations.size() / 2]});
+  for (const auto& [c, l] : probes) {
+    const json scene = job_scene(p, *c, *l);
+    for (const Violation& sv : app::scene_violations(scene)) {
+      std::string message = sv.message;
+      if (sv.pointer == "/boulder/x" || sv.pointer == "/boulder/y")
+        message = "the impact locations (side " + fmt(n["locations"]["area"].get<double>()) +
+                  " m around the centre) must keep the boulder R_b = " + fmt(c->radius_rm) +
+                  " R_m inside the box: " + sv.message;
+      if (sv.pointer == "/medium/thickness_rm") message = "H/R_m = " + fmt(c->thickness_rm) + ": " + message;
+      if (sv.pointer == "/boulder/radius_rm") message = "R_b/R_m = " + fmt(c->radius_rm) + ": " + message;
+      add(campaign_pointer(sv.pointer, spec, *c), message);
+    }
+  }
+  return v;
+}
+
+Plan plan_campaign(const json& spec, const Limits& limits) {
+  std::vector<Violation> v = campaign_violations(spec, limits);
+  if (!v.empty()) throw InvalidCampaign(std::move(v));
+  return expand(spec);
+}
+
+json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
+  const json& n = p.normalized;
+  json medium = n["medium"];
+  medium["thickness_rm"] = c.thickness_rm;
+  json boulder = n["boulder"];
+  boulder["radius_rm"] = c.radius_rm;
+  boulder["x"] = l.x;
+  if (p.dimension == 3) boulder["y"] = l.y;
+  return {{"name", n["name"].get<std::string>() + " case " + std::to_string(c.index) + " location " +
+                       std::to_string(l.index)},
+          {"kind", "impact"},
+          {"dimension", p.dimension},
+          {"medium", medium},
+          {"contact", n["contact"]},
+          {"boulder", boulder},
+          {"run", n["run"]},
+          {"criteria", {{"alpha_cri", n["criteria"]["alpha_cri"]}, {"window", n["criteria"]["window"]}}},
+          {"fidelity", n["fidelity"]}};
+}
+
+}  // namespace talus::orch

@@ -1,0 +1,72 @@
+// Campaign specs (SERVICE.md "Campaign spec", schemas/campaign.schema.json): validation (the
+// JSON Schema through valijson, then semantic checks, each violation with its JSON pointer),
+// normalization (every default filled in), and expansion into cases and jobs whose scenes are
+// those of schemas/scene.schema.json.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "scene_json.h"  // talus::app::Violation, JsonSchema
+
+namespace talus::orch {
+
+using app::Violation;
+using nlohmann::json;
+
+struct Limits {
+  std::size_t max_jobs = 20000;  // jobs of one campaign at most (cases x locations)
+};
+
+class InvalidCampaign : public std::invalid_argument {
+ public:
+  explicit InvalidCampaign(std::vector<Violation> v);
+  const std::vector<Violation>& violations() const { return violations_; }
+
+ private:
+  std::vector<Violation> violations_;
+};
+
+struct CaseSpec {
+  int index = 0;           // row-major: radius outer, thickness inner (the order of the lists)
+  double radius_rm = 0;    // R_b / R_m
+  double thickness_rm = 0; // H / R_m
+  std::string sample;      // key of the sample the case runs on
+};
+
+struct LocationSpec {
+  int index = 0;  // 3D: iy * a + ix
+  double x = 0, y = 0;
+};
+
+struct Plan {
+  json normalized;
+  std::string hash;    // of the normalized spec (16 hex digits)
+  int dimension = 3;
+  std::vector<CaseSpec> cases;
+  std::vector<LocationSpec> locations;
+  std::size_t jobs() const { return cases.size() * locations.size(); }
+};
+
+const std::string& campaign_schema_text();
+const app::JsonSchema& campaign_schema();
+
+// The document with every default of the schema filled in (objects missing or partial).
+json with_defaults(const json& document, const json& schema);
+
+// Every violation: schema first, then (when the schema accepted the spec) the semantic checks,
+// including the engine's own scene checks on the expanded scenes, mapped back to the campaign's
+// pointers (e.g. /grid/thickness_rm/2).
+std::vector<Violation> campaign_violations(const json& spec, const Limits& limits);
+
+// Validates (throws InvalidCampaign) and expands.
+Plan plan_campaign(const json& spec, const Limits& limits);
+
+// The impact scene of one job (schemas/scene.schema.json).
+json job_scene(const Plan& plan, const CaseSpec& c, const LocationSpec& l);
+
+// FNV-1a 64 of a string, 16 hex digits.
+std::string hash_text(const std::string& text);
+
+}  // namespace talus::orch

@@ -1,0 +1,30 @@
+# talusd tests: unit tests of the orchestrator and API pieces (fast), and integration tests that
+# start the built talusd (with the built talus-engine) on an ephemeral port.
+include(GoogleTest)
+
+add_executable(daemon_unit_tests
+  test_stats.cpp
+  test_campaign.cpp
+  test_store.cpp
+  test_aggregate.cpp
+  test_api.cpp
+)
+target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator GTest::gtest_main)
+target_compile_definitions(daemon_unit_tests PRIVATE
+  TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TALUS_STATS_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/stats_vectors.json")
+gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS daemon)
+
+add_executable(daemon_integration_tests test_daemon.cpp)
+# cpp-httplib (the client) through talus_api: this directory is configured before the top-level
+# pkg_check_modules(HTTPLIB) that defines PkgConfig::HTTPLIB.
+target_link_libraries(daemon_integration_tests PRIVATE talus_api nlohmann_json::nlohmann_json
+                      GTest::gtest_main Threads::Threads)
+target_compile_definitions(daemon_integration_tests PRIVATE
+  TALUSD="$<TARGET_FILE:talusd>"
+  TALUS_ENGINE="$<TARGET_FILE:talus-engine>"
+  TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(daemon_integration_tests talusd talus-engine)
+# Each test runs its own daemon with two workers: run them one at a time (2-core machines).
+gtest_discover_tests(daemon_integration_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE LABELS daemon)

@@ -1,0 +1,177 @@
+// Aggregation from stored results: local / global bouncing for any criteria (MODEL.md 5.3), the
+// diagram with its boundary, CSV and SVG renderings, per-case statistics.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "aggregate.h"
+#include "render.h"
+
+using nlohmann::json;
+using namespace talus::orch;
+
+namespace {
+
+json metrics(double t_prime, std::vector<double> windows, double weight = 100, double fmax = 1e6) {
+  return {{"t_prime", t_prime}, {"window_forces", windows}, {"weight", weight}, {"max_f_boul", fmax},
+          {"impact_duration", -1.0}, {"rebound_velocity", 3.0}};
+}
+
+JobRow job(int case_index, int location, JobState state, json m = nullptr) {
+  JobRow j;
+  j.id = "c1-" + std::to_string(case_index) + "-" + std::to_string(location);
+  j.campaign = "c1";
+  j.case_index = case_index;
+  j.location = location;
+  j.state = state;
+  j.metrics = std::move(m);
+  return j;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+}  // namespace
+
+TEST(Bouncing, LocalCriterion) {
+  EXPECT_TRUE(local_bounce(metrics(0.01, {50, 15}), 0.2));   // min 15 <= 0.2 x 100
+  EXPECT_FALSE(local_bounce(metrics(0.01, {50, 25}), 0.2));  // 25 > 20
+  EXPECT_TRUE(local_bounce(metrics(0.01, {50, 25}), 0.25));  // any alpha_cri, no rerun
+  EXPECT_TRUE(local_bounce(metrics(0.01, {20}), 0.2));       // equality bounces
+  EXPECT_FALSE(local_bounce(metrics(-1, {0}), 0.2));         // V_boul never positive
+  EXPECT_FALSE(local_bounce(metrics(0.01, {}), 0.2));        // no window
+  json m = metrics(0.01, {50});
+  m["window_forces"].push_back(nullptr);  // a non-finite average is ignored
+  EXPECT_FALSE(local_bounce(m, 0.2));
+  m["window_forces"].push_back(-3.0);
+  EXPECT_TRUE(local_bounce(m, 0.0));
+  EXPECT_FALSE(local_bounce(json(nullptr), 0.2));
+  EXPECT_FALSE(local_bounce(json{{"t_prime", 0.1}}, 0.2));
+}
+
+TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
+  // Radii 1, 2 (outer) x thicknesses 10, 20, 30 (inner); 4 locations per case.
+  std::vector<CaseSpec> cases;
+  int k = 0;
+  for (double rb : {1.0, 2.0})
+    for (double h : {10.0, 20.0, 30.0}) cases.push_back({k++, rb, h, "s"});
+  std::vector<JobRow> jobs;
+  auto bounce = [](bool b) { return b ? metrics(0.01, {10}) : metrics(0.01, {90}); };
+  // R_b = 1: bounces everywhere (boundary above).
+  for (int c = 0; c < 3; ++c)
+    for (int l = 0; l < 4; ++l) jobs.push_back(job(c, l, JobState::done, bounce(true)));
+  // R_b = 2: H = 10 bounces 3/4, H = 20 bounces 1/4, H = 30 only 2 done (0 bounce), 1 queued, 1 failed.
+  for (int l = 0; l < 4; ++l) jobs.push_back(job(3, l, JobState::done, bounce(l < 3)));
+  for (int l = 0; l < 4; ++l) jobs.push_back(job(4, l, JobState::done, bounce(l < 1)));
+  jobs.push_back(job(5, 0, JobState::done, bounce(false)));
+  jobs.push_back(job(5, 1, JobState::done, bounce(false)));
+  jobs.push_back(job(5, 2, JobState::queued));
+  jobs.push_back(job(5, 3, JobState::failed));
+
+  const Diagram d = diagram(cases, 4, jobs, {0.2, 0.6});
+  ASSERT_EQ(d.cases.size(), 6u);
+  EXPECT_EQ(d.radii, (std::vector<double>{1, 2}));
+  EXPECT_EQ(d.thicknesses, (std::vector<double>{10, 20, 30}));
+  EXPECT_TRUE(*d.cases[0].bounce);
+  EXPECT_DOUBLE_EQ(d.cases[3].fraction, 0.75);
+  EXPECT_TRUE(*d.cases[3].bounce);
+  EXPECT_FALSE(*d.cases[4].bounce);
+  EXPECT_EQ(d.cases[5].done, 2);
+  EXPECT_EQ(d.cases[5].failed, 1);
+  EXPECT_FALSE(d.cases[5].complete);
+  EXPECT_FALSE(*d.cases[5].bounce);
+  EXPECT_TRUE(d.cases[5].decided);  // 0 of 3 with one pending cannot reach 0.6
+  EXPECT_EQ(d.incomplete, std::vector<int>{5});
+  ASSERT_EQ(d.boundary.size(), 2u);
+  EXPECT_EQ(d.boundary[0].kind, "above");
+  EXPECT_EQ(d.boundary[1].kind, "between");
+  EXPECT_DOUBLE_EQ(*d.boundary[1].thickness_rm, 15);
+  EXPECT_TRUE(d.boundary[1].monotonic);
+
+  // Other criteria, same data, no rerun: p_cri 0.8 makes (2, 10) not bounce -> boundary below.
+  const Diagram strict = diagram(cases, 4, jobs, {0.2, 0.8});
+  EXPECT_FALSE(*strict.cases[3].bounce);
+  EXPECT_EQ(strict.boundary[1].kind, "below");
+  // alpha_cri 0.95 makes every location bounce.
+  const Diagram loose = diagram(cases, 4, jobs, {0.95, 0.6});
+  for (const auto& c : loose.cases) EXPECT_TRUE(*c.bounce);
+
+  const json j = diagram_json(d);
+  EXPECT_EQ(j["criteria"]["alpha_cri"], 0.2);
+  EXPECT_EQ(j["cases"][3]["bounced"], 3);
+  EXPECT_EQ(j["cases"][3]["n"], 4);
+  EXPECT_EQ(j["cases"][3]["verdict"], "bounce");
+  EXPECT_EQ(j["cases"][5]["pending"], 1);
+  EXPECT_EQ(j["complete"], false);
+  EXPECT_EQ(j["incomplete_cases"], json({5}));
+  EXPECT_EQ(j["boundary"][1]["thickness_rm"], 15);
+
+  const std::string csv = diagram_csv(d);
+  EXPECT_EQ(count(csv, "\n"), 7u);
+  EXPECT_NE(csv.find("3,2,10,4,4,3,0.75,bounce,true"), std::string::npos) << csv;
+
+  const std::string svg = talus::api::diagram_svg(d, "c1", "a <b> & c");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_NE(svg.find("alpha_cri = 0.2"), std::string::npos);
+  EXPECT_NE(svg.find("p_cri = 0.6"), std::string::npos);
+  EXPECT_NE(svg.find("a &lt;b&gt; &amp; c"), std::string::npos);
+  EXPECT_EQ(svg.find("a <b>"), std::string::npos);
+  EXPECT_NE(svg.find("1 of 6 cases incomplete"), std::string::npos);
+  EXPECT_NE(svg.find("R_b / R_m"), std::string::npos);
+  EXPECT_NE(svg.find("H / R_m"), std::string::npos);
+  EXPECT_NE(svg.find("<polyline"), std::string::npos);
+  // Marks: 4 bounce circles (+1 legend), 2 no-bounce squares (+1 legend and the frame and the
+  // partial-case legend swatch).
+  EXPECT_EQ(count(svg, "fill=\"#d7301f\"/>"), 4u + 1u);
+  EXPECT_EQ(count(svg, "stroke=\"#2166ac\" stroke-width=\"2.5\"/>"), 2u + 1u);
+  // Tags balance (a cheap well-formedness check).
+  EXPECT_EQ(count(svg, "<g "), count(svg, "</g>"));
+  EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
+}
+
+TEST(Bouncing, NonMonotonicColumnIsFlagged) {
+  std::vector<CaseSpec> cases = {{0, 1, 10, "s"}, {1, 1, 20, "s"}, {2, 1, 30, "s"}};
+  std::vector<JobRow> jobs = {job(0, 0, JobState::done, metrics(0.01, {0})),
+                              job(1, 0, JobState::done, metrics(0.01, {99})),
+                              job(2, 0, JobState::done, metrics(0.01, {0}))};
+  const Diagram d = diagram(cases, 1, jobs, {0.2, 0.6});
+  EXPECT_EQ(d.boundary[0].kind, "between");
+  EXPECT_DOUBLE_EQ(*d.boundary[0].thickness_rm, 15);
+  EXPECT_FALSE(d.boundary[0].monotonic);
+  const Diagram none = diagram(cases, 1, {}, {0.2, 0.6});
+  EXPECT_EQ(none.boundary[0].kind, "unknown");
+  EXPECT_FALSE(none.cases[0].bounce);
+  EXPECT_EQ(none.incomplete.size(), 3u);
+}
+
+TEST(CaseStats, ValuesSkipUndefinedAndUnfinished) {
+  std::vector<JobRow> jobs = {job(0, 0, JobState::done, metrics(0.01, {0}, 100, 1.0)),
+                              job(0, 1, JobState::done, metrics(0.01, {0}, 100, 3.0)),
+                              job(0, 2, JobState::failed), job(1, 0, JobState::done, metrics(0.01, {0}, 100, 7.0))};
+  EXPECT_EQ(case_values(jobs, 0, "max_f_boul"), (std::vector<double>{1.0, 3.0}));
+  EXPECT_TRUE(case_values(jobs, 0, "impact_duration").empty());  // -1: undefined
+  const Summary s = case_summary(jobs, 0, "max_f_boul");
+  EXPECT_EQ(s.n, 2u);
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.sd, std::sqrt(2.0));
+  EXPECT_TRUE(is_metric("rebound_velocity"));
+  EXPECT_FALSE(is_metric("window_forces"));
+  EXPECT_FALSE(is_metric("drop table"));
+
+  const std::vector<double> a = {1, 2, 3, 4, 5}, b = {2, 3, 4, 5, 6, 7};
+  const json j = stats_json(a, &b, 0.95);
+  EXPECT_EQ(j["n"], 5);
+  EXPECT_DOUBLE_EQ(j["mean"].get<double>(), 3.0);
+  EXPECT_TRUE(j["shapiro_wilk"]["w"].is_number());
+  EXPECT_EQ(j["difference"]["dof"], 4.0);
+  EXPECT_DOUBLE_EQ(j["difference"]["difference"].get<double>(), -1.5);
+  EXPECT_EQ(j["difference"]["zero_inside"], true);
+  const std::vector<double> two = {1, 2};
+  const json k = stats_json(two, nullptr, 0.95);
+  EXPECT_TRUE(k["shapiro_wilk"]["w"].is_null());
+  EXPECT_NE(k["shapiro_wilk"]["note"].get<std::string>().find("at least 3"), std::string::npos);
+}

@@ -1,0 +1,263 @@
+// The HTTP API in process (a Store, no worker pool): the OpenAPI document against the registered
+// routes, errors, and the renderings over synthetic stored results.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "server.h"
+#include "store.h"
+#include "talusd_assets.h"
+
+#include <httplib.h>  // after the engine headers (its <resolv.h> defines _res, which Eigen uses)
+
+using nlohmann::json;
+using namespace talus;
+namespace fs = std::filesystem;
+
+namespace {
+
+// paths -> methods of an OpenAPI YAML document written the way schemas/openapi.yaml is: path
+// keys indented 2 under `paths:`, operations indented 4.
+std::map<std::string, std::set<std::string>> openapi_operations(const std::string& yaml) {
+  std::map<std::string, std::set<std::string>> out;
+  std::istringstream in(yaml);
+  std::string line, current;
+  bool in_paths = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("paths:", 0) == 0) {
+      in_paths = true;
+      continue;
+    }
+    if (!in_paths) continue;
+    if (!line.empty() && line[0] != ' ' && line[0] != '#') break;  // next top-level key
+    if (line.rfind("  /", 0) == 0 && line.back() == ':') {
+      current = line.substr(2, line.size() - 3);
+      out[current];
+    } else if (line.rfind("    ", 0) == 0 && line.size() > 4 && line[4] != ' ' && !current.empty()) {
+      const std::string key = line.substr(4, line.find(':') - 4);
+      for (const char* m : {"get", "post", "put", "delete", "patch"})
+        if (key == m) {
+          std::string up = key;
+          for (char& c : up) c = char(std::toupper(static_cast<unsigned char>(c)));
+          out[current].insert(up);
+        }
+    }
+  }
+  return out;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-api-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+class InProcess {
+ public:
+  explicit InProcess(const std::string& name, api::ApiOptions o = {})
+      : store_(fresh_dir(name) + "/talus.db"), api_(store_, nullptr, o) {
+    api_.install(server_);
+    port_ = server_.bind_to_any_port("127.0.0.1");
+    thread_ = std::thread([this] { server_.listen_after_bind(); });
+    while (!server_.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ~InProcess() {
+    server_.stop();
+    thread_.join();
+  }
+  httplib::Client client() const { return httplib::Client("127.0.0.1", port_); }
+  orch::Store& store() { return store_; }
+  api::Api& api() { return api_; }
+
+ private:
+  orch::Store store_;
+  api::Api api_;
+  httplib::Server server_;
+  int port_ = 0;
+  std::thread thread_;
+};
+
+json body(const httplib::Result& r) { return json::parse(r->body); }
+
+}  // namespace
+
+TEST(OpenApi, DocumentsExactlyTheRegisteredRoutes) {
+  // The served document is the compiled-in copy of schemas/openapi.yaml.
+  std::ifstream f(fs::path(TALUS_SOURCE_DIR) / "schemas" / "openapi.yaml");
+  std::stringstream text;
+  text << f.rdbuf();
+  EXPECT_EQ(text.str(), assets::kOpenApi);
+  const auto documented = openapi_operations(text.str());
+  ASSERT_GE(documented.size(), 10u);
+
+  orch::Store store(fresh_dir("openapi") + "/talus.db");
+  api::Api a(store, nullptr, {});
+  std::map<std::string, std::set<std::string>> registered;
+  for (const auto& r : a.routes()) registered[r.path].insert(r.method);
+  for (const auto& [path, methods] : registered) {
+    ASSERT_TRUE(documented.count(path)) << path << " is served but not in openapi.yaml";
+    EXPECT_EQ(documented.at(path), methods) << path;
+  }
+  for (const auto& [path, methods] : documented)
+    EXPECT_TRUE(registered.count(path)) << path << " is in openapi.yaml but not served";
+  // SERVICE.md's table.
+  for (const char* p : {"/v1/campaigns", "/v1/campaigns/{id}", "/v1/campaigns/{id}/cancel", "/v1/campaigns/{id}/diagram",
+                        "/v1/campaigns/{id}/cases", "/v1/campaigns/{id}/cases/{case}/locations",
+                        "/v1/campaigns/{id}/cases/{case}/stats", "/v1/jobs/{id}", "/v1/jobs/{id}/series", "/healthz",
+                        "/metrics", "/"})
+    EXPECT_TRUE(registered.count(p)) << p;
+}
+
+TEST(OpenApi, ServedAtItsRoute) {
+  InProcess s("served");
+  auto c = s.client();
+  auto r = c.Get("/openapi.yaml");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(r->body, assets::kOpenApi);
+}
+
+TEST(Api, ErrorsAreJson) {
+  api::ApiOptions o;
+  o.token = "sesame";
+  o.max_body = 1000;
+  InProcess s("errors", o);
+  auto c = s.client();
+  auto expect_error = [&](const httplib::Result& r, int status, const std::string& code, const std::string& fragment) {
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, status) << r->body;
+    const json b = body(r);
+    ASSERT_TRUE(b.contains("error")) << r->body;
+    EXPECT_EQ(b["error"]["code"], code) << r->body;
+    EXPECT_NE(b["error"]["message"].get<std::string>().find(fragment), std::string::npos) << r->body;
+    EXPECT_TRUE(b["error"]["details"].is_object());
+  };
+  expect_error(c.Get("/v2/nothing"), 404, "not_found", "/v2/nothing");
+  expect_error(c.Delete("/v1/campaigns"), 405, "method_not_allowed", "DELETE");
+  auto r = c.Put("/v1/jobs/c1-0-0", "{}", "application/json");
+  expect_error(r, 405, "method_not_allowed", "GET");
+  EXPECT_EQ(r->get_header_value("Allow"), "GET");
+  expect_error(c.Post("/v1/campaigns", "{}", "application/json"), 401, "unauthorized", "bearer token");
+  httplib::Headers bad = {{"Authorization", "Bearer wrong"}};
+  expect_error(c.Post("/v1/campaigns", bad, "{}", "application/json"), 401, "unauthorized", "invalid");
+  httplib::Headers good = {{"Authorization", "Bearer sesame"}};
+  expect_error(c.Post("/v1/campaigns", good, std::string(2000, ' '), "application/json"), 413, "payload_too_large", "larger");
+  expect_error(c.Post("/v1/campaigns", good, "{}", "text/plain"), 415, "unsupported_media_type", "application/json");
+  expect_error(c.Post("/v1/campaigns", good, "{\"grid\":", "application/json"), 400, "invalid_json", "not JSON");
+  expect_error(c.Post("/v1/campaigns", good, "{}", "application/json"), 422, "invalid_campaign", "/grid");
+  expect_error(c.Get("/v1/campaigns/c1"), 404, "not_found", "c1");
+  expect_error(c.Get("/v1/campaigns/x1"), 400, "invalid_id", "x1");
+  expect_error(c.Get("/v1/campaigns?colour=1"), 400, "invalid_parameter", "colour");
+  expect_error(c.Get("/v1/jobs/c1-0"), 400, "invalid_id", "c1-0");
+  EXPECT_TRUE(s.store().campaigns().empty());
+  // GETs need no token.
+  r = c.Get("/v1/campaigns");
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->status, 200);
+  EXPECT_EQ(body(r)["campaigns"], json::array());
+}
+
+TEST(Api, RendersStoredResults) {
+  InProcess s("render");
+  auto c = s.client();
+  const json spec = {{"name", "render"},
+                     {"dimension", 2},
+                     {"medium", {{"length", 4}}},
+                     {"grid", {{"boulder_radius_rm", {1, 2}}, {"thickness_rm", {8}}}},
+                     {"locations", {{"area", 1.0}, {"per_side", 3}}},
+                     {"run", {{"duration", 0.1}}}};
+  auto r = c.Post("/v1/campaigns", spec.dump(), "application/json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 201) << r->body;
+  EXPECT_EQ(body(r)["id"], "c1");
+  EXPECT_EQ(body(r)["jobs"], 6);
+  EXPECT_EQ(r->get_header_value("Location"), "/v1/campaigns/c1");
+  // The same spec again: the existing campaign.
+  r = c.Post("/v1/campaigns", spec.dump(), "application/json; charset=utf-8");
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(body(r)["created"], false);
+  EXPECT_EQ(body(r)["id"], "c1");
+
+  // Results by hand: case 0 bounces at 2 of 3 locations, case 1 at none; one job of case 1 is left.
+  const json series = {{"columns", {"t", "F_boul"}}, {"rows", {{0.0, 1.0}, {0.001, 2.0}}}};
+  orch::Store& st = s.store();
+  for (int i = 0; i < 5; ++i) {
+    auto cl = st.claim("w0", "", {}, orch::now_seconds());
+    ASSERT_TRUE(cl);
+    const bool bounce = cl->job == "c1-0-0" || cl->job == "c1-0-1";
+    const json m = {{"t_prime", 0.01}, {"window_forces", {bounce ? 1.0 : 9.0}}, {"weight", 10.0},
+                    {"max_f_boul", 1000.0 * (i + 1)}, {"rebound_velocity", 2.0}, {"impact_duration", 0.01},
+                    {"max_penetration", 0.1}};
+    ASSERT_TRUE(st.complete(cl->job, cl->attempt, m, {{"wall", 1.0}, {"steps", 10}, {"grains", 5}}, series, orch::now_seconds()));
+  }
+  r = c.Get("/v1/campaigns/c1/diagram");
+  ASSERT_EQ(r->status, 200) << r->body;
+  json d = body(r);
+  EXPECT_EQ(d["cases"][0]["bounced"], 2);
+  EXPECT_EQ(d["cases"][0]["verdict"], "bounce");
+  EXPECT_EQ(d["cases"][1]["n"], 2);
+  EXPECT_EQ(d["cases"][1]["verdict"], "no_bounce");
+  EXPECT_EQ(d["incomplete_cases"], json({1}));
+  r = c.Get("/v1/campaigns/c1/diagram?p_cri=0.7");
+  EXPECT_EQ(body(r)["cases"][0]["verdict"], "no_bounce");
+  r = c.Get("/v1/campaigns/c1/diagram?alpha_cri=1");
+  EXPECT_EQ(body(r)["cases"][1]["verdict"], "bounce");
+  r = c.Get("/v1/campaigns/c1/diagram?format=csv");
+  EXPECT_EQ(r->get_header_value("Content-Type").rfind("text/csv", 0), 0u);
+  r = c.Get("/v1/campaigns/c1/diagram?format=svg");
+  EXPECT_EQ(r->get_header_value("Content-Type"), "image/svg+xml");
+  EXPECT_NE(r->body.find("1 of 2 cases incomplete"), std::string::npos);
+  r = c.Get("/v1/campaigns/c1/diagram?format=png");
+  EXPECT_EQ(r->status, 400);
+  r = c.Get("/v1/campaigns/c1/diagram?alpha_cri=2");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_NE(body(r)["error"]["message"].get<std::string>().find("alpha_cri"), std::string::npos);
+
+  r = c.Get("/v1/campaigns/c1/cases");
+  json cases = body(r)["cases"];
+  ASSERT_EQ(cases.size(), 2u);
+  EXPECT_EQ(cases[0]["metrics"]["max_f_boul"]["n"], 3);
+  r = c.Get("/v1/campaigns/c1/cases/0/locations");
+  json locs = body(r)["locations"];
+  ASSERT_EQ(locs.size(), 3u);
+  EXPECT_EQ(locs[0]["bounced"], true);
+  EXPECT_EQ(locs[2]["bounced"], false);
+  EXPECT_DOUBLE_EQ(locs[1]["x"].get<double>(), 2.0);
+  r = c.Get("/v1/campaigns/c1/cases/2/locations");
+  EXPECT_EQ(r->status, 404);
+  r = c.Get("/v1/campaigns/c1/cases/0/stats?metric=max_f_boul&reference=1");
+  ASSERT_EQ(r->status, 200) << r->body;
+  json stats = body(r);
+  EXPECT_EQ(stats["n"], 3);
+  EXPECT_EQ(stats["reference"]["n"], 2);
+  EXPECT_EQ(stats["difference"]["dof"], 1.0);
+  r = c.Get("/v1/campaigns/c1/cases/0/stats?metric=nope");
+  EXPECT_EQ(r->status, 400);
+  r = c.Get("/v1/campaigns/c1/cases/0/stats?reference=c9/0");
+  EXPECT_EQ(r->status, 404);
+
+  r = c.Get("/v1/jobs/c1-0-0/series?format=csv");
+  ASSERT_EQ(r->status, 200);
+  EXPECT_EQ(r->body, "t,F_boul\n0,1\n0.001,2\n");
+  r = c.Get("/v1/jobs/c1-1-2/series");
+  EXPECT_EQ(r->status, 404);
+  EXPECT_EQ(body(r)["error"]["code"], "no_result");
+
+  r = c.Get("/metrics");
+  EXPECT_NE(r->body.find("talus_jobs{state=\"done\"} 5"), std::string::npos) << r->body;
+  EXPECT_NE(r->body.find("talus_http_requests_total{route=\"/v1/campaigns/{id}/diagram\",method=\"GET\",status=\"200\"}"),
+            std::string::npos);
+  EXPECT_NE(r->body.find("talus_http_request_duration_seconds_bucket"), std::string::npos);
+
+  r = c.Post("/v1/campaigns/c1/cancel", "", "application/json");
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(body(r)["state"], "cancelled");
+  EXPECT_EQ(st.campaign("c1")->counts.cancelled, 1);
+}

@@ -1,0 +1,277 @@
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC bug 105329 (std::string)
+#endif
+// The SQLite store: campaigns, the job queue and its transitions, results stored exactly once,
+// recovery after a crash, concurrent readers and writers.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <filesystem>
+#include <thread>
+
+#include "store.h"
+
+using nlohmann::json;
+using namespace talus::orch;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fresh_db(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-store-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return (dir / "talus.db").string();
+}
+
+json spec(int thickness = 10) {
+  return {{"name", "t"},
+          {"dimension", 2},
+          {"medium", {{"length", 4}}},
+          {"grid", {{"boulder_radius_rm", {1, 2}}, {"thickness_rm", {8, thickness}}}},
+          {"locations", {{"area", 1.0}, {"per_side", 3}}},
+          {"run", {{"duration", 0.1}}}};
+}
+
+const json kMetrics = {{"max_f_boul", 1.0e6}, {"t_prime", 0.02}, {"window_forces", {5.0, 1.0}}, {"weight", 10.0}};
+const json kRun = {{"wall", 0.5}, {"steps", 100}, {"grains", 48}, {"sample", {{"porosity", 0.2}}}};
+const json kSeries = {{"columns", {"t", "F_boul"}}, {"rows", {{0.0, 1.0}, {0.001, 2.5}, {0.002, nullptr}}}};
+
+}  // namespace
+
+TEST(Store, SubmitCreatesCampaignCasesAndJobs) {
+  Store s(fresh_db("submit"));
+  const json sp = spec();
+  const Plan p = plan_campaign(sp, {});
+  const std::string verbatim = sp.dump(2);
+  const Submitted sub = s.submit(verbatim, p);
+  EXPECT_TRUE(sub.created);
+  EXPECT_EQ(sub.id, "c1");
+  const auto c = s.campaign("c1");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->spec, verbatim);
+  EXPECT_EQ(c->normalized, p.normalized);
+  EXPECT_EQ(c->hash, p.hash);
+  EXPECT_EQ(c->cases, 4);
+  EXPECT_EQ(c->locations, 3);
+  EXPECT_EQ(c->counts.queued, 12);
+  EXPECT_EQ(c->counts.total(), 12);
+  EXPECT_EQ(c->state(), "queued");
+  const auto jobs = s.jobs("c1", std::nullopt, false);
+  ASSERT_EQ(jobs.size(), 12u);
+  EXPECT_EQ(jobs[0].id, "c1-0-0");
+  EXPECT_EQ(jobs[11].id, "c1-3-2");
+  const auto one = s.job("c1-2-1");
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->scene, job_scene(p, p.cases[2], p.locations[1]));
+  EXPECT_EQ(s.cases("c1").size(), 4u);
+  EXPECT_FALSE(s.campaign("c2"));
+  EXPECT_FALSE(s.job("c1-9-9"));
+}
+
+TEST(Store, IdenticalSpecReturnsTheLiveCampaign) {
+  Store s(fresh_db("dedupe"));
+  const Plan p = plan_campaign(spec(), {});
+  EXPECT_TRUE(s.submit("a", p).created);
+  const Submitted again = s.submit("b", p);
+  EXPECT_FALSE(again.created);
+  EXPECT_EQ(again.id, "c1");
+  EXPECT_TRUE(s.submit("c", plan_campaign(spec(12), {})).created);  // other content
+  ASSERT_TRUE(s.cancel("c1"));
+  const Submitted after = s.submit("d", p);  // a cancelled campaign may be run again
+  EXPECT_TRUE(after.created);
+  EXPECT_EQ(after.id, "c3");
+  EXPECT_EQ(s.campaigns().size(), 3u);
+}
+
+TEST(Store, ClaimPrefersTheHeldSampleThenAFreeOne) {
+  Store s(fresh_db("claim"));
+  const Plan p = plan_campaign(spec(), {});
+  s.submit("x", p);
+  const std::string h8 = p.cases[0].sample, h10 = p.cases[1].sample;
+  const double now = now_seconds();
+  auto a = s.claim("w0", "", {}, now);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->job, "c1-0-0");
+  EXPECT_EQ(a->attempt, 1);
+  EXPECT_EQ(a->sample, h8);
+  // Another worker avoids the sample w0 is on.
+  auto b = s.claim("w1", "", {h8}, now);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->sample, h10);
+  // The held sample comes first, across cases (case 2 has the same thickness as case 0).
+  std::vector<std::string> got;
+  for (int i = 0; i < 5; ++i) {
+    auto c = s.claim("w0", h8, {h10}, now);
+    ASSERT_TRUE(c);
+    got.push_back(c->job);
+    EXPECT_EQ(c->sample, h8) << c->job;
+  }
+  EXPECT_EQ(got, (std::vector<std::string>{"c1-0-1", "c1-0-2", "c1-2-0", "c1-2-1", "c1-2-2"}));
+  EXPECT_EQ(s.campaign("c1")->counts.running, 7);
+}
+
+TEST(Store, ResultIsStoredOnceAndOnlyForTheRunningAttempt) {
+  Store s(fresh_db("complete"));
+  s.submit("x", plan_campaign(spec(), {}));
+  auto c = s.claim("w0", "", {}, now_seconds());
+  ASSERT_TRUE(c);
+  EXPECT_FALSE(s.complete(c->job, c->attempt + 1, kMetrics, kRun, kSeries, now_seconds()));  // stale attempt
+  EXPECT_TRUE(s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds()));
+  EXPECT_FALSE(s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds()));  // twice
+  EXPECT_FALSE(s.fail(c->job, c->attempt, "internal", "late", std::nullopt, now_seconds()));
+  EXPECT_EQ(s.results_count("c1"), 1);
+  const auto j = s.job(c->job);
+  ASSERT_TRUE(j);
+  EXPECT_EQ(j->state, JobState::done);
+  EXPECT_EQ(j->metrics, kMetrics);
+  EXPECT_DOUBLE_EQ(j->wall, 0.5);
+  EXPECT_DOUBLE_EQ(j->particle_steps, 4800);
+  EXPECT_EQ(*s.series(c->job), kSeries);
+  EXPECT_FALSE(s.series("c1-0-1"));
+  EXPECT_DOUBLE_EQ(s.stats().particle_steps, 4800);
+  const auto h = s.attempts(c->job);
+  ASSERT_EQ(h.size(), 1u);
+  EXPECT_EQ(h[0].outcome, "done");
+}
+
+TEST(Store, FailuresAreRetriedAfterTheBackoffThenFailWithTheReason) {
+  Store s(fresh_db("retry"));
+  json sp = spec();
+  sp["grid"]["boulder_radius_rm"] = {1};
+  sp["grid"]["thickness_rm"] = {8};
+  sp["locations"]["per_side"] = 1;
+  s.submit("x", plan_campaign(sp, {}));
+  const double t0 = now_seconds();
+  auto a = s.claim("w0", "", {}, t0);
+  ASSERT_TRUE(a);
+  EXPECT_TRUE(s.fail(a->job, 1, "worker_crashed", "killed by signal 9", t0 + 100, t0));
+  auto j = s.job(a->job);
+  EXPECT_EQ(j->state, JobState::queued);
+  EXPECT_EQ(*j->error_code, "worker_crashed");
+  EXPECT_FALSE(s.claim("w0", "", {}, t0 + 50));  // still in its backoff
+  EXPECT_NEAR(s.next_ready(), t0 + 100, 1e-3);
+  auto b = s.claim("w0", "", {}, t0 + 101);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->attempt, 2);
+  EXPECT_TRUE(s.fail(b->job, 2, "timeout", "no progress within 60 s (gave up after 2 attempts)", std::nullopt, t0 + 102));
+  j = s.job(a->job);
+  EXPECT_EQ(j->state, JobState::failed);
+  EXPECT_EQ(*j->error_code, "timeout");
+  EXPECT_NE(j->error_message->find("gave up"), std::string::npos);
+  EXPECT_EQ(j->attempts, 2);
+  const auto h = s.attempts(a->job);
+  ASSERT_EQ(h.size(), 2u);
+  EXPECT_EQ(h[0].outcome, "retry");
+  EXPECT_EQ(h[1].outcome, "failed");
+  EXPECT_EQ(s.campaign("c1")->state(), "completed");
+}
+
+TEST(Store, CancelStopsTheQueueAndReportsRunningJobs) {
+  Store s(fresh_db("cancel"));
+  s.submit("x", plan_campaign(spec(), {}));
+  auto a = s.claim("w0", "", {}, now_seconds());
+  ASSERT_TRUE(a);
+  const auto running = s.cancel("c1");
+  ASSERT_TRUE(running);
+  EXPECT_EQ(*running, std::vector<std::string>{a->job});
+  EXPECT_FALSE(s.claim("w0", "", {}, now_seconds()));
+  auto c = s.campaign("c1");
+  EXPECT_EQ(c->counts.cancelled, 11);
+  EXPECT_EQ(c->counts.running, 1);
+  EXPECT_EQ(c->state(), "cancelled");
+  // The running job's end, whatever it is, is `cancelled`.
+  EXPECT_TRUE(s.fail(a->job, a->attempt, "cancelled", "cancelled", std::nullopt, now_seconds()));
+  EXPECT_EQ(s.job(a->job)->state, JobState::cancelled);
+  EXPECT_FALSE(s.cancel("c7"));
+  // Nothing left to run: cancel changes nothing.
+  json one = spec();
+  one["grid"]["thickness_rm"] = {9};
+  one["grid"]["boulder_radius_rm"] = {1};
+  one["locations"]["per_side"] = 1;
+  s.submit("y", plan_campaign(one, {}));
+  auto b = s.claim("w0", "", {}, now_seconds());
+  ASSERT_TRUE(b);
+  EXPECT_TRUE(s.complete(b->job, b->attempt, kMetrics, kRun, kSeries, now_seconds()));
+  EXPECT_EQ(s.cancel("c2")->size(), 0u);
+  EXPECT_EQ(s.campaign("c2")->state(), "completed");
+}
+
+TEST(Store, RecoveryRequeuesWhatADeadDaemonLeftRunning) {
+  const std::string db = fresh_db("recover");
+  std::string job;
+  {
+    Store s(db);
+    s.submit("x", plan_campaign(spec(), {}));
+    auto a = s.claim("w0", "", {}, now_seconds());
+    auto b = s.claim("w1", "", {}, now_seconds());
+    ASSERT_TRUE(a && b);
+    EXPECT_TRUE(s.complete(b->job, b->attempt, kMetrics, kRun, kSeries, now_seconds()));
+    job = a->job;
+    // The daemon dies here: no transition for a.
+  }
+  Store s(db);
+  EXPECT_EQ(s.recover(), 1);
+  const auto j = s.job(job);
+  EXPECT_EQ(j->state, JobState::queued);
+  EXPECT_EQ(j->attempts, 0);  // the interrupted attempt does not count
+  EXPECT_EQ(s.attempts(job).back().outcome, "interrupted");
+  EXPECT_EQ(s.results_count("c1"), 1);
+  EXPECT_EQ(s.recover(), 0);
+  auto again = s.claim("w0", "", {}, now_seconds());
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->job, job);
+  EXPECT_EQ(again->attempt, 1);
+}
+
+TEST(Store, ConcurrentReadersAndWritersNeverSeeBusy) {
+  Store s(fresh_db("concurrent"), 4);
+  json sp = spec();
+  sp["locations"]["per_side"] = 25;
+  s.submit("x", plan_campaign(sp, {}));
+  std::atomic<int> errors{0}, done{0};
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> threads;
+  for (int w = 0; w < 3; ++w)
+    threads.emplace_back([&, w] {
+      try {
+        while (auto c = s.claim("w" + std::to_string(w), "", {}, now_seconds())) {
+          if (s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds())) ++done;
+        }
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << e.what();
+        ++errors;
+      }
+    });
+  for (int r = 0; r < 6; ++r)
+    threads.emplace_back([&] {
+      try {
+        while (!stop) {
+          s.campaigns();
+          s.jobs("c1", std::nullopt, true);
+          s.stats();
+        }
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << e.what();
+        ++errors;
+      }
+    });
+  for (int w = 0; w < 3; ++w) threads[std::size_t(w)].join();
+  stop = true;
+  for (std::size_t i = 3; i < threads.size(); ++i) threads[i].join();
+  EXPECT_EQ(errors, 0);
+  EXPECT_EQ(done, 100);
+  EXPECT_EQ(s.results_count("c1"), 100);
+  EXPECT_EQ(s.campaign("c1")->state(), "completed");
+}
+
+TEST(Store, SeriesCompression) {
+  std::string text;
+  for (int i = 0; i < 10000; ++i) text += std::to_string(i * 0.5) + ",";
+  const std::string z = deflate_text(text);
+  EXPECT_LT(z.size(), text.size() / 2);
+  EXPECT_EQ(inflate_text(z), text);
+  EXPECT_EQ(inflate_text(deflate_text("")), "");
+  EXPECT_THROW(inflate_text("short"), std::runtime_error);
+}

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# End to end, as a person would: talusd runs a tiny campaign to completion through the README's
+# client (deploy/main_job.py), then headless Chromium loads the dashboard; the rendered DOM must
+# show the campaign, its progress, the diagram and the case table, with no script error.
+#
+#   tests/e2e/dashboard.sh TALUSD ENGINE CAMPAIGN.json [ARTIFACT_DIR]
+set -euo pipefail
+TALUSD=$1 ENGINE=$2 CAMPAIGN=$3 ART=${4:-${TMPDIR:-/tmp}/talus-e2e}
+ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
+CHROME=$(command -v chromium || command -v chromium-browser || true)
+if [ -z "$CHROME" ]; then echo "FAIL: chromium is not installed (deploy/setup.sh installs it)"; exit 1; fi
+mkdir -p "$ART"
+data=$(mktemp -d)
+"$TALUSD" --listen 127.0.0.1:0 --data-dir "$data" --workers 2 --engine "$ENGINE" \
+  --port-file "$data/port" --log-level warn 2> "$data/talusd.log" &
+pid=$!
+cleanup() { kill "$pid" 2>/dev/null || true; wait "$pid" 2>/dev/null || true; rm -rf "$data"; }
+trap cleanup EXIT
+for _ in $(seq 100); do [ -s "$data/port" ] && break; sleep 0.1; done
+[ -s "$data/port" ] || { echo "FAIL: talusd did not start"; cat "$data/talusd.log"; exit 1; }
+URL="http://127.0.0.1:$(cat "$data/port")"
+python3 "$ROOT/deploy/main_job.py" --url "$URL" --campaign "$CAMPAIGN" --out "$data" --poll 0.5 > "$data/client.log"
+tail -n 15 "$data/client.log"
+
+flags=(--headless --no-sandbox --disable-gpu --disable-quic --disable-background-networking
+       --disable-component-update --disable-sync --no-first-run --user-data-dir="$data/chrome"
+       --virtual-time-budget=20000 --window-size=1366,1000)
+"$CHROME" "${flags[@]}" --enable-logging=stderr --v=0 --dump-dom "$URL/" > "$data/dom.html" 2> "$data/chrome.log" || true
+"$CHROME" "${flags[@]}" --screenshot="$ART/dashboard.png" "$URL/" > /dev/null 2>&1 || true
+cp "$data/dom.html" "$ART/dashboard-dom.html"
+echo "screenshot: $ART/dashboard.png"
+echo "rendered DOM: $ART/dashboard-dom.html"
+
+name=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["name"])' "$CAMPAIGN")
+fail=0
+check() { if grep -q -- "$2" "$data/dom.html"; then echo "ok: $1"; else echo "FAIL: $1 (no '$2' in the DOM)"; fail=1; fi; }
+check "campaign listed by name" ">$name<"
+check "progress bar" 'class="bar"'
+check "campaign finished" 'all finished'
+check "diagram rendered (server SVG)" '<svg'
+check "case table filled" 'data-case="0"'
+check "verdicts shown" 'class="bounce"\|class="no_bounce"'
+if grep -E "Uncaught|CONSOLE.*(Error|error)" "$data/chrome.log" > "$data/console-errors"; then
+  echo "FAIL: console errors:"; cat "$data/console-errors"; fail=1
+else
+  echo "ok: no console errors"
+fi
+[ -s "$ART/dashboard.png" ] && echo "ok: screenshot saved" || { echo "FAIL: no screenshot"; fail=1; }
+exit "$fail"
