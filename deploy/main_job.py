@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The main job's client: submit a campaign to talusd, show its progress, print its diagram.
 
-    deploy/main_job.py --url http://127.0.0.1:8080 --campaign schemas/examples/campaign-2d.json --out var
+    deploy/main_job.py --url http://127.0.0.1:8080 --campaign schemas/examples/campaigns/campaign-2d-tiny.json --out var
 
 Only the Python standard library; talks to the /v1 API of SERVICE.md.
 """
