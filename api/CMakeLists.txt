@@ -2,7 +2,10 @@
 
 # The dashboard page (api/dashboard.html) compiled in; Chart.js from Debian's libjs-chart.js,
 # found here and read by the daemon at start (without it the page runs without charts).
-talus_embed_texts(dashboard_html.h talus::api::embedded
+# The OpenAPI document and the dashboard page compiled in (no dependence on the working
+# directory).
+talus_embed_texts(talusd_assets.h talus::api::embedded
+  "kOpenApi=${PROJECT_SOURCE_DIR}/schemas/openapi.yaml"
   "kDashboard=${CMAKE_CURRENT_SOURCE_DIR}/dashboard.html")
 find_file(TALUS_CHARTJS chart.min.js PATHS /usr/share/javascript/chart.js NO_DEFAULT_PATH)
 if(TALUS_CHARTJS)
@@ -13,10 +16,11 @@ else()
 endif()
 
 add_library(talus_api STATIC server.cpp render.cpp)
-target_include_directories(talus_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(talus_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(talus_api PRIVATE TALUS_CHARTJS_PATH="${TALUS_CHARTJS}")
 target_link_libraries(talus_api PUBLIC talus_orchestrator PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
 
 add_executable(talusd main.cpp)
 target_compile_definitions(talusd PRIVATE TALUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(talusd PRIVATE talus_api CLI11::CLI11)
+install(TARGETS talusd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

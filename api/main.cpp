@@ -6,12 +6,6 @@
 //
 // SIGTERM / SIGINT: stop accepting requests, shut the workers down (their jobs go back to the
 // queue), exit 0. SIGKILL at any moment loses nothing: the next start requeues what was running.
-// Our headers first: <httplib.h> pulls in <resolv.h>, whose `_res` macro breaks Eigen (via the
-// engine headers) when it comes first.
-#include "scheduler.h"
-#include "server.h"
-#include "store.h"
-
 #include <fcntl.h>
 #include <httplib.h>
 #include <signal.h>
@@ -27,6 +21,10 @@
 #include <fstream>
 #include <iostream>
 #include <thread>
+
+#include "scheduler.h"
+#include "server.h"
+#include "store.h"
 
 #ifndef TALUS_VERSION
 #define TALUS_VERSION "unknown"

@@ -3,7 +3,7 @@
 #include <fstream>
 #include <iterator>
 
-#include "dashboard_html.h"
+#include "talusd_assets.h"
 
 #include <algorithm>
 #include <cmath>

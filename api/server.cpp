@@ -1,6 +1,3 @@
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
-#pragma GCC diagnostic ignored "-Wrestrict"  // GCC bug 105329 (std::string), as in scene_json.cpp
-#endif
 #include "server.h"
 
 #include <httplib.h>
@@ -13,8 +10,10 @@
 #include <set>
 
 #include "aggregate.h"
+#include "common/metrics.h"
+#include "common/numbers.h"
+#include "common/bouncing.h"
 #include "render.h"
-#include "sqlite.h"
 #include "talusd_assets.h"
 
 namespace talus::api {
@@ -32,7 +31,7 @@ constexpr std::size_t kBucketCount = sizeof kLatencyBuckets / sizeof kLatencyBuc
 
 thread_local Clock::time_point t_request_start{};
 
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+const auto number = common::json_number;
 
 void send_json(httplib::Response& res, int status, const json& body) {
   res.status = status;
@@ -290,7 +289,7 @@ void Api::install(httplib::Server& server) {
         (*h)(req, res);
       } catch (const ApiError& e) {
         send_error(res, e);
-      } catch (const orch::sql::Error& e) {
+      } catch (const orch::StoreError& e) {
         spdlog::error("{} {}: store: {}", req.method, req.path, e.what());
         send_error(res, {503, "store_unavailable", std::string("the store could not answer: ") + e.what(), json::object()});
       } catch (const std::exception& e) {
@@ -460,7 +459,7 @@ void Api::metrics(const httplib::Request& req, httplib::Response& res) {
 
 void Api::openapi(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {});
-  res.set_content(assets::kOpenApi, "application/yaml");
+  res.set_content(embedded::kOpenApi, "application/yaml");
 }
 
 CampaignRow Api::require_campaign(const std::string& id) {
@@ -545,9 +544,9 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   }
   std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);
   if (!violations.empty()) {
-    std::string msg = "invalid campaign: " + app::violations_text(violations);
+    std::string msg = "invalid campaign: " + common::violations_text(violations);
     if (msg.size() > 2000) msg = msg.substr(0, 2000) + "...";
-    throw ApiError{422, "invalid_campaign", msg, {{"violations", app::violations_json(violations)}}};
+    throw ApiError{422, "invalid_campaign", msg, {{"violations", common::violations_json(violations)}}};
   }
   const orch::Plan plan = orch::plan_campaign(spec, options_.limits);
   const orch::Submitted s = store_.submit(req.body, plan);
@@ -679,7 +678,7 @@ void Api::locations(const httplib::Request& req, httplib::Response& res) {
   for (const JobRow& j : store_.jobs(c.id, ci, true)) {
     json row = job_summary(j);
     const bool done = j.state == JobState::done;
-    row["bounced"] = done ? json(orch::local_bounce(j.metrics, k.alpha_cri)) : json(nullptr);
+    row["bounced"] = done ? json(common::local_bounce(j.metrics, k.alpha_cri)) : json(nullptr);
     double fmin = std::nan("");
     if (done && j.metrics.contains("window_forces"))
       for (const json& f : j.metrics["window_forces"])
@@ -718,11 +717,11 @@ void Api::stats(const httplib::Request& req, httplib::Response& res) {
   const CampaignRow c = require_campaign(campaign_param(req));
   const int ci = case_param(req, c);
   const std::string metric = param(req, "metric").value_or("max_f_boul");
-  if (!orch::is_metric(metric)) {
+  if (!common::is_metric(metric)) {
     std::string list;
-    for (const auto& m : orch::metric_names()) list += (list.empty() ? "" : ", ") + m;
+    for (const auto& m : common::metric_names()) list += (list.empty() ? "" : ", ") + m;
     throw ApiError{400, "invalid_parameter", "query parameter 'metric': unknown metric '" + shown(metric) + "' (one of " + list + ")",
-                   {{"parameter", "metric"}, {"allowed", orch::metric_names()}}};
+                   {{"parameter", "metric"}, {"allowed", common::metric_names()}}};
   }
   const double confidence = number_param(req, "confidence", options_.confidence, 0, 1, true, true);
   const std::vector<JobRow> jobs = store_.jobs(c.id, ci, true);

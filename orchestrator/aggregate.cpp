@@ -1,5 +1,9 @@
 #include "aggregate.h"
 
+#include "common/bouncing.h"
+#include "common/metrics.h"
+#include "common/numbers.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,59 +16,12 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-std::string csv_number(double v) {
-  if (!std::isfinite(v)) return "";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
+const auto number = common::json_number;
+using common::csv_number;
+using common::local_bounce;
+using common::metric_value;
 
 }  // namespace
-
-bool local_bounce(const json& m, double alpha_cri) {
-  if (!m.is_object()) return false;
-  const auto tp = m.find("t_prime");
-  const auto wf = m.find("window_forces");
-  const auto w = m.find("weight");
-  if (tp == m.end() || !tp->is_number() || wf == m.end() || !wf->is_array() || w == m.end() || !w->is_number())
-    return false;
-  if (tp->get<double>() < 0) return false;
-  double fmin = std::numeric_limits<double>::infinity();
-  bool any = false;
-  for (const json& f : *wf)
-    if (f.is_number() && std::isfinite(f.get<double>())) {
-      fmin = std::min(fmin, f.get<double>());
-      any = true;
-    }
-  return any && fmin <= alpha_cri * w->get<double>();
-}
-
-const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> names = {
-      "max_f_boul",  "t_max_f_boul", "t_first_contact", "impact_duration", "rebound_velocity",
-      "max_penetration", "final_penetration", "max_df_bott", "amplification", "wave_arrival",
-      "wave_speed",  "energy_drift", "impulse_error", "t_prime", "r_n", "r_t", "r_v", "r_e"};
-  return names;
-}
-
-bool is_metric(const std::string& name) {
-  const auto& n = metric_names();
-  return std::find(n.begin(), n.end(), name) != n.end();
-}
-
-std::optional<double> metric_value(const json& m, const std::string& name) {
-  if (!m.is_object()) return std::nullopt;
-  const auto it = m.find(name);
-  if (it == m.end() || !it->is_number()) return std::nullopt;
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) return std::nullopt;
-  static const std::set<std::string> sentinel = {"t_first_contact", "impact_duration", "wave_arrival",
-                                                 "wave_speed", "t_prime"};
-  if (sentinel.count(name) && v < 0) return std::nullopt;
-  return v;
-}
 
 Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::vector<JobRow>& jobs,
                 const Criteria& criteria) {

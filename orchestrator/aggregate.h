@@ -17,17 +17,6 @@ struct Criteria {
   double p_cri = 0.6;
 };
 
-// MODEL.md 5.3 from stored inputs: t' >= 0 and min_i F_i <= alpha_cri W (non-finite window
-// averages ignored; no window: no bounce).
-bool local_bounce(const json& metrics, double alpha_cri);
-
-// The numeric metrics a case or a stats query may summarize (ImpactMetrics fields).
-const std::vector<std::string>& metric_names();
-bool is_metric(const std::string& name);
-// The value of one metric of a done job; empty when null, non-finite or undefined (-1 sentinels
-// of t_first_contact, impact_duration, wave_arrival, wave_speed, t_prime).
-std::optional<double> metric_value(const json& metrics, const std::string& name);
-
 struct CaseResult {
   CaseSpec spec;
   int locations = 0;

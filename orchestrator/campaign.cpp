@@ -1,70 +1,23 @@
-// GCC 12 reports false -Wrestrict positives in std::string code (GCC bug 105329); silence that one
-// diagnostic for this file only, before any header.
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
-#pragma GCC diagnostic ignored "-Wrestrict"
-#endif
 #include "campaign.h"
 
 #include <cmath>
 #include <cstdio>
 #include <set>
 
-#include "talusd_assets.h"  // generated from schemas/ by orchestrator/CMakeLists.txt
+#include "common/hash.h"
+#include "common/scene_rules.h"
+#include "common/schemas.h"
 
 namespace talus::orch {
 
 namespace {
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-
-std::string text_of(const std::vector<Violation>& v) { return app::violations_text(v); }
+using common::campaign_schema;
+using common::hash_text;
+using common::with_defaults;
+const auto fmt = common::short_number;
 
 }  // namespace
-
-InvalidCampaign::InvalidCampaign(std::vector<Violation> v)
-    : std::invalid_argument("invalid campaign: " + text_of(v)), violations_(std::move(v)) {}
-
-const std::string& campaign_schema_text() {
-  static const std::string text = assets::kCampaignSchema;
-  return text;
-}
-
-const app::JsonSchema& campaign_schema() {
-  static const app::JsonSchema schema(campaign_schema_text());
-  return schema;
-}
-
-std::string hash_text(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char b[17];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
-  return b;
-}
-
-json with_defaults(const json& document, const json& schema) {
-  json out = document;
-  if (!out.is_object() || !schema.is_object()) return out;
-  auto props = schema.find("properties");
-  if (props == schema.end() || !props->is_object()) return out;
-  for (auto it = props->begin(); it != props->end(); ++it) {
-    const json& sub = it.value();
-    if (!out.contains(it.key())) {
-      if (sub.contains("default")) out[it.key()] = sub["default"];
-      else continue;
-    }
-    if (out[it.key()].is_object() && sub.contains("properties"))
-      out[it.key()] = with_defaults(out[it.key()], sub);
-  }
-  return out;
-}
 
 namespace {
 
@@ -158,7 +111,7 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
   for (std::size_t j = 0; j < nh; ++j) probes.push_back({&p.cases[j], &p.locations[p.locations.size() / 2]});
   for (const auto& [c, l] : probes) {
     const json scene = job_scene(p, *c, *l);
-    for (const Violation& sv : app::scene_violations(scene)) {
+    for (const Violation& sv : common::scene_violations(scene)) {
       std::string message = sv.message;
       if (sv.pointer == "/boulder/x" || sv.pointer == "/boulder/y")
         message = "the impact locations (side " + fmt(n["locations"]["area"].get<double>()) +

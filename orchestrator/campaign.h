@@ -8,24 +8,20 @@
 #include <string>
 #include <vector>
 
-#include "scene_json.h"  // talus::app::Violation, JsonSchema
+#include "common/json_schema.h"
 
 namespace talus::orch {
 
-using app::Violation;
+using common::Violation;
 using nlohmann::json;
 
 struct Limits {
   std::size_t max_jobs = 20000;  // jobs of one campaign at most (cases x locations)
 };
 
-class InvalidCampaign : public std::invalid_argument {
+class InvalidCampaign : public common::Invalid {
  public:
-  explicit InvalidCampaign(std::vector<Violation> v);
-  const std::vector<Violation>& violations() const { return violations_; }
-
- private:
-  std::vector<Violation> violations_;
+  explicit InvalidCampaign(std::vector<Violation> v) : Invalid("invalid campaign", std::move(v)) {}
 };
 
 struct CaseSpec {
@@ -49,12 +45,6 @@ struct Plan {
   std::size_t jobs() const { return cases.size() * locations.size(); }
 };
 
-const std::string& campaign_schema_text();
-const app::JsonSchema& campaign_schema();
-
-// The document with every default of the schema filled in (objects missing or partial).
-json with_defaults(const json& document, const json& schema);
-
 // Every violation: schema first, then (when the schema accepted the spec) the semantic checks,
 // including the engine's own scene checks on the expanded scenes, mapped back to the campaign's
 // pointers (e.g. /grid/thickness_rm/2).
@@ -65,8 +55,5 @@ Plan plan_campaign(const json& spec, const Limits& limits);
 
 // The impact scene of one job (schemas/scene.schema.json).
 json job_scene(const Plan& plan, const CaseSpec& c, const LocationSpec& l);
-
-// FNV-1a 64 of a string, 16 hex digits.
-std::string hash_text(const std::string& text);
 
 }  // namespace talus::orch

@@ -1,6 +1,3 @@
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
-#pragma GCC diagnostic ignored "-Wrestrict"  // GCC bug 105329 (std::string), as in scene_json.cpp
-#endif
 #include "scheduler.h"
 
 #include <fcntl.h>
@@ -16,6 +13,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+
+#include "common/protocol.h"
 
 namespace talus::orch {
 
@@ -330,9 +329,10 @@ void WorkerPool::supervise(Slot& slot) {
     if (r == Read::line) {
       try {
         const json hello = json::parse(line);
-        if (hello.value("type", "") != "hello") why = "first line is not a hello: " + line.substr(0, 200);
-        else if (hello.value("protocol", 0) != 1)
-          why = "protocol " + hello["protocol"].dump() + " (this talusd speaks 1)";
+        if (hello.value("type", "") != protocol::kHello) why = "first line is not a hello: " + line.substr(0, 200);
+        else if (hello.value("protocol", 0) != protocol::kVersion)
+          why = "protocol " + hello["protocol"].dump() + " (this talusd speaks " +
+                std::to_string(protocol::kVersion) + ")";
         else {
           std::lock_guard<std::mutex> lock(slot.mutex);
           slot.engine = hello.value("engine", "");
@@ -365,8 +365,10 @@ void WorkerPool::supervise(Slot& slot) {
   };
 
   // Stores a failed attempt: retried after a backoff or failed for good.
-  auto failure = [&](const Claim& c, const std::string& code, const std::string& message, bool retryable) {
+  auto failure = [&](const Claim& c, protocol::ErrorCode error, const std::string& message) {
     const double now = now_seconds();
+    const bool retryable = protocol::retryable(error);
+    const std::string code = protocol::name(error);
     if (retryable && c.attempt < options_.max_attempts) {
       const double delay = std::min(options_.backoff_max, options_.backoff * std::pow(2.0, c.attempt - 1));
       spdlog::warn("job {} attempt {}: {}: {}; retry in {:.1f} s", c.job, c.attempt, code, message, delay);
@@ -429,12 +431,12 @@ void WorkerPool::supervise(Slot& slot) {
     const std::string wire_id = c.job + "#" + std::to_string(c.attempt);
     spdlog::debug("worker {}: job {} attempt {}", slot.name, c.job, c.attempt);
     const auto started = Clock::now();
-    const json run = {{"type", "run"}, {"job", wire_id}, {"scene", c.scene}};
+    const json run = {{"type", protocol::kRun}, {"job", wire_id}, {"scene", c.scene}};
     bool finished = false;
     if (!write_all(slot.to, run.dump() + "\n")) {
       const std::string how = reap(true, 1.0);
       count(&PoolCounters::crashed);
-      failure(c, "worker_crashed", "the worker was gone before the job started (" + how + ")", true);
+      failure(c, protocol::ErrorCode::worker_crashed, "the worker was gone before the job started (" + how + ")");
       finished = true;
     }
     auto last_line = Clock::now();
@@ -442,7 +444,7 @@ void WorkerPool::supervise(Slot& slot) {
     std::optional<Clock::time_point> cancel_sent;
     while (!finished) {
       if (stopping_) {
-        write_all(slot.to, "{\"type\":\"shutdown\"}\n");
+        write_all(slot.to, json({{"type", protocol::kShutdown}}).dump() + "\n");
         reap(false, 5.0);
         store_.requeue(c.job, c.attempt, "talusd shut down", now_seconds());
         finished = true;
@@ -454,13 +456,13 @@ void WorkerPool::supervise(Slot& slot) {
         cancel_wanted = slot.cancel_requests.count(c.job) > 0;
       }
       if (cancel_wanted && !cancel_sent) {
-        write_all(slot.to, json({{"type", "cancel"}, {"job", wire_id}}).dump() + "\n");
+        write_all(slot.to, json({{"type", protocol::kCancel}, {"job", wire_id}}).dump() + "\n");
         cancel_sent = Clock::now();
         spdlog::info("worker {}: cancel sent for job {}", slot.name, c.job);
       }
       if (cancel_sent && since(*cancel_sent) > options_.cancel_grace) {
         reap(true, 1.0);
-        store_.fail(c.job, c.attempt, "cancelled", "killed: no answer to cancel within the grace period",
+        store_.fail(c.job, c.attempt, protocol::name(protocol::ErrorCode::cancelled), "killed: no answer to cancel within the grace period",
                     std::nullopt, now_seconds());
         count(&PoolCounters::cancelled);
         finished = true;
@@ -473,17 +475,16 @@ void WorkerPool::supervise(Slot& slot) {
       if (r == Read::timeout) {
         const std::string how = reap(true, 1.0);
         count(&PoolCounters::hung);
-        failure(c, "timeout",
+        failure(c, protocol::ErrorCode::timeout,
                 "no progress from the worker within " + std::to_string(int(options_.progress_timeout)) +
-                    " s (killed, " + how + ")",
-                true);
+                    " s (killed, " + how + ")");
         finished = true;
         break;
       }
       if (r == Read::eof) {
         const std::string how = reap(false, 2.0);
         count(&PoolCounters::crashed);
-        failure(c, "worker_crashed", "the worker " + how + " while running the job", true);
+        failure(c, protocol::ErrorCode::worker_crashed, "the worker " + how + " while running the job");
         finished = true;
         break;
       }
@@ -521,21 +522,23 @@ void WorkerPool::supervise(Slot& slot) {
           else spdlog::warn("job {} attempt {}: result not stored (no longer the running attempt)", c.job, c.attempt);
         } catch (const std::exception& e) {
           spdlog::error("job {}: storing the result: {}", c.job, e.what());
-          failure(c, "internal", std::string("storing the result: ") + e.what(), true);
+          failure(c, protocol::ErrorCode::internal, std::string("storing the result: ") + e.what());
         }
         finished = true;
         break;
       }
       if (type == "error" && ours) {
-        const std::string code = msg.value("code", "internal");
+        // A code this talusd does not know counts as internal (retried).
+        const protocol::ErrorCode code =
+            protocol::parse_error_code(msg.value("code", "")).value_or(protocol::ErrorCode::internal);
         const std::string message = msg.value("message", "");
-        if (code == "cancelled" && cancel_sent) {
-          store_.fail(c.job, c.attempt, "cancelled", message, std::nullopt, now_seconds());
+        if (code == protocol::ErrorCode::cancelled && cancel_sent) {
+          store_.fail(c.job, c.attempt, protocol::name(code), message, std::nullopt, now_seconds());
           count(&PoolCounters::cancelled);
-        } else if (code == "invalid_scene" || code == "unstable" || code == "invalid_message") {
-          failure(c, code, message, false);
+        } else if (code == protocol::ErrorCode::cancelled) {
+          failure(c, protocol::ErrorCode::internal, "cancelled without a request: " + message);
         } else {
-          failure(c, code, message, true);  // internal, or cancelled by someone else
+          failure(c, code, message);
         }
         finished = true;
         break;
@@ -546,7 +549,7 @@ void WorkerPool::supervise(Slot& slot) {
     notify();  // a slot may now take the sample this one leaves
   }
   // Daemon shutdown: an idle worker is asked to exit.
-  if (slot.to >= 0) write_all(slot.to, "{\"type\":\"shutdown\"}\n");
+  if (slot.to >= 0) write_all(slot.to, json({{"type", protocol::kShutdown}}).dump() + "\n");
   reap(false, 5.0);
 }
 

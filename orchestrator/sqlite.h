@@ -1,6 +1,7 @@
 // A thin RAII layer over the SQLite C API: connections, prepared statements with typed binds and
 // columns, and errors as exceptions carrying the SQLite result code.
 #pragma once
+#include "store_error.h"
 #include <sqlite3.h>
 
 #include <cstdint>
@@ -12,9 +13,9 @@
 
 namespace talus::orch::sql {
 
-class Error : public std::runtime_error {
+class Error : public StoreError {
  public:
-  Error(int code, const std::string& what) : std::runtime_error(what), code_(code) {}
+  Error(int code, const std::string& what) : StoreError(what), code_(code) {}
   int code() const { return code_; }  // primary SQLite result code (SQLITE_BUSY, ...)
 
  private:

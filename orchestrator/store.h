@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "campaign.h"
+#include "store_error.h"
 
 namespace talus::orch {
 

@@ -18,7 +18,7 @@ add_executable(protocol_tests
   engine/test_protocol.cpp
   engine/test_examples.cpp
 )
-target_link_libraries(protocol_tests PRIVATE talus_scene_json GTest::gtest_main)
+target_link_libraries(protocol_tests PRIVATE talus_engine_app GTest::gtest_main)
 target_compile_definitions(protocol_tests PRIVATE
   TALUS_ENGINE="$<TARGET_FILE:talus-engine>"
   TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")

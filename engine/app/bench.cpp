@@ -74,7 +74,8 @@ int run_bench(const BenchOptions& o) {
   };
   const auto t0 = Clock::now();
   bool reused = false;
-  const Sample bed = cached_sample(o.cache, m, d, &reused);
+  SampleStore samples(o.cache);
+  const Sample& bed = samples.get(m, d, &reused);
   std::printf("bed: %zu grains, %g x %g m, H = %.3f m (target %g), porosity %.3f, coordination %.2f\n",
               bed.size(), m.length, m.width, bed.height, o.height, bed.porosity, bed.coordination);
   if (reused)

@@ -5,7 +5,7 @@
 
 #include "bench.h"
 #include "run.h"
-#include "stability.h"
+#include "failure.h"
 #include "worker.h"
 
 int main(int argc, char** argv) {
@@ -44,12 +44,8 @@ int main(int argc, char** argv) {
   try {
     if (*b && *bi) return talus::run_bench_impact(bench);
     if (*b) return talus::run_bench(bench);
-  } catch (const talus::Unstable& e) {
-    std::fprintf(stderr, "error unstable: %s\n", e.what());
-    return 3;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error internal: %s\n", e.what());
-    return 1;
+  } catch (...) {
+    return talus::app::report_failure(talus::app::current_failure());
   }
   return 0;
 }

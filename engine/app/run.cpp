@@ -10,7 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scene_json.h"
+#include "common/series.h"
+#include "failure.h"
+#include "result_json.h"
+#include "scene.h"
 #include "scenes/impact.h"
 #include "scenes/sample_io.h"
 #include "stability.h"
@@ -90,7 +93,7 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
                             {"metrics", metrics_json(r.metrics)},
                             {"run", run_info_json(r)}};
       if (!write_file(out / "metrics.json", metrics.dump(2) + "\n") ||
-          !write_file(out / "series.csv", series_csv(r.series)))
+          !write_file(out / "series.csv", common::series_csv(r.series.rows)))
         return 1;
       const ImpactMetrics& m = r.metrics;
       std::printf("impact: %zu grains, %llu steps (dt = %.3g s), %.3f s simulated%s in %.1f s\n",
@@ -143,7 +146,7 @@ int run_scene_file(const RunOptions& o) {
   std::ifstream f(o.scene, std::ios::binary);
   if (!f) {
     std::fprintf(stderr, "%s: cannot read the scene file\n", o.scene.c_str());
-    return 2;
+    return protocol::exit_status(protocol::ErrorCode::invalid_scene);
   }
   std::stringstream text;
   text << f.rdbuf();
@@ -152,7 +155,7 @@ int run_scene_file(const RunOptions& o) {
     doc = json::parse(text.str());
   } catch (const json::exception& e) {
     std::fprintf(stderr, "%s: not JSON: %s\n", o.scene.c_str(), e.what());
-    return 2;
+    return protocol::exit_status(protocol::ErrorCode::invalid_scene);
   }
   if (o.duration > 0 && doc.is_object()) {
     if (!doc.contains("run")) doc["run"] = json::object();
@@ -167,7 +170,7 @@ int run_scene_file(const RunOptions& o) {
     for (const Violation& v : e.violations())
       std::fprintf(stderr, "  %s: %s\n", v.pointer.empty() ? "(document)" : v.pointer.c_str(),
                    v.message.c_str());
-    return 2;
+    return protocol::exit_status(protocol::ErrorCode::invalid_scene);
   }
 
   struct sigaction sa {};
@@ -177,18 +180,8 @@ int run_scene_file(const RunOptions& o) {
   ::sigaction(SIGTERM, &sa, nullptr);
   try {
     return execute(scene, o, o.scene);
-  } catch (const Cancelled& e) {
-    std::fprintf(stderr, "interrupted: %s\n", e.what());
-    return 130;
-  } catch (const Unstable& e) {
-    std::fprintf(stderr, "error unstable: %s\n", e.what());
-    return 3;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "error invalid_scene: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error internal: %s\n", e.what());
-    return 1;
+  } catch (...) {
+    return report_failure(current_failure());
   }
 }
 

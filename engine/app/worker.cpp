@@ -19,7 +19,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "scene_json.h"
+#include "common/protocol.h"
+#include "common/schemas.h"
+#include "common/series.h"
+#include "failure.h"
+#include "result_json.h"
+#include "scene.h"
 #include "scenes/impact.h"
 #include "scenes/sample_io.h"
 #include "stability.h"
@@ -109,11 +114,11 @@ class Output {
   std::atomic<bool> broken_{false};
 };
 
-json error_message(const json& job, const std::string& code, const std::string& message,
+json error_message(const json& job, protocol::ErrorCode code, const std::string& message,
                    const std::vector<Violation>& violations = {}) {
-  json e = {{"type", "error"}, {"job", job}, {"code", code}, {"message", message}};
+  json e = {{"type", protocol::kError}, {"job", job}, {"code", protocol::name(code)}, {"message", message}};
   if (!violations.empty())
-    e["details"] = {{"pointer", violations.front().pointer}, {"violations", violations_json(violations)}};
+    e["details"] = {{"pointer", violations.front().pointer}, {"violations", common::violations_json(violations)}};
   return e;
 }
 
@@ -128,8 +133,8 @@ class Worker {
 
   int serve() {
     const int threads = options_.threads > 0 ? options_.threads : omp_get_max_threads();
-    out_.send({{"type", "hello"},
-               {"protocol", kProtocolVersion},
+    out_.send({{"type", protocol::kHello},
+               {"protocol", protocol::kVersion},
                {"engine", engine_build()},
                {"threads", threads},
                {"pid", int(::getpid())}});
@@ -184,7 +189,7 @@ class Worker {
           buffer.erase(0, start);
           if (buffer.size() > kMaxLine) {
             if (!discarding)
-              out_.send(error_message(nullptr, "invalid_message",
+              out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message,
                                       "line longer than " + std::to_string(kMaxLine >> 20) + " MiB"));
             discarding = true;
             buffer.clear();
@@ -215,35 +220,35 @@ class Worker {
     try {
       msg = json::parse(line);
     } catch (const json::exception& e) {
-      out_.send(error_message(nullptr, "invalid_message", std::string("not JSON: ") + e.what()));
+      out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message, std::string("not JSON: ") + e.what()));
       return;
     }
     const json job = msg.is_object() && msg.contains("job") && msg["job"].is_string() ? msg["job"]
                                                                                      : json(nullptr);
     if (!msg.is_object()) {
-      out_.send(error_message(nullptr, "invalid_message", "a message must be a JSON object",
+      out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message, "a message must be a JSON object",
                               {{"", "must be an object"}}));
       return;
     }
     if (!msg.contains("type") || !msg["type"].is_string()) {
       const Violation v{"/type", msg.contains("type") ? "must be a string" : "is required"};
-      out_.send(error_message(job, "invalid_message", violations_text({v}), {v}));
+      out_.send(error_message(job, protocol::ErrorCode::invalid_message, common::violations_text({v}), {v}));
       return;
     }
     const std::string type = msg["type"].get<std::string>();
-    if (type != "run" && type != "cancel" && type != "shutdown") {
+    if (type != protocol::kRun && type != protocol::kCancel && type != protocol::kShutdown) {
       const Violation v{"/type", "unknown message type '" + type +
                                      "' (a worker accepts run, cancel and shutdown)"};
-      out_.send(error_message(job, "invalid_message", violations_text({v}), {v}));
+      out_.send(error_message(job, protocol::ErrorCode::invalid_message, common::violations_text({v}), {v}));
       return;
     }
-    if (const std::vector<Violation> v = message_schema(type)->validate(msg); !v.empty()) {
-      out_.send(error_message(job, "invalid_message", type + " message: " + violations_text(v), v));
+    if (const std::vector<Violation> v = common::message_schema(type)->validate(msg); !v.empty()) {
+      out_.send(error_message(job, protocol::ErrorCode::invalid_message, type + " message: " + common::violations_text(v), v));
       return;
     }
-    if (type == "shutdown") {
+    if (type == protocol::kShutdown) {
       shutdown_ = true;
-    } else if (type == "cancel") {
+    } else if (type == protocol::kCancel) {
       cancel_job(msg["job"].get<std::string>());
     } else {
       const std::string id = msg["job"].get<std::string>();
@@ -251,10 +256,10 @@ class Worker {
       try {
         j.scene = parse_scene(msg["scene"]);
       } catch (const InvalidScene& e) {
-        out_.send(error_message(job, "invalid_scene", violations_text(e.violations()), e.violations()));
+        out_.send(error_message(job, protocol::ErrorCode::invalid_scene, common::violations_text(e.violations()), e.violations()));
         return;
       } catch (const std::exception& e) {
-        out_.send(error_message(job, "internal", std::string("reading the scene: ") + e.what()));
+        out_.send(error_message(job, protocol::ErrorCode::internal, std::string("reading the scene: ") + e.what()));
         return;
       }
       std::lock_guard<std::mutex> lock(mutex_);
@@ -273,7 +278,7 @@ class Worker {
     for (auto it = queue_.begin(); it != queue_.end(); ++it)
       if (it->id == id) {
         queue_.erase(it);
-        out_.send(error_message(id, "cancelled", "cancelled before it started"));
+        out_.send(error_message(id, protocol::ErrorCode::cancelled, "cancelled before it started"));
         return;
       }
     note("cancel for job %s ignored: not running nor queued", id.c_str());
@@ -282,7 +287,7 @@ class Worker {
   // Cancels the running job and every queued one; the job thread then ends.
   void abort_all(const std::string& why) {
     std::lock_guard<std::mutex> lock(mutex_);
-    for (const Job& j : queue_) out_.send(error_message(j.id, "cancelled", why + " before it started"));
+    for (const Job& j : queue_) out_.send(error_message(j.id, protocol::ErrorCode::cancelled, why + " before it started"));
     queue_.clear();
     aborting_ = true;
     cancel_ = true;
@@ -295,7 +300,7 @@ class Worker {
     const auto now = Clock::now();
     if (seconds(now - last_progress_) < kProgressEvery) return;
     last_progress_ = now;
-    out_.send({{"type", "progress"},
+    out_.send({{"type", protocol::kProgress},
                {"job", current_},
                {"phase", snapshot_.phase},
                {"time", std::max(0.0, snapshot_.time)},
@@ -346,7 +351,7 @@ class Worker {
         if (cancel_) throw Cancelled("cancelled while preparing the sample");
         progress("deposition", t, 0, 0);
       };
-      json reply = {{"type", "result"}, {"job", job.id}, {"kind", kind_name(job.scene.kind)}};
+      json reply = {{"type", protocol::kResult}, {"job", job.id}, {"kind", kind_name(job.scene.kind)}};
       const json no_series = {{"columns", json::array()}, {"rows", json::array()}};
       switch (job.scene.kind) {
         case SceneKind::impact: {
@@ -357,7 +362,7 @@ class Worker {
               },
               &cancel_);
           reply["metrics"] = metrics_json(r.metrics);
-          reply["series"] = series_json(r.series);
+          reply["series"] = common::series_json(r.series.rows);
           reply["run"] = run_info_json(r);
           break;
         }
@@ -378,16 +383,9 @@ class Worker {
         }
       }
       return reply;
-    } catch (const Cancelled& e) {
-      return error_message(job.id, "cancelled", e.what());
-    } catch (const Unstable& e) {
-      return error_message(job.id, "unstable", e.what());
-    } catch (const std::invalid_argument& e) {
-      return error_message(job.id, "invalid_scene", e.what());
-    } catch (const std::exception& e) {
-      return error_message(job.id, "internal", e.what());
     } catch (...) {
-      return error_message(job.id, "internal", "unknown exception");
+      const Failure f = current_failure();
+      return error_message(job.id, f.code, f.message);
     }
   }
 

@@ -13,8 +13,6 @@
 
 namespace talus::app {
 
-constexpr int kProtocolVersion = 1;
-
 struct WorkerOptions {
   std::string cache = "var/cache";  // sample cache directory ("" : memory only)
   int threads = 0;                   // > 0: overrides the scenes' run.threads

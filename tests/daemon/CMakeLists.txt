@@ -16,9 +16,7 @@ target_compile_definitions(daemon_unit_tests PRIVATE
 gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS daemon)
 
 add_executable(daemon_integration_tests test_daemon.cpp)
-# cpp-httplib (the client) through talus_api: this directory is configured before the top-level
-# pkg_check_modules(HTTPLIB) that defines PkgConfig::HTTPLIB.
-target_link_libraries(daemon_integration_tests PRIVATE talus_api nlohmann_json::nlohmann_json
+target_link_libraries(daemon_integration_tests PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)
 target_compile_definitions(daemon_integration_tests PRIVATE
   TALUSD="$<TARGET_FILE:talusd>"

@@ -5,10 +5,14 @@
 #include <regex>
 
 #include "aggregate.h"
+#include "common/bouncing.h"
+#include "common/metrics.h"
 #include "render.h"
 
 using nlohmann::json;
 using namespace talus::orch;
+using talus::common::is_metric;
+using talus::common::local_bounce;
 
 namespace {
 

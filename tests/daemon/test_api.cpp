@@ -10,11 +10,11 @@
 #include <sstream>
 #include <thread>
 
+#include <httplib.h>
+
 #include "server.h"
 #include "store.h"
 #include "talusd_assets.h"
-
-#include <httplib.h>  // after the engine headers (its <resolv.h> defines _res, which Eigen uses)
 
 using nlohmann::json;
 using namespace talus;
@@ -93,7 +93,7 @@ TEST(OpenApi, DocumentsExactlyTheRegisteredRoutes) {
   std::ifstream f(fs::path(TALUS_SOURCE_DIR) / "schemas" / "openapi.yaml");
   std::stringstream text;
   text << f.rdbuf();
-  EXPECT_EQ(text.str(), assets::kOpenApi);
+  EXPECT_EQ(text.str(), api::embedded::kOpenApi);
   const auto documented = openapi_operations(text.str());
   ASSERT_GE(documented.size(), 10u);
 
@@ -121,7 +121,7 @@ TEST(OpenApi, ServedAtItsRoute) {
   auto r = c.Get("/openapi.yaml");
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, 200);
-  EXPECT_EQ(r->body, assets::kOpenApi);
+  EXPECT_EQ(r->body, api::embedded::kOpenApi);
 }
 
 TEST(Api, ErrorsAreJson) {

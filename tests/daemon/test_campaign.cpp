@@ -7,9 +7,13 @@
 #include <set>
 
 #include "campaign.h"
+#include "common/scene_rules.h"
+#include "common/schemas.h"
 
 using nlohmann::json;
 using namespace talus::orch;
+using talus::common::campaign_schema;
+using talus::common::with_defaults;
 namespace fs = std::filesystem;
 
 namespace {
@@ -30,7 +34,7 @@ std::set<std::string> pointers(const std::vector<Violation>& v) {
   return s;
 }
 
-std::string text(const std::vector<Violation>& v) { return talus::app::violations_text(v); }
+std::string text(const std::vector<Violation>& v) { return talus::common::violations_text(v); }
 
 json read_json(const fs::path& p) {
   std::ifstream f(p);
@@ -60,7 +64,7 @@ TEST(CampaignSchema, EveryPropertyHasADescriptionAndOptionalOnesADefault) {
 TEST(CampaignSchema, DefaultsAgreeWithTheSceneSchema) {
   // A campaign's defaults must be the engine's: the same fields of scene.schema.json.
   const json& c = campaign_schema().document()["properties"];
-  const json& s = talus::app::scene_schema().document()["properties"];
+  const json& s = talus::common::scene_schema().document()["properties"];
   int compared = 0;
   for (const char* group : {"medium", "contact", "boulder", "run", "criteria", "fidelity"})
     for (auto it = c[group]["properties"].begin(); it != c[group]["properties"].end(); ++it) {
@@ -116,7 +120,7 @@ TEST(CampaignSpec, ExamplesValidateAndExpand) {
     const Plan p = plan_campaign(spec, {});
     EXPECT_GT(p.jobs(), 0u);
     for (const CaseSpec& c : p.cases) {
-      const auto sv = talus::app::scene_violations(job_scene(p, c, p.locations.front()));
+      const auto sv = talus::common::scene_violations(job_scene(p, c, p.locations.front()));
       EXPECT_TRUE(sv.empty()) << text(sv);
     }
     ++n;
@@ -153,11 +157,8 @@ TEST(CampaignSpec, Expansion2D) {
   EXPECT_FALSE(scene["boulder"].contains("y"));
   EXPECT_EQ(scene["criteria"]["window"], 0.05);
   EXPECT_FALSE(scene["criteria"].contains("p_cri"));  // not a scene field
-  const auto v = talus::app::scene_violations(scene);
+  const auto v = talus::common::scene_violations(scene);
   EXPECT_TRUE(v.empty()) << text(v);
-  const talus::app::Scene parsed = talus::app::parse_scene(scene);
-  EXPECT_DOUBLE_EQ(parsed.spec.boulder.radius, 0.4);
-  EXPECT_DOUBLE_EQ(parsed.spec.deposition.thickness, 2.0);
 }
 
 TEST(CampaignSpec, Expansion3D) {

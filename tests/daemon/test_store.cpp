@@ -1,6 +1,3 @@
-#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
-#pragma GCC diagnostic ignored "-Wrestrict"  // GCC bug 105329 (std::string)
-#endif
 // The SQLite store: campaigns, the job queue and its transitions, results stored exactly once,
 // recovery after a crash, concurrent readers and writers.
 #include <gtest/gtest.h>

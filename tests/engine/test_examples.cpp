@@ -16,11 +16,16 @@
 #include <sstream>
 #include <string>
 
-#include "scene_json.h"
+#include "common/schemas.h"
+#include "common/scene_rules.h"
+#include "common/series.h"
+#include "result_json.h"
+#include "scene.h"
 
 using nlohmann::json;
 using namespace talus;
 using namespace talus::app;
+using namespace talus::common;
 namespace fs = std::filesystem;
 
 namespace {
@@ -117,7 +122,7 @@ std::string fresh_dir(const std::string& name) {
 }  // namespace
 
 TEST(SceneSchema, CompiledInSchemasAreTheFilesOfSchemas) {
-  EXPECT_EQ(scene_schema_text(), read_text(kSchemas / "scene.schema.json"));
+  EXPECT_EQ(scene_schema().document(), read_json(kSchemas / "scene.schema.json"));
   for (const char* type : {"hello", "run", "progress", "result", "error", "cancel", "shutdown"}) {
     const fs::path file = kSchemas / "messages" / (std::string(type) + ".schema.json");
     ASSERT_TRUE(fs::exists(file)) << file;
@@ -299,10 +304,10 @@ TEST(ResultJson, MatchesTheResultSchema) {
   ImpactResult r;
   r.metrics.window_forces = {1.0, 2.0};
   r.metrics.max_f_boul = std::nan("");  // not finite: null
-  r.series.rows = {std::vector<double>(Series::columns().size(), 0.5)};
+  r.series.rows = {SeriesRow{0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5}};
   r.early_stop_rule = "rule";
   const json msg = {{"type", "result"}, {"job", "j"}, {"kind", "impact"}, {"metrics", metrics_json(r.metrics)},
-                    {"series", series_json(r.series)}, {"run", run_info_json(r)}};
+                    {"series", series_json(r.series.rows)}, {"run", run_info_json(r)}};
   const auto v = message_schema("result")->validate(json::parse(msg.dump()));
   EXPECT_TRUE(v.empty()) << violations_text(v);
   for (const char* k : {"max_f_boul", "t_max_f_boul", "t_first_contact", "impact_duration", "rebound_velocity",
@@ -320,7 +325,7 @@ TEST(ResultJson, MatchesTheResultSchema) {
   broken["metrics"].erase("bounced");
   EXPECT_TRUE(pointers(message_schema("result")->validate(broken)).count("/metrics/bounced"));
 
-  const std::string csv = series_csv(r.series);
+  const std::string csv = series_csv(r.series.rows);
   EXPECT_EQ(csv.substr(0, csv.find('\n')), "t,F_boul,V_boul,Z_boul,F_bott,dF_bott,E_kb,E_k,E_s,E_mgh,E_ds,E_db,E_dtw,coordination");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 2);
 }

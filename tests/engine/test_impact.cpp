@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "helpers.h"
+#include "common/bouncing.h"
 #include "scenes/impact.h"
 #include "scenes/sample_io.h"
 
@@ -43,10 +44,10 @@ TEST(Impact, SmallCasePhysics) {
   // Impulse from the recorded series alone: sum of (F_boul - W) x interval = M_b (V_end - V_0).
   double impulse = 0, t_prev = -r.dt;
   for (const auto& row : rows) {
-    impulse += (row[1] - m.weight) * (row[0] - t_prev);
-    t_prev = row[0];
+    impulse += (row.f_boul - m.weight) * (row.t - t_prev);
+    t_prev = row.t;
   }
-  const double dv = rows.back()[2] - (-v0);
+  const double dv = rows.back().v_boul - (-v0);
   EXPECT_NEAR(impulse / (M * dv), 1.0, 0.01) << "impulse check";
   EXPECT_LT(m.impulse_error, 0.01);
 
@@ -61,8 +62,8 @@ TEST(Impact, SmallCasePhysics) {
   EXPECT_GE(m.t_first_contact, 0.0);
   EXPECT_LE(m.t_first_contact, 3 * r.dt);
   for (const auto& row : rows) {
-    if (row[0] < m.t_first_contact) {
-      EXPECT_EQ(row[1], 0.0);
+    if (row.t < m.t_first_contact) {
+      EXPECT_EQ(row.f_boul, 0.0);
     }
   }
   EXPECT_GT(m.max_f_boul, m.weight);
@@ -80,8 +81,8 @@ TEST(Impact, SmallCasePhysics) {
   EXPECT_GT(m.wave_arrival, r.sample_info.height / c_max);
   EXPECT_GT(m.max_df_bott, 0.0);
   for (const auto& row : rows) {
-    if (row[0] < m.t_first_contact + m.wave_arrival) {
-      EXPECT_LE(row[5], 0.01 * m.max_df_bott);
+    if (row.t < m.t_first_contact + m.wave_arrival) {
+      EXPECT_LE(row.df_bott, 0.01 * m.max_df_bott);
     }
   }
   EXPECT_NEAR(m.wave_speed, r.sample_info.height / m.wave_arrival, 1e-9);
@@ -127,8 +128,8 @@ TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
               GetParam().rb, GetParam().h,
               e.early_stopped, e.simulated, f.simulated, mf.t_prime, mf.bounced);
   for (double alpha : {0.0, 0.05, 0.1, 0.15, 0.2})
-    EXPECT_EQ(bounces(me.t_prime, me.window_forces, me.weight, alpha),
-              bounces(mf.t_prime, mf.window_forces, mf.weight, alpha))
+    EXPECT_EQ(common::local_bounce(me.t_prime, me.window_forces, me.weight, alpha),
+              common::local_bounce(mf.t_prime, mf.window_forces, mf.weight, alpha))
         << "alpha_cri " << alpha;
   EXPECT_EQ(me.max_f_boul, mf.max_f_boul);
   EXPECT_EQ(me.t_max_f_boul, mf.t_max_f_boul);
@@ -178,7 +179,7 @@ TEST(Impact, AutoDomainIsSmallerAndAgrees) {
   EXPECT_LT(a.length, 0.7 * f.length);
   EXPECT_LT(a.grains, f.grains);
   for (double alpha : {0.0, 0.1, 0.2})
-    EXPECT_EQ(bounces(a.metrics.t_prime, a.metrics.window_forces, a.metrics.weight, alpha),
-              bounces(f.metrics.t_prime, f.metrics.window_forces, f.metrics.weight, alpha));
+    EXPECT_EQ(common::local_bounce(a.metrics.t_prime, a.metrics.window_forces, a.metrics.weight, alpha),
+              common::local_bounce(f.metrics.t_prime, f.metrics.window_forces, f.metrics.weight, alpha));
   EXPECT_NEAR(a.metrics.max_f_boul / f.metrics.max_f_boul, 1.0, 0.1);
 }

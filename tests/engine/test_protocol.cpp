@@ -14,7 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "scene_json.h"
+#include "common/schemas.h"
+#include "common/series.h"
 
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
@@ -153,10 +154,10 @@ class Worker {
  private:
   static void check_schema(const json& m) {
     ASSERT_TRUE(m.is_object() && m.contains("type") && m["type"].is_string()) << m.dump();
-    const talus::app::JsonSchema* schema = talus::app::message_schema(m["type"].get<std::string>());
+    const talus::common::JsonSchema* schema = talus::common::message_schema(m["type"].get<std::string>());
     ASSERT_NE(schema, nullptr) << "unknown message type: " << m.dump();
     const auto v = schema->validate(m);
-    EXPECT_TRUE(v.empty()) << talus::app::violations_text(v) << "\n  in " << m.dump().substr(0, 2000);
+    EXPECT_TRUE(v.empty()) << talus::common::violations_text(v) << "\n  in " << m.dump().substr(0, 2000);
   }
 
   pid_t pid_ = -1;
@@ -209,9 +210,9 @@ TEST(WorkerProtocol, TwoRunsOnOneSampleReuseIt) {
   EXPECT_EQ(r1["kind"], "impact");
   EXPECT_GT(r1["metrics"]["max_f_boul"].get<double>(), 0);
   EXPECT_GT(r1["metrics"]["weight"].get<double>(), 0);
-  EXPECT_EQ(r1["series"]["columns"], json(talus::Series::columns()));
+  EXPECT_EQ(r1["series"]["columns"], json(talus::common::series_columns()));
   ASSERT_FALSE(r1["series"]["rows"].empty());
-  EXPECT_EQ(r1["series"]["rows"][0].size(), talus::Series::columns().size());
+  EXPECT_EQ(r1["series"]["rows"][0].size(), talus::common::series_columns().size());
   EXPECT_GT(r1["run"]["grains"].get<int>(), 10);
   EXPECT_GT(r1["run"]["dt"].get<double>(), 0);
   EXPECT_FALSE(r1["run"]["sample"]["reused"].get<bool>()) << "a fresh cache holds no sample";

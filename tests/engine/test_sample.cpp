@@ -72,11 +72,15 @@ TEST(SampleCache, RoundTripReuseAndCorruptionDetected) {
   Medium m = small_medium(2);
   DepositionOptions o;
   o.thickness = 1.0;
+  // Each SampleStore is a new process: an empty memory over the same disk cache.
   bool reused = true;
-  const Sample a = cached_sample(dir, m, o, &reused);
+  SampleStore first(dir), second(dir), third(dir);
+  const Sample a = first.get(m, o, &reused);
   EXPECT_FALSE(reused);
-  const Sample b = cached_sample(dir, m, o, &reused);
+  const Sample b = second.get(m, o, &reused);
   EXPECT_TRUE(reused);
+  EXPECT_EQ(second.loaded(), 1u);
+  EXPECT_EQ(second.prepared(), 0u);
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a.x[i], b.x[i]);
@@ -95,8 +99,9 @@ TEST(SampleCache, RoundTripReuseAndCorruptionDetected) {
     f.put('\x7f');
   }
   EXPECT_FALSE(load_sample(path).has_value());
-  const Sample c = cached_sample(dir, m, o, &reused);
+  const Sample c = third.get(m, o, &reused);
   EXPECT_FALSE(reused);
+  EXPECT_EQ(third.prepared(), 1u);
   EXPECT_EQ(c.size(), a.size());
   // A truncated or foreign file likewise.
   std::filesystem::resize_file(path, 50);

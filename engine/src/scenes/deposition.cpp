@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/grain_count.h"
 #include "energy.h"
 #include "world.h"
 
@@ -15,11 +16,10 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Grains needed for a layer of height h: solid fraction ~0.6 for poly-disperse spheres in 3D,
-// ~0.8 for the in-plane disks' area in 2D.
+// Grains needed for a layer of height h (the estimate scenes are checked with).
 std::size_t grains_for(const Medium& m, double h) {
-  if (m.dimension == 2) return std::size_t(0.8 * m.length * h / (kPi * m.mean_r2())) + 1;
-  return std::size_t(0.6 * m.length * m.width * h / (4.0 / 3.0 * kPi * m.mean_r3())) + 1;
+  return std::size_t(common::estimated_grains(m.dimension, m.length, m.width, h, m.mean_radius,
+                                              m.radius_spread)) + 1;
 }
 
 // A loose cloud above height z0: one grain per node of a lattice of spacing 2 r_max (plus a

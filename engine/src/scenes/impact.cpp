@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/bouncing.h"
 #include "energy.h"
 #include "scenes/placement.h"
 #include "scenes/sample_io.h"
@@ -72,21 +73,6 @@ std::vector<double> window_averages(const std::vector<Step>& steps, double t_pri
 }
 
 }  // namespace
-
-bool bounces(double t_prime, const std::vector<double>& window_forces, double weight,
-             double alpha_cri) {
-  if (t_prime < 0 || window_forces.empty()) return false;
-  double fmin = window_forces[0];
-  for (double f : window_forces) fmin = std::min(fmin, f);
-  return fmin <= alpha_cri * weight;
-}
-
-const std::vector<std::string>& Series::columns() {
-  static const std::vector<std::string> c{"t",     "F_boul", "V_boul", "Z_boul", "F_bott",
-                                          "dF_bott", "E_kb", "E_k",    "E_s",    "E_mgh",
-                                          "E_ds",  "E_db",   "E_dtw",  "coordination"};
-  return c;
-}
 
 namespace {
 
@@ -247,13 +233,13 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
   mt.energy_drift = max_drift;
   std::size_t ipeak = 0;
   for (std::size_t i = 0; i < rows.size(); ++i)
-    if (rows[i][1] > rows[ipeak][1]) ipeak = i;
+    if (rows[i].f_boul > rows[ipeak].f_boul) ipeak = i;
   if (!rows.empty()) {
-    mt.max_f_boul = rows[ipeak][1];
-    mt.t_max_f_boul = rows[ipeak][0];
+    mt.max_f_boul = rows[ipeak].f_boul;
+    mt.t_max_f_boul = rows[ipeak].t;
     for (std::size_t i = ipeak + 1; i < rows.size(); ++i)
-      if (rows[i][1] <= 0) {
-        mt.impact_duration = rows[i][0] - t_first;
+      if (rows[i].f_boul <= 0) {
+        mt.impact_duration = rows[i].t - t_first;
         break;
       }
   }
@@ -262,12 +248,12 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
     if (t_first >= 0 && s.t > t_first) mt.rebound_velocity = std::max(mt.rebound_velocity, s.v_boul);
   }
   if (!steps.empty()) mt.final_penetration = steps.back().z_boul;
-  for (const auto& r : rows) mt.max_df_bott = std::max(mt.max_df_bott, r[5]);
+  for (const auto& r : rows) mt.max_df_bott = std::max(mt.max_df_bott, r.df_bott);
   mt.amplification = mt.max_f_boul > 0 ? mt.max_df_bott / mt.max_f_boul : 0;
   if (mt.max_df_bott > 0 && t_first >= 0)
     for (const auto& r : rows)
-      if (r[5] > 0.01 * mt.max_df_bott) {
-        mt.wave_arrival = r[0] - t_first;
+      if (r.df_bott > 0.01 * mt.max_df_bott) {
+        mt.wave_arrival = r.t - t_first;
         break;
       }
   const double H = sample.height;
@@ -283,9 +269,9 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
       const std::uint64_t n = (i + 1 < rows.size() || !res.early_stopped)
                                   ? std::min<std::uint64_t>(per_sample, steps.size() - counted)
                                   : steps.size() - counted;
-      impulse += (rows[i][1] - weight) * double(n) * dt;
+      impulse += (rows[i].f_boul - weight) * double(n) * dt;
       counted += n;
-      t_prev = rows[i][0];
+      t_prev = rows[i].t;
     }
     (void)t_prev;
     // V after the last step minus V before the first: half-step velocities bracket the sum.
@@ -293,7 +279,7 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
     mt.impulse_error = std::abs(impulse - M * dv) / (M * v0.norm());
   }
   mt.window_forces = window_averages(steps, t_prime, spec.window, dt);
-  mt.bounced = bounces(t_prime, mt.window_forces, weight, spec.alpha_cri);
+  mt.bounced = common::local_bounce(t_prime, mt.window_forces, weight, spec.alpha_cri);
   // Restitution at the first rebound: the state of maximum upward velocity after t'.
   if (t_prime >= 0) {
     std::size_t ir = 0;

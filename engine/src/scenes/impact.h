@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/series.h"
 #include "material.h"
 #include "scenes/deposition.h"
 #include "vec.h"
@@ -45,10 +46,9 @@ struct Progress {
   double time, fraction, particle_steps_per_s, wall;
 };
 
-// Time series columns (positive up unless said).
+// Time series (common/series.h: the row both sides of the protocol agree on).
 struct Series {
-  static const std::vector<std::string>& columns();  // t, F_boul, V_boul, Z_boul, F_bott, ...
-  std::vector<std::vector<double>> rows;
+  std::vector<common::SeriesRow> rows;
 };
 
 struct ImpactMetrics {
@@ -86,10 +86,6 @@ struct ImpactResult {
   Sample sample_info;                       // porosity, H, ... (positions dropped)
   bool sample_reused = false;
 };
-
-// Bouncing verdict for any alpha_cri from stored inputs (MODEL.md 5.3).
-bool bounces(double t_prime, const std::vector<double>& window_forces, double weight,
-             double alpha_cri);
 
 ImpactResult run_impact(const ImpactSpec& spec, SampleStore& samples,
                         const std::function<void(const Progress&)>& progress = {},

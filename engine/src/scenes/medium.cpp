@@ -1,15 +1,10 @@
 #include "scenes/medium.h"
 
+#include "common/grain_count.h"
+
 namespace talus {
 
-double Medium::mean_r2() const {
-  const double a = min_radius(), b = max_radius();
-  return b > a ? (b * b * b - a * a * a) / (3 * (b - a)) : a * a;
-}
-
-double Medium::mean_r3() const {
-  const double a = min_radius(), b = max_radius();
-  return b > a ? (b * b * b * b - a * a * a * a) / (4 * (b - a)) : a * a * a;
-}
+double Medium::mean_r2() const { return common::mean_r2(mean_radius, radius_spread); }
+double Medium::mean_r3() const { return common::mean_r3(mean_radius, radius_spread); }
 
 }  // namespace talus

@@ -9,18 +9,15 @@
 #include <sstream>
 #include <vector>
 
+#include "common/hash.h"
+
 namespace talus {
 
 namespace {
 
 constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'S', 'M', 'P'};
 
-// FNV-1a, 64 bit.
-std::uint64_t fnv(const void* data, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-  return h;
-}
+using common::fnv1a;
 
 class Writer {
  public:
@@ -78,7 +75,7 @@ std::string sample_key(const Medium& m, const DepositionOptions& o) {
   w.put(o.thickness); w.put(o.damping); w.put(o.settle_ratio); w.put(o.time_step_factor);
   w.put(kSampleFormat);
   std::ostringstream s;
-  s << (m.dimension == 2 ? "2d-" : "3d-") << std::hex << fnv(w.buf.data(), w.buf.size());
+  s << (m.dimension == 2 ? "2d-" : "3d-") << std::hex << fnv1a(w.buf.data(), w.buf.size());
   return s.str();
 }
 
@@ -94,7 +91,7 @@ bool save_sample(const std::string& path, const Sample& s) {
   for (std::size_t i = 0; i < s.size(); ++i) {
     w.put(s.x[i].x()); w.put(s.x[i].y()); w.put(s.x[i].z()); w.put(s.r[i]);
   }
-  w.put(fnv(w.buf.data(), w.buf.size()));
+  w.put(fnv1a(w.buf.data(), w.buf.size()));
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
@@ -115,7 +112,7 @@ std::optional<Sample> load_sample(const std::string& path) {
   if (buf.size() < 8 + 4 + 8 || std::memcmp(buf.data(), kMagic, 8) != 0) return std::nullopt;
   std::uint64_t sum;
   std::memcpy(&sum, buf.data() + buf.size() - 8, 8);
-  if (fnv(buf.data(), buf.size() - 8) != sum) return std::nullopt;
+  if (fnv1a(buf.data(), buf.size() - 8) != sum) return std::nullopt;
   Reader r(buf.data() + 8, buf.size() - 16);
   std::uint32_t version;
   Sample s;
@@ -132,23 +129,6 @@ std::optional<Sample> load_sample(const std::string& path) {
   if (!r.done()) return std::nullopt;
   return s;
 }
-
-Sample cached_sample(const std::string& dir, const Medium& m, const DepositionOptions& o,
-                     bool* reused) {
-  const std::string path = dir + "/" + sample_key(m, o) + ".sample";
-  if (auto s = load_sample(path)) {
-    if (reused) *reused = true;
-    return *s;
-  }
-  if (reused) *reused = false;
-  Sample s = deposit(m, o);
-  save_sample(path, s);
-  return s;
-}
-
-}  // namespace talus
-
-namespace talus {
 
 const Sample& SampleStore::get(const Medium& m, const DepositionOptions& o, bool* reused) {
   const std::string key = sample_key(m, o);

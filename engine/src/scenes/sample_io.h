@@ -21,14 +21,6 @@ bool save_sample(const std::string& path, const Sample& sample);
 // nullopt when missing, truncated, foreign, of another version or failing its checksum.
 std::optional<Sample> load_sample(const std::string& path);
 
-// Loads the sample from dir/<key>.sample, or deposits it and saves it there.
-Sample cached_sample(const std::string& dir, const Medium& medium, const DepositionOptions& options,
-                     bool* reused = nullptr);
-
-}  // namespace talus
-
-namespace talus {
-
 // Samples of a process: kept in memory after first use, backed by the disk cache (a worker
 // serves many runs in a row on the same sample).
 class SampleStore {

@@ -1,0 +1,36 @@
+# talus_common: what both sides of the worker protocol share, and nothing of the engine (no Eigen,
+# no OpenMP): JSON Schema validation and the compiled-in schemas, the protocol (version, message
+# types, error codes), the result vocabulary (series row, metric names, undefined values, the
+# local bouncing rule), the scene checks on plain JSON, hashing and number formatting.
+# talus-engine and talusd both link it; talusd links nothing else of the engine.
+
+set(_schemas ${PROJECT_SOURCE_DIR}/schemas)
+talus_embed_texts(talus_schemas.h talus::common::schemas
+  "kScene=${_schemas}/scene.schema.json"
+  "kCampaign=${_schemas}/campaign.schema.json")
+# One schema per message type: schemas/messages/TYPE.schema.json, embedded under its type.
+file(GLOB _message_files CONFIGURE_DEPENDS ${_schemas}/messages/*.schema.json)
+set(_messages "")
+foreach(file IN LISTS _message_files)
+  get_filename_component(name ${file} NAME)
+  string(REPLACE ".schema.json" "" type ${name})
+  list(APPEND _messages "${type}=${file}")
+endforeach()
+talus_embed_texts(message_schemas.h talus::common::schemas::messages ${_messages})
+
+add_library(talus_common STATIC
+  bouncing.cpp
+  grain_count.cpp
+  hash.cpp
+  json_pointer.cpp
+  json_schema.cpp
+  metrics.cpp
+  numbers.cpp
+  protocol.cpp
+  scene_rules.cpp
+  schemas.cpp
+  series.cpp
+)
+target_include_directories(talus_common PUBLIC ${PROJECT_SOURCE_DIR}
+                           PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(talus_common PUBLIC nlohmann_json::nlohmann_json PRIVATE valijson)

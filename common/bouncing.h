@@ -1,0 +1,18 @@
+// The local bouncing rule of MODEL.md 5.3, the one copy the engine (a scene's own verdict) and
+// talusd (a diagram for any criteria, from stored inputs) both apply:
+//   a location bounces when t' exists (t' >= 0) and the smallest window average F_i of F_boul
+//   after t' is at most alpha_cri W.
+// Non-finite window averages carry no information and are ignored; no usable window means no
+// bounce.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace talus::common {
+
+bool local_bounce(double t_prime, const std::vector<double>& window_forces, double weight,
+                  double alpha_cri);
+// The same on a result's metrics (t_prime, window_forces, weight); false when any is missing.
+bool local_bounce(const nlohmann::json& metrics, double alpha_cri);
+
+}  // namespace talus::common

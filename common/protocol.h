@@ -1,0 +1,48 @@
+// The worker protocol of SERVICE.md, as both sides speak it: its version, its message types
+// (one schema each in schemas/messages/), and the stable error codes with what they mean for a
+// retry and for the exit status of `talus-engine run`.
+#pragma once
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace talus::protocol {
+
+// Carried by `hello`; a daemon refuses a worker that speaks another version.
+inline constexpr int kVersion = 1;
+
+// Message types: worker -> daemon.
+inline constexpr const char* kHello = "hello";
+inline constexpr const char* kProgress = "progress";
+inline constexpr const char* kResult = "result";
+inline constexpr const char* kError = "error";
+// Daemon -> worker.
+inline constexpr const char* kRun = "run";
+inline constexpr const char* kCancel = "cancel";
+inline constexpr const char* kShutdown = "shutdown";
+
+// Why a job (or one message) did not give a result. The first five are sent by the worker; the
+// last two are the daemon's own findings about a worker.
+enum class ErrorCode {
+  invalid_scene,    // the scene is refused (schema or semantic checks): rerunning cannot help
+  unstable,         // the run broke a numerical guard (MODEL.md 3): rerunning cannot help
+  invalid_message,  // the message itself is malformed: rerunning cannot help
+  cancelled,        // stopped on request
+  internal,         // anything else inside the engine: may be transient
+  worker_crashed,   // the worker process ended while it held the job
+  timeout,          // the worker gave no progress within the daemon's limit (it was killed)
+};
+
+const char* name(ErrorCode code);
+// nullopt for a code this side does not know.
+std::optional<ErrorCode> parse_error_code(std::string_view name);
+
+// Whether another attempt of the same job may succeed (internal, worker_crashed, timeout).
+// An unknown code counts as internal.
+bool retryable(ErrorCode code);
+
+// `talus-engine run` exit status for a run that ended with this code: 0 is success, 2 a refused
+// scene or message, 3 unstable, 130 cancelled (as an interrupted shell command), 1 otherwise.
+int exit_status(ErrorCode code);
+
+}  // namespace talus::protocol

@@ -1,0 +1,109 @@
+#include "common/scene_rules.h"
+
+#include <algorithm>
+#include <string>
+
+#include "common/grain_count.h"
+#include "common/json_pointer.h"
+#include "common/schemas.h"
+
+namespace talus::common {
+
+namespace {
+
+using nlohmann::json;
+
+// The scene's fields with the schema's defaults, and the pointers the schema refused.
+class Fields {
+ public:
+  Fields(const json& scene, const std::vector<Violation>& refused)
+      : doc_(with_defaults(scene, scene_schema().document())), refused_(refused) {}
+
+  // The field, one of its parents or one of its children was refused.
+  bool bad(const std::string& p) const {
+    return std::any_of(refused_.begin(), refused_.end(), [&](const Violation& v) {
+      return v.pointer.empty() || within(v.pointer, p) || within(p, v.pointer);
+    });
+  }
+  bool usable(const std::string& p) const { return lookup(doc_, p) != nullptr && !bad(p); }
+  double number(const std::string& p) const {
+    const json* v = lookup(doc_, p);
+    return v && v->is_number() ? v->get<double>() : 0.0;
+  }
+
+ private:
+  json doc_;
+  const std::vector<Violation>& refused_;
+};
+
+}  // namespace
+
+std::vector<Violation> scene_violations(const json& scene) {
+  std::vector<Violation> out = scene_schema().validate(scene);
+  if (!scene.is_object()) return out;
+  const std::vector<Violation> refused = out;  // the checks below add to out, not to this
+  const Fields f(scene, refused);
+  auto ok = [&](std::initializer_list<std::string> inputs) {
+    return std::none_of(inputs.begin(), inputs.end(), [&](const std::string& p) { return f.bad(p); });
+  };
+  const auto kind_field = lookup(scene, "/kind");
+  const std::string kind = kind_field && kind_field->is_string() ? kind_field->get<std::string>() : "impact";
+  const std::string R = "/medium/mean_radius", S = "/medium/radius_spread", L = "/medium/length",
+                    W = "/medium/width", D = "/dimension";
+  const bool three = f.number(D) != 2;
+  const double rm = f.number(R), s = f.number(S), length = f.number(L), width = f.number(W);
+  const double dmax = 2 * rm * (1 + s);
+  const bool h_rm = f.usable("/medium/thickness_rm");
+  const std::string Hp = h_rm ? "/medium/thickness_rm" : "/medium/thickness";
+  const double H = h_rm ? f.number(Hp) * rm : f.number(Hp);
+  const bool rb_rm = f.usable("/boulder/radius_rm");
+  const std::string Rb = rb_rm ? "/boulder/radius_rm" : "/boulder/radius";
+  const double rb = rb_rm ? f.number(Rb) * rm : f.number(Rb);
+  auto add = [&](const std::string& pointer, const std::string& message) { out.push_back({pointer, message}); };
+  const auto n = short_number;
+
+  if (kind == "impact" || kind == "deposition") {
+    if (ok({Hp, R, S}) && !(H > dmax))
+      add(Hp, "the layer thickness H = " + n(H) + " m must exceed one grain diameter 2 R_m (1 + s) = " +
+                  n(dmax) + " m");
+    if (ok({L, R, S}) && !(length > 2 * dmax))
+      add(L, "the box length L = " + n(length) + " m must hold at least two grain diameters (2 x " +
+                 n(dmax) + " m)");
+    if (three && ok({W, R, S, D}) && !(width > 2 * dmax))
+      add(W, "the box width W = " + n(width) + " m must hold at least two grain diameters (2 x " +
+                 n(dmax) + " m)");
+    if (ok({L, W, Hp, R, S, D})) {
+      const double grains = estimated_grains(three ? 3 : 2, length, width, H, rm, s);
+      if (!(grains <= kMaxGrains))
+        add("/medium", "about " + n(grains) + " grains (" +
+                           (three ? "0.6 L W H / (4/3 pi E[r^3])" : "0.8 L H / (pi E[r^2])") +
+                           "), more than the limit of " + n(kMaxGrains) +
+                           ": make the box or the layer smaller, or the grains larger");
+    }
+  }
+  if (kind == "impact") {
+    const bool rb_ok = rb_rm ? ok({Rb, R}) : ok({Rb});
+    if (rb_ok && ok({L, W, D})) {
+      const double span = three ? std::min(length, width) : length;
+      if (!(2 * rb < span))
+        add(Rb, "the boulder (diameter 2 R_b = " + n(2 * rb) + " m) does not fit in the box (" +
+                    (three ? "min(L, W)" : "L") + " = " + n(span) + " m)");
+    }
+    auto inside = [&](const std::string& p, double extent, const std::string& extent_ptr, const char* name) {
+      if (!f.usable(p) || !rb_ok || f.bad(extent_ptr)) return;
+      const double v = f.number(p);
+      if (!(v >= rb && v <= extent - rb))
+        add(p, "the impact location " + n(v) + " m must keep the boulder inside the box: R_b <= value <= " +
+                   name + " - R_b, i.e. [" + n(rb) + ", " + n(extent - rb) + "] m");
+    };
+    inside("/boulder/x", length, L, "L");
+    if (three) inside("/boulder/y", width, W, "W");
+    const double interval = f.number("/run/series_interval"), duration = f.number("/run/duration");
+    if (ok({"/run/series_interval", "/run/duration"}) && !(interval <= duration))
+      add("/run/series_interval", "the series interval " + n(interval) + " s must not exceed the duration " +
+                                      n(duration) + " s");
+  }
+  return out;
+}
+
+}  // namespace talus::common

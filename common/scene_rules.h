@@ -1,0 +1,19 @@
+// What makes a scene (schemas/scene.schema.json) runnable: the schema, then the checks a schema
+// cannot express (a layer thicker than a grain, a box that holds the grains and the boulder, an
+// impact location that keeps the boulder inside, a series interval within the duration, a grain
+// count within kMaxGrains). On plain JSON, so that talusd checks a campaign's scenes exactly as
+// the engine will, without linking it.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "common/json_schema.h"
+
+namespace talus::common {
+
+// Every violation of the scene: the schema's, then the semantic checks (a check runs only when
+// the schema accepted all of its inputs; what the scene leaves out takes the schema's default).
+// Empty when the scene is valid.
+std::vector<Violation> scene_violations(const nlohmann::json& scene);
+
+}  // namespace talus::common

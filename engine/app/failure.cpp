@@ -1,0 +1,33 @@
+#include "failure.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "scenes/impact.h"
+#include "stability.h"
+
+namespace talus::app {
+
+Failure current_failure() {
+  using protocol::ErrorCode;
+  try {
+    throw;
+  } catch (const Cancelled& e) {
+    return {ErrorCode::cancelled, e.what()};
+  } catch (const Unstable& e) {
+    return {ErrorCode::unstable, e.what()};
+  } catch (const std::invalid_argument& e) {
+    return {ErrorCode::invalid_scene, e.what()};
+  } catch (const std::exception& e) {
+    return {ErrorCode::internal, e.what()};
+  } catch (...) {
+    return {ErrorCode::internal, "unknown exception"};
+  }
+}
+
+int report_failure(const Failure& f) {
+  std::fprintf(stderr, "error %s: %s\n", protocol::name(f.code), f.message.c_str());
+  return protocol::exit_status(f.code);
+}
+
+}  // namespace talus::app

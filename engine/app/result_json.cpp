@@ -1,0 +1,63 @@
+#include "result_json.h"
+
+namespace talus::app {
+
+using nlohmann::json;
+
+json metrics_json(const ImpactMetrics& m) {
+  return {{"max_f_boul", m.max_f_boul},
+          {"t_max_f_boul", m.t_max_f_boul},
+          {"t_first_contact", m.t_first_contact},
+          {"impact_duration", m.impact_duration},
+          {"rebound_velocity", m.rebound_velocity},
+          {"max_penetration", m.max_penetration},
+          {"final_penetration", m.final_penetration},
+          {"max_df_bott", m.max_df_bott},
+          {"amplification", m.amplification},
+          {"wave_arrival", m.wave_arrival},
+          {"wave_speed", m.wave_speed},
+          {"lateral_ok", m.lateral_ok},
+          {"energy_drift", m.energy_drift},
+          {"impulse_error", m.impulse_error},
+          {"t_prime", m.t_prime},
+          {"window_forces", m.window_forces},
+          {"weight", m.weight},
+          {"bounced", m.bounced},
+          {"r_n", m.r_n},
+          {"r_t", m.r_t},
+          {"r_v", m.r_v},
+          {"r_e", m.r_e}};
+}
+
+json sample_json(const Sample& s, bool reused) {
+  json j = {{"target", s.target},         {"height", s.height},
+            {"porosity", s.porosity},     {"bulk_density", s.bulk_density},
+            {"coordination", s.coordination}, {"settle_time", s.settle_time},
+            {"steps", s.steps},           {"criterion", s.criterion},
+            {"reused", reused}};
+  if (s.size() > 0) j["grains"] = s.size();  // positions may have been dropped
+  return j;
+}
+
+json run_info_json(const ImpactResult& r) {
+  return {{"dt", r.dt},
+          {"time_step_factor", r.time_step_factor},
+          {"simulated", r.simulated},
+          {"wall", r.wall},
+          {"particle_steps_per_s", r.particle_steps_per_s},
+          {"steps", r.steps},
+          {"grains", r.grains},
+          {"length", r.length},
+          {"width", r.width},
+          {"early_stopped", r.early_stopped},
+          {"early_stop_rule", r.early_stop_rule},
+          {"auto_domain", r.auto_domain},
+          {"domain_attempts", r.domain_attempts},
+          {"sample", sample_json(r.sample_info, r.sample_reused)}};
+}
+
+json collision_json(const CollisionResult& c) {
+  return {{"measured", c.measured}, {"analytic", c.analytic}, {"rebound_ratio", c.rebound_ratio}};
+}
+
+}  // namespace talus::app
