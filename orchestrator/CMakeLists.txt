@@ -4,6 +4,7 @@
 add_library(talus_orchestrator STATIC
   aggregate.cpp
   campaign.cpp
+  job_state.cpp
   scheduler.cpp
   sqlite.cpp
   stats.cpp

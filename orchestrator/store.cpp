@@ -18,23 +18,6 @@ double now_seconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-const char* state_name(JobState s) {
-  switch (s) {
-    case JobState::queued: return "queued";
-    case JobState::running: return "running";
-    case JobState::done: return "done";
-    case JobState::failed: return "failed";
-    case JobState::cancelled: return "cancelled";
-  }
-  return "queued";
-}
-
-std::optional<JobState> parse_state(const std::string& s) {
-  for (JobState j : {JobState::queued, JobState::running, JobState::done, JobState::failed, JobState::cancelled})
-    if (s == state_name(j)) return j;
-  return std::nullopt;
-}
-
 std::string CampaignRow::state() const {
   if (cancelled) return "cancelled";
   if (counts.queued + counts.running == 0) return "completed";
@@ -223,17 +206,11 @@ void add_counts(sql::Connection& db, std::vector<CampaignRow>& rows, const std::
     const auto state = parse_state(st.text(1));
     if (!state) continue;
     const std::int64_t n = st.integer(2);
-    switch (*state) {
-      case JobState::queued: c.counts.queued = n; break;
-      case JobState::running: c.counts.running = n; break;
-      case JobState::done:
-        c.counts.done = n;
-        c.done_wall = st.real(3);
-        c.done_particle_steps = st.real(4);
-        c.last_finished = st.real(6);
-        break;
-      case JobState::failed: c.counts.failed = n; break;
-      case JobState::cancelled: c.counts.cancelled = n; break;
+    c.counts[*state] = n;
+    if (*state == JobState::done) {
+      c.done_wall = st.real(3);
+      c.done_particle_steps = st.real(4);
+      c.last_finished = st.real(6);
     }
     const double started = st.real(5);
     if (std::isfinite(started) && !(c.first_started <= started)) c.first_started = started;
@@ -669,13 +646,8 @@ StoreStats Store::stats() {
     const auto st = parse_state(q.text(0));
     if (!st) continue;
     const std::int64_t n = q.integer(1);
-    switch (*st) {
-      case JobState::queued: s.jobs.queued = n; break;
-      case JobState::running: s.jobs.running = n; break;
-      case JobState::done: s.jobs.done = n; s.particle_steps = q.real(2); break;
-      case JobState::failed: s.jobs.failed = n; break;
-      case JobState::cancelled: s.jobs.cancelled = n; break;
-    }
+    s.jobs[*st] = n;
+    if (*st == JobState::done) s.particle_steps = q.real(2);
   }
   auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns), (SELECT count(*) FROM results)");
   c.step();

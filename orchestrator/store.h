@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "campaign.h"
+#include "job_state.h"
 #include "store_error.h"
 
 namespace talus::orch {
@@ -23,15 +24,6 @@ class Connection;
 }
 
 double now_seconds();  // Unix time [s]
-
-enum class JobState { queued, running, done, failed, cancelled };
-const char* state_name(JobState s);
-std::optional<JobState> parse_state(const std::string& s);
-
-struct Counts {
-  std::int64_t queued = 0, running = 0, done = 0, failed = 0, cancelled = 0;
-  std::int64_t total() const { return queued + running + done + failed + cancelled; }
-};
 
 struct CampaignRow {
   std::string id;
