@@ -8,7 +8,7 @@
 
 namespace talus::common {
 
-inline constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
+inline constexpr std::uint64_t kFnvOffset = 14695981039346656037ull;  // 0xcbf29ce484222325
 inline constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
 // Continues a hash `h` over n bytes (start from kFnvOffset).

@@ -25,6 +25,9 @@ target_compile_definitions(protocol_tests PRIVATE
 add_dependencies(protocol_tests talus-engine)
 gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
+# The shared vocabulary (tests/common/CMakeLists.txt).
+add_subdirectory(common)
+
 # talusd: orchestrator, API and daemon tests (tests/daemon/CMakeLists.txt).
 add_subdirectory(daemon)
 

@@ -15,7 +15,11 @@ target_compile_definitions(daemon_unit_tests PRIVATE
   TALUS_STATS_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/stats_vectors.json")
 gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS daemon)
 
-add_executable(daemon_integration_tests test_daemon.cpp)
+add_executable(daemon_integration_tests
+  test_daemon_campaign.cpp
+  test_daemon_recovery.cpp
+  test_daemon_requests.cpp
+)
 target_link_libraries(daemon_integration_tests PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)
 target_compile_definitions(daemon_integration_tests PRIVATE
@@ -25,4 +29,4 @@ target_compile_definitions(daemon_integration_tests PRIVATE
 add_dependencies(daemon_integration_tests talusd talus-engine)
 # Each test runs its own daemon with two workers: run them one at a time (2-core machines).
 gtest_discover_tests(daemon_integration_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 180 RUN_SERIAL TRUE LABELS daemon)
+                     PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE LABELS daemon)

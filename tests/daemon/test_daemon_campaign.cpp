@@ -1,0 +1,171 @@
+// talusd end to end: submit a tiny 2D campaign, poll to completion, and check every view
+// (diagram JSON/CSV/SVG, cases, locations, stats, series, jobs, workers, metrics) against the jobs'
+// own metrics.
+#include "daemon_harness.h"
+
+using namespace talus::test;
+
+TEST(Daemon, CampaignEndToEnd) {
+  Daemon d(fresh("e2e"));
+  ASSERT_EQ(d.get("/healthz").status, 200);
+  const json spec = tiny_campaign();
+  const Reply sub = d.post("/v1/campaigns", spec.dump(2));
+  ASSERT_EQ(sub.status, 201) << sub.body;
+  const json created = sub.doc();
+  const std::string id = created["id"];
+  EXPECT_EQ(created["jobs"], 16);
+  EXPECT_EQ(created["cases"], 4);
+  EXPECT_EQ(created["locations"], 4);
+  EXPECT_EQ(created["normalized"]["contact"]["friction_deg"], 45);  // defaults filled in
+  EXPECT_EQ(created["spec"], spec);                                 // verbatim
+
+  const json c = d.wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << d.log_tail();
+  EXPECT_EQ(c["progress"]["done"], 16) << c.dump();
+  EXPECT_EQ(c["progress"]["failed"], 0);
+  EXPECT_EQ(c["eta_seconds"], 0.0);
+  EXPECT_GT(c["rate"]["measured_particle_steps_per_s"].get<double>(), 0);
+
+  // Every job's own metrics.
+  std::map<std::string, json> metrics;
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc()["jobs"];
+  ASSERT_EQ(jobs.size(), 16u);
+  for (const json& j : jobs) {
+    const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    ASSERT_EQ(full["state"], "done") << full.dump();
+    EXPECT_EQ(full["attempts"], 1);
+    for (const char* k : {"t_prime", "window_forces", "weight", "max_f_boul", "bounced"})
+      EXPECT_TRUE(full["metrics"].contains(k)) << k;
+    EXPECT_EQ(full["scene"]["boulder"]["x"], j["x"]);
+    metrics[j["id"]] = full["metrics"];
+  }
+  auto local = [&](const json& m, double alpha) {
+    if (m["t_prime"].get<double>() < 0 || m["window_forces"].empty()) return false;
+    double fmin = 1e300;
+    for (const json& f : m["window_forces"]) fmin = std::min(fmin, f.get<double>());
+    return fmin <= alpha * m["weight"].get<double>();
+  };
+
+  // Diagram at the campaign's criteria: the local verdicts are the engine's own.
+  const json diag = d.get("/v1/campaigns/" + id + "/diagram").doc();
+  ASSERT_TRUE(diag.is_object());
+  EXPECT_EQ(diag["complete"], true);
+  ASSERT_EQ(diag["cases"].size(), 4u);
+  for (const json& cs : diag["cases"]) {
+    int bounced = 0;
+    for (int l = 0; l < 4; ++l) {
+      const json& m = metrics[id + "-" + std::to_string(cs["case"].get<int>()) + "-" + std::to_string(l)];
+      EXPECT_EQ(local(m, 0.2), m["bounced"].get<bool>());
+      bounced += m["bounced"].get<bool>();
+    }
+    EXPECT_EQ(cs["bounced"], bounced);
+    EXPECT_EQ(cs["n"], 4);
+    EXPECT_DOUBLE_EQ(cs["fraction"].get<double>(), bounced / 4.0);
+    EXPECT_EQ(cs["verdict"], bounced / 4.0 >= 0.6 ? "bounce" : "no_bounce");
+  }
+  EXPECT_EQ(diag["boundary"].size(), 2u);
+  // Any other criteria, no rerun.
+  for (double alpha : {0.0, 0.05, 1.0})
+    for (double p : {0.5, 0.8}) {
+      const json o = d.get("/v1/campaigns/" + id + "/diagram?alpha_cri=" + std::to_string(alpha) +
+                           "&p_cri=" + std::to_string(p)).doc();
+      ASSERT_TRUE(o.is_object());
+      for (const json& cs : o["cases"]) {
+        int b = 0;
+        for (int l = 0; l < 4; ++l) b += local(metrics[id + "-" + std::to_string(cs["case"].get<int>()) + "-" + std::to_string(l)], alpha);
+        EXPECT_EQ(cs["bounced"], b) << alpha;
+        EXPECT_EQ(cs["verdict"], b / 4.0 >= p ? "bounce" : "no_bounce") << alpha << " " << p;
+      }
+    }
+  const Reply csv = d.get("/v1/campaigns/" + id + "/diagram?format=csv");
+  EXPECT_EQ(csv.status, 200);
+  EXPECT_EQ(csv.content_type.rfind("text/csv", 0), 0u);
+  EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 5);
+  EXPECT_EQ(csv.body.rfind("case,radius_rm,thickness_rm,", 0), 0u);
+  const Reply svg = d.get("/v1/campaigns/" + id + "/diagram?format=svg&alpha_cri=0.1&p_cri=0.5");
+  EXPECT_EQ(svg.status, 200);
+  EXPECT_EQ(svg.content_type, "image/svg+xml");
+  EXPECT_EQ(svg.body.rfind("<svg", 0), 0u);
+  EXPECT_NE(svg.body.find("alpha_cri = 0.1"), std::string::npos);
+  EXPECT_NE(svg.body.find("p_cri = 0.5"), std::string::npos);
+  EXPECT_NE(svg.body.find("complete: all 4 cases"), std::string::npos);
+
+  // Cases: means and s of the jobs' metrics.
+  const json cases = d.get("/v1/campaigns/" + id + "/cases").doc()["cases"];
+  ASSERT_EQ(cases.size(), 4u);
+  for (const json& cs : cases) {
+    std::vector<double> v;
+    for (int l = 0; l < 4; ++l)
+      v.push_back(metrics[id + "-" + std::to_string(cs["case"].get<int>()) + "-" + std::to_string(l)]["max_f_boul"]);
+    double mean = 0;
+    for (double x : v) mean += x / 4;
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    EXPECT_NEAR(cs["metrics"]["max_f_boul"]["mean"].get<double>(), mean, 1e-9 * mean);
+    EXPECT_NEAR(cs["metrics"]["max_f_boul"]["s"].get<double>(), std::sqrt(ss / 3), 1e-6 * mean);
+    EXPECT_EQ(cs["metrics"]["max_f_boul"]["n"], 4);
+  }
+  EXPECT_EQ(cases[1]["radius_rm"], 1);
+  EXPECT_EQ(cases[1]["thickness_rm"], 10);
+  EXPECT_EQ(d.get("/v1/campaigns/" + id + "/cases?format=csv").status, 200);
+
+  // Locations with coordinates.
+  const json locs = d.get("/v1/campaigns/" + id + "/cases/3/locations").doc();
+  ASSERT_EQ(locs["locations"].size(), 4u);
+  EXPECT_DOUBLE_EQ(locs["locations"][0]["x"].get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(locs["locations"][3]["x"].get<double>(), 2.5);
+  for (const json& l : locs["locations"]) {
+    const json& m = metrics[l["id"].get<std::string>()];
+    EXPECT_EQ(l["max_f_boul"], m["max_f_boul"]);
+    EXPECT_EQ(l["bounced"], m["bounced"]);
+    EXPECT_EQ(l["t_prime"], m["t_prime"]);
+  }
+
+  // Stats against another case.
+  const json st = d.get("/v1/campaigns/" + id + "/cases/3/stats?metric=max_f_boul&reference=0").doc();
+  ASSERT_TRUE(st.is_object());
+  EXPECT_EQ(st["n"], 4);
+  EXPECT_NEAR(st["mean"].get<double>(), cases[3]["metrics"]["max_f_boul"]["mean"].get<double>(), 1e-6);
+  EXPECT_TRUE(st["shapiro_wilk"]["w"].is_number());
+  EXPECT_TRUE(st["shapiro_wilk"]["p"].is_number());
+  EXPECT_EQ(st["difference"]["dof"], 3.0);
+  EXPECT_NEAR(st["difference"]["t_star"].get<double>(), 3.182446305284263, 1e-9);
+  const double diff = st["mean"].get<double>() - st["reference"]["mean"].get<double>();
+  EXPECT_NEAR(st["difference"]["difference"].get<double>(), diff, 1e-6 * std::fabs(diff) + 1e-9);
+  EXPECT_EQ(st["difference"]["zero_inside"],
+            st["difference"]["low"].get<double>() <= 0 && st["difference"]["high"].get<double>() >= 0);
+  const json st90 = d.get("/v1/campaigns/" + id + "/cases/3/stats?metric=rebound_velocity&reference=" + id + "/1&confidence=0.9").doc();
+  EXPECT_EQ(st90["metric"], "rebound_velocity");
+  EXPECT_EQ(st90["difference"]["confidence"], 0.9);
+
+  // Series, JSON and CSV.
+  const std::string job = id + "-2-1";
+  const json sj = d.get("/v1/jobs/" + job + "/series").doc();
+  ASSERT_TRUE(sj.is_object());
+  EXPECT_EQ(sj["columns"][0], "t");
+  EXPECT_EQ(sj["columns"][1], "F_boul");
+  ASSERT_GT(sj["rows"].size(), 10u);
+  const Reply sc = d.get("/v1/jobs/" + job + "/series?format=csv");
+  EXPECT_EQ(sc.status, 200);
+  EXPECT_EQ(std::count(sc.body.begin(), sc.body.end(), '\n'), long(sj["rows"].size()) + 1);
+  double fmax = 0;
+  for (const json& r : sj["rows"])
+    if (r[1].is_number()) fmax = std::max(fmax, r[1].get<double>());
+  EXPECT_GT(fmax, 0);
+  EXPECT_LE(fmax, metrics[job]["max_f_boul"].get<double>() * (1 + 1e-9));  // interval means <= the peak
+
+  // Resubmitting the same spec returns the same campaign.
+  const Reply again = d.post("/v1/campaigns", spec.dump());
+  EXPECT_EQ(again.status, 200);
+  EXPECT_EQ(again.doc()["id"], id);
+  EXPECT_EQ(again.doc()["created"], false);
+
+  const std::string prom = d.get("/metrics").body;
+  EXPECT_NE(prom.find("talus_jobs{state=\"done\"} 16"), std::string::npos) << prom;
+  EXPECT_NE(prom.find("talus_workers_total 2"), std::string::npos);
+  EXPECT_NE(prom.find("talus_particle_steps_total"), std::string::npos);
+  EXPECT_NE(prom.find("talus_http_request_duration_seconds_count{route=\"/v1/jobs/{id}\",method=\"GET\"} 16"), std::string::npos);
+  EXPECT_EQ(d.get("/").status, 200);
+  EXPECT_EQ(d.stop(SIGTERM), 0);
+}
+

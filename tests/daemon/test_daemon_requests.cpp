@@ -1,0 +1,180 @@
+// talusd at its door: bad requests get a 4xx naming the problem and change nothing; 200
+// concurrent GETs and 20 concurrent POSTs while jobs run all get answers.
+#include "daemon_harness.h"
+
+using namespace talus::test;
+
+TEST(Daemon, BadRequestsAreRefusedAndChangeNothing) {
+  const fs::path data = fresh("bad");
+  fs::create_directories(data);
+  // Options from a config file (CLI11), the token among them.
+  { std::ofstream(data / "talusd.toml") << "token = \"s3cret\"\nmax-body = 20000\nmax-jobs = 500\n"; }
+  Daemon d(data, {"--config", (data / "talusd.toml").string()});
+  const httplib::Headers auth = {{"Authorization", "Bearer s3cret"}};
+  const std::string good = tiny_campaign("bad").dump();
+  // One valid campaign, so that ids exist.
+  ASSERT_EQ(d.post("/v1/campaigns", good, "application/json", auth).status, 201);
+  const std::string before = d.get("/v1/campaigns").body;
+  auto prom_campaigns = [&] {
+    const std::string m = d.get("/metrics").body;
+    const auto p = m.find("\ntalus_campaigns ");
+    return m.substr(p, m.find('\n', p + 1) - p);
+  };
+  const std::string campaigns_before = prom_campaigns();
+
+  auto with = [&](const std::function<void(json&)>& edit) {
+    json s = tiny_campaign("bad");
+    edit(s);
+    return s.dump();
+  };
+  struct Bad {
+    const char* what;
+    std::string method, path, body, type;
+    bool token;
+    int status;
+    std::string fragment;  // in error.message
+  };
+  const std::vector<Bad> bad = {
+      {"not JSON", "POST", "/v1/campaigns", "{\"grid\": [1, 2", "application/json", true, 400, "not JSON"},
+      {"empty body", "POST", "/v1/campaigns", "", "application/json", true, 400, "empty"},
+      {"JSON, not an object", "POST", "/v1/campaigns", "[1, 2, 3]", "application/json", true, 422, "must be an object"},
+      {"wrong type", "POST", "/v1/campaigns", with([](json& s) { s["dimension"] = "two"; }), "application/json", true, 422, "/dimension"},
+      {"negative radius", "POST", "/v1/campaigns", with([](json& s) { s["grid"]["boulder_radius_rm"] = {-1}; }), "application/json", true, 422, "/grid/boulder_radius_rm/0"},
+      {"negative grain radius", "POST", "/v1/campaigns", with([](json& s) { s["medium"]["mean_radius"] = -0.2; }), "application/json", true, 422, "/medium/mean_radius"},
+      {"empty grid", "POST", "/v1/campaigns", with([](json& s) { s["grid"]["thickness_rm"] = json::array(); }), "application/json", true, 422, "/grid/thickness_rm"},
+      {"missing grid", "POST", "/v1/campaigns", with([](json& s) { s.erase("grid"); }), "application/json", true, 422, "/grid"},
+      {"huge grid", "POST", "/v1/campaigns", with([](json& s) {
+         json r = json::array(), h = json::array();
+         for (int i = 1; i <= 40; ++i) { r.push_back(i * 0.01 + 1); h.push_back(8 + i * 0.01); }
+         s["grid"] = {{"boulder_radius_rm", r}, {"thickness_rm", h}};
+       }), "application/json", true, 422, "limit of 500"},
+      {"unknown field", "POST", "/v1/campaigns", with([](json& s) { s["colour"] = "red"; }), "application/json", true, 422, "/colour"},
+      {"unknown nested field", "POST", "/v1/campaigns", with([](json& s) { s["run"]["speed"] = 3; }), "application/json", true, 422, "/run/speed"},
+      {"boulder outside the box", "POST", "/v1/campaigns", with([](json& s) { s["locations"]["area"] = 3.9; }), "application/json", true, 422, "/locations/area"},
+      {"p_cri out of range", "POST", "/v1/campaigns", with([](json& s) { s["criteria"]["p_cri"] = 7; }), "application/json", true, 422, "/criteria/p_cri"},
+      {"missing token", "POST", "/v1/campaigns", good, "application/json", false, 401, "bearer token"},
+      {"missing token on cancel", "POST", "/v1/campaigns/c1/cancel", "", "application/json", false, 401, "bearer token"},
+      {"wrong content type", "POST", "/v1/campaigns", good, "text/plain", true, 415, "application/json"},
+      {"form content type", "POST", "/v1/campaigns", "grid=1", "application/x-www-form-urlencoded", true, 415, "application/json"},
+      {"oversized body", "POST", "/v1/campaigns", std::string(30000, ' ') + good, "application/json", true, 413, "larger"},
+      {"path injection in a campaign id", "GET", "/v1/campaigns/c1%27%20OR%201=1", "", "", false, 400, "malformed"},
+      {"path traversal", "GET", "/v1/campaigns/..%2F..%2Fetc%2Fpasswd", "", "", false, 404, "no route"},
+      {"bad job id", "GET", "/v1/jobs/c1;DROP%20TABLE%20jobs", "", "", false, 400, "malformed"},
+      {"unknown campaign", "GET", "/v1/campaigns/c999", "", "", false, 404, "c999"},
+      {"unknown job", "GET", "/v1/jobs/c1-99-0", "", "", false, 404, "c1-99-0"},
+      {"unknown case", "GET", "/v1/campaigns/c1/cases/9/locations", "", "", false, 404, "no case 9"},
+      {"bad case", "GET", "/v1/campaigns/c1/cases/-1/stats", "", "", false, 400, "case"},
+      {"unknown route", "GET", "/v1/campaign", "", "", false, 404, "no route"},
+      {"wrong method", "DELETE", "/v1/campaigns/c1", "", "", true, 405, "DELETE"},
+      {"wrong method on a list", "PUT", "/v1/campaigns", good, "application/json", true, 405, "allowed: GET, POST"},
+      {"bad alpha_cri", "GET", "/v1/campaigns/c1/diagram?alpha_cri=abc", "", "", false, 400, "alpha_cri"},
+      {"alpha_cri out of range", "GET", "/v1/campaigns/c1/diagram?alpha_cri=-0.5", "", "", false, 400, "alpha_cri"},
+      {"bad format", "GET", "/v1/campaigns/c1/diagram?format=pdf", "", "", false, 400, "format"},
+      {"unknown parameter", "GET", "/v1/campaigns/c1/diagram?alpha=0.1", "", "", false, 400, "'alpha'"},
+      {"unknown metric", "GET", "/v1/campaigns/c1/cases/0/stats?metric=colour", "", "", false, 400, "colour"},
+      {"bad confidence", "GET", "/v1/campaigns/c1/cases/0/stats?confidence=1.5", "", "", false, 400, "confidence"},
+      {"bad reference", "GET", "/v1/campaigns/c1/cases/0/stats?reference=x/y", "", "", false, 400, "reference"},
+      {"series format", "GET", "/v1/jobs/c1-0-0/series?format=xml", "", "", false, 400, "format"},
+  };
+  EXPECT_GE(bad.size(), 20u);
+  for (const Bad& b : bad) {
+    const Reply r = d.request(b.method, b.path, b.body, b.type, b.token ? auth : httplib::Headers{});
+    SCOPED_TRACE(b.what);
+    EXPECT_EQ(r.status, b.status) << r.body;
+    const json e = r.doc();
+    ASSERT_TRUE(e.is_object() && e.contains("error")) << r.body;
+    EXPECT_TRUE(e["error"]["code"].is_string());
+    EXPECT_TRUE(e["error"]["details"].is_object());
+    EXPECT_NE(e["error"]["message"].get<std::string>().find(b.fragment), std::string::npos) << r.body;
+    EXPECT_EQ(r.content_type, "application/json");
+  }
+  // Every violation with its pointer.
+  const Reply many = d.post("/v1/campaigns", with([](json& s) {
+    s["colour"] = 1;
+    s["medium"]["mean_radius"] = -1;
+    s["grid"]["boulder_radius_rm"] = {0};
+  }), "application/json", auth);
+  std::set<std::string> ptrs;
+  const json many_doc = many.doc();
+  for (const json& v : many_doc["error"]["details"]["violations"]) ptrs.insert(v["pointer"]);
+  EXPECT_EQ(ptrs, (std::set<std::string>{"/colour", "/medium/mean_radius", "/grid/boulder_radius_rm/0"}));
+
+  // Still serving, nothing changed.
+  EXPECT_EQ(d.get("/healthz").status, 200);
+  d.wait_completed("c1");
+  const json after = json::parse(d.get("/v1/campaigns").body);
+  const json was = json::parse(before);
+  ASSERT_EQ(after["campaigns"].size(), was["campaigns"].size());
+  EXPECT_EQ(after["campaigns"][0]["id"], was["campaigns"][0]["id"]);
+  EXPECT_EQ(prom_campaigns(), campaigns_before);
+  EXPECT_EQ(d.campaign("c1")["state"], "completed");
+}
+
+TEST(Daemon, ConcurrentRequestsWhileJobsRun) {
+  Daemon d(fresh("load"), {"--http-threads", "16"});
+  const std::string busy = submit(d, slow_campaign("load", 3, 10.0));
+  ASSERT_TRUE(wait_until([&] { return d.campaign(busy)["progress"]["running"].get<int>() > 0; }, kCompleteDeadline));
+
+  // 20 POSTs: 10 distinct specs, each sent twice at the same time.
+  std::vector<std::string> specs;
+  for (int i = 0; i < 10; ++i) {
+    json s = tiny_campaign("load-" + std::to_string(i));
+    s["grid"] = {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}};
+    s["locations"]["per_side"] = 1;
+    specs.push_back(s.dump());
+  }
+  const std::vector<std::string> gets = {"/v1/campaigns", "/v1/campaigns/" + busy, "/v1/campaigns/" + busy + "/diagram",
+                                         "/v1/campaigns/" + busy + "/cases", "/metrics", "/healthz",
+                                         "/v1/campaigns/" + busy + "/diagram?format=svg", "/v1/workers"};
+  std::atomic<int> go{0};
+  std::vector<Reply> get_replies(200), post_replies(20);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 200; ++i)
+    threads.emplace_back([&, i] {
+      while (!go) std::this_thread::yield();
+      get_replies[std::size_t(i)] = d.get(gets[std::size_t(i) % gets.size()]);
+    });
+  for (int i = 0; i < 20; ++i)
+    threads.emplace_back([&, i] {
+      while (!go) std::this_thread::yield();
+      post_replies[std::size_t(i)] = d.post("/v1/campaigns", specs[std::size_t(i) % 10]);
+    });
+  const auto t0 = Clock::now();
+  go = 1;
+  for (auto& t : threads) t.join();
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  int busy_errors = 0;
+  for (std::size_t i = 0; i < get_replies.size(); ++i) {
+    EXPECT_EQ(get_replies[i].status, 200) << gets[i % gets.size()] << ": " << get_replies[i].body.substr(0, 300);
+    busy_errors += get_replies[i].body.find("SQLITE_BUSY") != std::string::npos ||
+                   get_replies[i].body.find("database is locked") != std::string::npos;
+  }
+  std::map<int, std::set<std::string>> ids;  // spec -> ids answered
+  std::map<int, int> created;
+  for (std::size_t i = 0; i < post_replies.size(); ++i) {
+    const Reply& r = post_replies[i];
+    EXPECT_TRUE(r.status == 201 || r.status == 200) << r.status << " " << r.body.substr(0, 300);
+    busy_errors += r.body.find("database is locked") != std::string::npos;
+    const json b = r.doc();
+    if (!b.is_object()) continue;
+    ids[int(i % 10)].insert(b.value("id", ""));
+    created[int(i % 10)] += b.value("created", false);
+  }
+  EXPECT_EQ(busy_errors, 0);
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(ids[k].size(), 1u) << "spec " << k;  // both POSTs of a spec name one campaign
+    EXPECT_EQ(created[k], 1) << "spec " << k;      // created once
+  }
+  const json all = d.get("/v1/campaigns").doc()["campaigns"];
+  EXPECT_EQ(all.size(), 11u);
+  std::set<std::string> hashes;
+  for (const json& c : all) hashes.insert(c["hash"]);
+  EXPECT_EQ(hashes.size(), 11u);  // no duplicate campaigns
+  EXPECT_NE(d.log().find("listening"), std::string::npos);
+  std::cout << "220 concurrent requests answered in " << seconds << " s\n";
+  const std::string prom = d.get("/metrics").body;
+  EXPECT_EQ(prom.find("status=\"503\""), std::string::npos);
+  EXPECT_EQ(prom.find("status=\"500\""), std::string::npos);
+  for (const json& c : all) d.post("/v1/campaigns/" + c["id"].get<std::string>() + "/cancel", "");
+}
+
