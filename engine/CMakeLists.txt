@@ -6,10 +6,14 @@ add_library(talus_engine STATIC
   src/contact/contact.cpp
   src/contact/stiffness.cpp
   src/energy.cpp
+  src/scenes/auto_domain.cpp
   src/scenes/deposition.cpp
+  src/scenes/early_stop.cpp
   src/scenes/impact.cpp
+  src/scenes/impact_metrics.cpp
   src/scenes/medium.cpp
   src/scenes/sample_io.cpp
+  src/scenes/series_recorder.cpp
   src/stability.cpp
   src/time_step.cpp
   src/world.cpp
@@ -23,7 +27,8 @@ add_library(talus_engine_app STATIC app/scene.cpp app/result_json.cpp app/failur
 target_include_directories(talus_engine_app PUBLIC app)
 target_link_libraries(talus_engine_app PUBLIC talus_engine talus_common nlohmann_json::nlohmann_json)
 
-add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp app/run.cpp)
+add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp app/worker_channel.cpp
+               app/job_runner.cpp app/run.cpp)
 target_compile_definitions(talus-engine PRIVATE TALUS_VERSION="${PROJECT_VERSION}"
                            TALUS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(talus-engine PRIVATE talus_engine_app CLI11::CLI11)

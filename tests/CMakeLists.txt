@@ -1,6 +1,7 @@
 add_executable(engine_tests
   engine/test_collision.cpp
   engine/test_impact.cpp
+  engine/test_impact_metrics.cpp
   engine/test_sample.cpp
   engine/test_contact_law.cpp
   engine/test_energy.cpp

@@ -1,3 +1,4 @@
+// `talus-engine bench` (bench.h): throughput on the reference bed, the reference impact.
 #include "bench.h"
 
 #include <chrono>

@@ -1,3 +1,4 @@
+// The engine's exceptions as protocol error codes (failure.h).
 #include "failure.h"
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// Results as JSON (result_json.h).
 #include "result_json.h"
 
 namespace talus::app {

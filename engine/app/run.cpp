@@ -1,3 +1,4 @@
+// `talus-engine run` (run.h): one scene, its files and exit status.
 #include "run.h"
 
 #include <signal.h>

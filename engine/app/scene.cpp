@@ -1,3 +1,4 @@
+// Scene JSON to ImpactSpec (scene.h), after the shared checks.
 #include "scene.h"
 
 #include "common/json_pointer.h"

@@ -1,33 +1,30 @@
+// `talus-engine worker` (worker.h): the main loop (stdin lines, signals, heartbeats), the job
+// queue and its thread. The channel (lines in and out, errors, wake-up) is worker_channel.h,
+// running one job is job_runner.h.
 #include "worker.h"
 
-#include <fcntl.h>
 #include <omp.h>
 #include <poll.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cstdarg>
 #include <cerrno>
 #include <chrono>
 #include <condition_variable>
-#include <cstdio>
 #include <cstring>
 #include <deque>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <string_view>
 #include <thread>
 
 #include "common/protocol.h"
 #include "common/schemas.h"
-#include "common/series.h"
-#include "failure.h"
-#include "result_json.h"
+#include "job_runner.h"
 #include "scene.h"
-#include "scenes/impact.h"
 #include "scenes/sample_io.h"
-#include "stability.h"
+#include "worker_channel.h"
 
 #ifndef TALUS_VERSION
 #define TALUS_VERSION "unknown"
@@ -59,68 +56,7 @@ using Clock = std::chrono::steady_clock;
 constexpr std::size_t kMaxLine = 16u << 20;      // a longer line is refused
 constexpr double kProgressEvery = 1.0;           // [s] of wall time (the protocol promises 2)
 
-// Self-pipe: the signal handler and the job thread wake the main loop through it.
-int g_wake[2] = {-1, -1};
-std::atomic<bool> g_terminate{false};
-
-void wake() {
-  const char c = 'w';
-  if (g_wake[1] >= 0) {
-    [[maybe_unused]] const ssize_t n = ::write(g_wake[1], &c, 1);
-  }
-}
-
-extern "C" void on_terminate(int) {
-  g_terminate = true;
-  wake();
-}
-
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-__attribute__((format(printf, 1, 2))) void note(const char* fmt, ...) {
-  char line[1024];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(line, sizeof line, fmt, args);
-  va_end(args);
-  std::fprintf(stderr, "talus-engine worker[%d]: %s\n", int(::getpid()), line);
-}
-
-// Protocol lines on stdout, whole lines only, from any thread.
-class Output {
- public:
-  void send(const json& message) {
-    std::string line = message.dump(-1, ' ', false, json::error_handler_t::replace);
-    line += '\n';
-    std::lock_guard<std::mutex> lock(mutex_);
-    const char* p = line.data();
-    std::size_t left = line.size();
-    while (left > 0 && !broken_) {
-      const ssize_t n = ::write(STDOUT_FILENO, p, left);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        broken_ = true;  // EPIPE: nobody reads us any more
-        wake();
-        break;
-      }
-      p += n;
-      left -= std::size_t(n);
-    }
-  }
-  bool broken() const { return broken_; }
-
- private:
-  std::mutex mutex_;
-  std::atomic<bool> broken_{false};
-};
-
-json error_message(const json& job, protocol::ErrorCode code, const std::string& message,
-                   const std::vector<Violation>& violations = {}) {
-  json e = {{"type", protocol::kError}, {"job", job}, {"code", protocol::name(code)}, {"message", message}};
-  if (!violations.empty())
-    e["details"] = {{"pointer", violations.front().pointer}, {"violations", common::violations_json(violations)}};
-  return e;
-}
 
 struct Job {
   std::string id;
@@ -139,71 +75,18 @@ class Worker {
                {"threads", threads},
                {"pid", int(::getpid())}});
     thread_ = std::thread([this] { job_loop(); });
-
-    std::string buffer;
-    bool eof = false, discarding = false;
-    char chunk[1 << 16];
-    for (;;) {
-      if (g_terminate) {
-        note("SIGTERM: cancelling and exiting");
-        abort_all("terminated by SIGTERM");
-        break;
-      }
-      if (shutdown_) {
-        note("shutdown: cancelling and exiting");
-        abort_all("worker shut down");
-        break;
-      }
-      if (out_.broken()) {
-        note("stdout closed: cancelling and exiting");
-        abort_all("stdout closed");
-        break;
-      }
-      if (finished_) break;  // end of input, every queued job served
-
-      pollfd fds[2] = {{g_wake[0], POLLIN, 0}, {STDIN_FILENO, POLLIN, 0}};
+    LineReader reader(kMaxLine);
+    bool eof = false;
+    while (!should_stop()) {
+      pollfd fds[2] = {{wake_fd(), POLLIN, 0}, {STDIN_FILENO, POLLIN, 0}};
       const int n = ::poll(fds, eof ? 1 : 2, 200);
       if (n < 0 && errno != EINTR) {
         note("poll failed: %s", std::strerror(errno));
         abort_all("internal error");
         break;
       }
-      if (n > 0 && (fds[0].revents & POLLIN)) {
-        char drain[64];
-        while (::read(g_wake[0], drain, sizeof drain) > 0) {
-        }
-      }
-      if (n > 0 && !eof && (fds[1].revents & (POLLIN | POLLHUP | POLLERR))) {
-        const ssize_t got = ::read(STDIN_FILENO, chunk, sizeof chunk);
-        if (got > 0) {
-          buffer.append(chunk, std::size_t(got));
-          std::size_t start = 0;
-          for (;;) {
-            const std::size_t nl = buffer.find('\n', start);
-            if (nl == std::string::npos) break;
-            if (discarding) discarding = false;
-            else handle_line(buffer.substr(start, nl - start));
-            start = nl + 1;
-            if (shutdown_) break;  // nothing after a shutdown is served
-          }
-          buffer.erase(0, start);
-          if (buffer.size() > kMaxLine) {
-            if (!discarding)
-              out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message,
-                                      "line longer than " + std::to_string(kMaxLine >> 20) + " MiB"));
-            discarding = true;
-            buffer.clear();
-          }
-        } else if (got == 0 || (errno != EINTR && errno != EAGAIN)) {
-          if (!buffer.empty() && !discarding) handle_line(buffer);
-          buffer.clear();
-          eof = true;
-          note("end of input: finishing the queued jobs");
-          std::lock_guard<std::mutex> lock(mutex_);
-          draining_ = true;
-          cv_.notify_all();
-        }
-      }
+      if (n > 0 && (fds[0].revents & POLLIN)) drain_wake();
+      if (n > 0 && !eof && (fds[1].revents & (POLLIN | POLLHUP | POLLERR))) eof = read_input(reader);
       heartbeat();
     }
     thread_.join();
@@ -212,6 +95,50 @@ class Worker {
 
  private:
   // --- main thread ---
+
+  // SIGTERM, shutdown or a closed stdout: cancel everything and stop; end of input: stop once
+  // the job thread has served the queue.
+  bool should_stop() {
+    const char *what, *why;  // for the log, for the cancelled jobs
+    if (terminate_requested()) {
+      what = "SIGTERM", why = "terminated by SIGTERM";
+    } else if (shutdown_) {
+      what = "shutdown", why = "worker shut down";
+    } else if (out_.broken()) {
+      what = why = "stdout closed";
+    } else {
+      return finished_;  // end of input, every queued job served
+    }
+    note("%s: cancelling and exiting", what);
+    abort_all(why);
+    return true;
+  }
+
+  // Reads what stdin has and serves its complete lines; true at end of input.
+  bool read_input(LineReader& reader) {
+    char chunk[1 << 16];
+    const ssize_t got = ::read(STDIN_FILENO, chunk, sizeof chunk);
+    if (got > 0) {
+      reader.feed(
+          std::string_view(chunk, std::size_t(got)),
+          [this](std::string line) {
+            handle_line(std::move(line));
+            return !shutdown_;  // nothing after a shutdown is served
+          },
+          [this] {
+            out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message,
+                                    "line longer than " + std::to_string(kMaxLine >> 20) + " MiB"));
+          });
+      return false;
+    }
+    if (got < 0 && (errno == EINTR || errno == EAGAIN)) return false;
+    if (auto last = reader.finish()) handle_line(std::move(*last));
+    note("end of input: finishing the queued jobs");
+    std::lock_guard<std::mutex> lock(mutex_);
+    draining_ = true;
+    cv_.notify_all();
+    return true;
+  }
 
   void handle_line(std::string line) {
     const auto first = line.find_first_not_of(" \t\r");
@@ -343,50 +270,12 @@ class Worker {
   }
 
   json execute(const Job& job) {
-    const auto t0 = Clock::now();
-    try {
-      ImpactSpec spec = job.scene.spec;
-      if (options_.threads > 0) spec.threads = spec.deposition.threads = options_.threads;
-      spec.deposition.progress = [this](const std::string&, double t) {
-        if (cancel_) throw Cancelled("cancelled while preparing the sample");
-        progress("deposition", t, 0, 0);
-      };
-      json reply = {{"type", protocol::kResult}, {"job", job.id}, {"kind", kind_name(job.scene.kind)}};
-      const json no_series = {{"columns", json::array()}, {"rows", json::array()}};
-      switch (job.scene.kind) {
-        case SceneKind::impact: {
-          const ImpactResult r = run_impact(
-              spec, samples_,
-              [this](const Progress& p) {
-                progress("impact", p.time, p.fraction, p.particle_steps_per_s);
-              },
-              &cancel_);
-          reply["metrics"] = metrics_json(r.metrics);
-          reply["series"] = common::series_json(r.series.rows);
-          reply["run"] = run_info_json(r);
-          break;
-        }
-        case SceneKind::deposition: {
-          bool reused = false;
-          const Sample& s = samples_.get(spec.medium, spec.deposition, &reused);
-          reply["metrics"] = sample_json(s, reused);
-          reply["series"] = no_series;
-          reply["run"] = {{"wall", seconds(Clock::now() - t0)}};
-          break;
-        }
-        case SceneKind::collision: {
-          const CollisionResult c = grain_on_boulder(spec.medium, spec.contact, spec.boulder.radius);
-          reply["metrics"] = collision_json(c);
-          reply["series"] = no_series;
-          reply["run"] = {{"wall", seconds(Clock::now() - t0)}};
-          break;
-        }
-      }
-      return reply;
-    } catch (...) {
-      const Failure f = current_failure();
-      return error_message(job.id, f.code, f.message);
-    }
+    return run_job(
+        job.id, job.scene, options_.threads, samples_,
+        [this](const char* phase, double time, double fraction, double rate) {
+          progress(phase, time, fraction, rate);
+        },
+        cancel_);
   }
 
   struct Snapshot {
@@ -414,19 +303,7 @@ class Worker {
 }  // namespace
 
 int run_worker(const WorkerOptions& options) {
-  if (::pipe(g_wake) != 0) {
-    std::perror("talus-engine worker: pipe");
-    return 1;
-  }
-  for (int fd : g_wake) {
-    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) | O_NONBLOCK);
-    ::fcntl(fd, F_SETFD, FD_CLOEXEC);
-  }
-  struct sigaction sa {};
-  sa.sa_handler = on_terminate;
-  sigemptyset(&sa.sa_mask);
-  ::sigaction(SIGTERM, &sa, nullptr);
-  ::signal(SIGPIPE, SIG_IGN);  // a closed stdout is seen as EPIPE
+  if (!install_wake_pipe()) return 1;
   Worker worker(options);
   return worker.serve();
 }

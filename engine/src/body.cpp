@@ -1,3 +1,4 @@
+// Bodies' arrays (body.h): adding a sphere, removing some.
 #include "body.h"
 
 #include <numbers>

@@ -1,3 +1,4 @@
+// Neighbour search (broad_phase.h): the cell grid, the Verlet lists and their rebuild.
 #include "broad_phase.h"
 
 #include <algorithm>

@@ -13,6 +13,13 @@
 
 namespace talus {
 
+// The default Verlet skin, per largest grain radius (Settings::skin = 0). A trade-off: a larger
+// skin lists more candidate pairs to test every step, a smaller one rebuilds more often. With
+// 0.2 the lists last until a body has moved 0.1 r_max (several steps for a grain at 20 m/s);
+// README "Performance" measured on the reference bed: 69 000 candidates for 26 000 touching
+// contacts, about 60 rebuilds per 1000 impact steps.
+inline constexpr double kSkinPerRadius = 0.2;
+
 struct ContactSet {
   // Sphere-sphere candidates, sorted by (a, b), a < b.
   std::vector<Contact> pairs;

@@ -1,3 +1,4 @@
+// Energy bookkeeping (energy.h): the terms of MODEL.md 4 at time t, over a world or a region.
 #include "energy.h"
 
 #include "world.h"

@@ -1,3 +1,4 @@
+// The critical time step (time_step.h): each body against its stiffest possible partner.
 #include "time_step.h"
 
 #include <cmath>

@@ -1,3 +1,4 @@
+// The DEM world (world.h): building it, and the step loop (contact pass, body pass, guards).
 #include "world.h"
 
 #include <omp.h>
@@ -112,13 +113,13 @@ double World::time_step() {
 
 void World::prepare() {
   time_step();
-  active_threads_ = bodies_.size() < 4000 ? 1 : threads_;
+  active_threads_ = bodies_.size() < kParallelFromBodies ? 1 : threads_;
   if (skin_ <= 0 || lists_stale_) {
     double rmax = 0;
     for (std::size_t i = 0; i < n_grains_; ++i) rmax = std::max(rmax, bodies_.r[i]);
     if (rmax == 0)
       for (double r : bodies_.r) rmax = std::max(rmax, r);
-    skin_ = settings_.skin > 0 ? settings_.skin : 0.2 * rmax;
+    skin_ = settings_.skin > 0 ? settings_.skin : kSkinPerRadius * rmax;
   }
   if (lists_stale_ || 2 * max_disp_ > skin_) {
     broad_.rebuild(bodies_, n_grains_, walls_, materials_, skin_, active_threads_, contacts_);

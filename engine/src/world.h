@@ -12,15 +12,20 @@
 
 namespace talus {
 
+// Worlds with fewer bodies run the step loop on one thread whatever was asked: below this size
+// OpenMP's fork-join at every pass of every step costs more than the parallel work saves
+// (README "Threads"; results are the same either way).
+inline constexpr std::size_t kParallelFromBodies = 4000;
+
 struct Settings {
   int dimension = 3;                // 2: centres in y = 0, moving in x-z, spinning about y
   Vec3 gravity{0, 0, -9.81};
   double time_step_factor = 0.2;    // f in dt = f t_crit, when no step is fixed
-  double skin = 0;                  // Verlet skin [m]; 0: 0.2 x the largest grain radius
+  double skin = 0;                  // Verlet skin [m]; 0: kSkinPerRadius x the largest grain radius
   double newton_damping = 0;        // lambda; deposition and quasi-static runs only (MODEL.md 3)
   double max_speed = 1e3;           // guard: a body faster than this [m/s] is a blow-up
   double max_overlap = 1.0;         // guard: overlap / smaller radius beyond this is a blow-up
-  int threads = 0;                  // 0: every core; small worlds (< 4000 bodies) run on one
+  int threads = 0;                  // 0: every core; small worlds (< kParallelFromBodies) run on one
 };
 
 class World {

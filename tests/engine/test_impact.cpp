@@ -1,4 +1,6 @@
-// Boulder impacts (MODEL.md 5.2-5.3): physics of a small 3D case, sample reuse, early stop.
+// Boulder impacts (MODEL.md 5.2-5.3): physics of a small 3D case, sample reuse, early stop
+// against full runs, the automatic domain against the fixed box. The metrics' definitions on
+// hand-made series and an analytic wave front: test_impact_metrics.cpp.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -57,22 +59,18 @@ TEST(Impact, SmallCasePhysics) {
               m.energy_drift * 100, m.max_f_boul, m.t_max_f_boul, m.impact_duration,
               m.wave_arrival, m.wave_speed);
 
-  // Placed just touching: the first contact comes within the first steps, and no force acts
-  // on the boulder before it.
+  // Placed just touching: the first contact comes within the first steps.
   EXPECT_GE(m.t_first_contact, 0.0);
   EXPECT_LE(m.t_first_contact, 3 * r.dt);
-  for (const auto& row : rows) {
-    if (row.t < m.t_first_contact) {
-      EXPECT_EQ(row.f_boul, 0.0);
-    }
-  }
   EXPECT_GT(m.max_f_boul, m.weight);
   EXPECT_GT(m.impact_duration, 0.0);
   EXPECT_GT(m.max_penetration, 0.0);
 
   // The bottom feels the impact only after the wave has crossed the layer: no faster than the
   // fastest signal a chain of the stiffest contacts between the lightest grains can carry,
-  // c_max = 2 r_max sqrt(k_n,max / m_min).
+  // c_max = 2 r_max sqrt(2 k_n,max / m_min): a chain's front speed a sqrt(k / m), with a factor
+  // sqrt(2) of room for the precursor that runs ahead of a discrete front (the 1 % arrival of
+  // the chain in test_impact_metrics.cpp comes at 1.17 times that speed).
   const Medium& md = spec.medium;
   const double kmax = 2 * spec.contact.normal_modulus * md.max_radius() / 2;  // equal large radii
   const double mmin = test::sphere_mass(md.min_radius(), md.density);
@@ -80,14 +78,6 @@ TEST(Impact, SmallCasePhysics) {
   ASSERT_GT(m.wave_arrival, 0.0);
   EXPECT_GT(m.wave_arrival, r.sample_info.height / c_max);
   EXPECT_GT(m.max_df_bott, 0.0);
-  for (const auto& row : rows) {
-    if (row.t < m.t_first_contact + m.wave_arrival) {
-      EXPECT_LE(row.df_bott, 0.01 * m.max_df_bott);
-    }
-  }
-  EXPECT_NEAR(m.wave_speed, r.sample_info.height / m.wave_arrival, 1e-9);
-  EXPECT_EQ(m.lateral_ok, (std::min(md.length, md.width) / r.sample_info.height) * m.wave_arrival >
-                              m.impact_duration);
 }
 
 // Two impacts at different locations on one sample: it is prepared once.

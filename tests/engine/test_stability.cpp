@@ -1,4 +1,4 @@
-// Critical step and the loud failure of a too-large step (issue test 6).
+// Critical step, the loud failure of a too-large step (issue test 6), and the energy guard.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -80,5 +80,28 @@ TEST(Stability, EnergyGuardNamesTheDrift) {
     FAIL() << "drift not detected";
   } catch (const Unstable& e) {
     EXPECT_NE(std::string(e.what()).find("energy balance drift"), std::string::npos);
+  }
+}
+
+// The guard names its scale and context, and the time the energies refer to (one step back).
+TEST(Stability, EnergyGuardMessageNamesScaleAndContext) {
+  World w = make_world(Material::impact(), 3, Vec3(0, 0, -9.81));
+  w.add_wall(Wall{Vec3::Zero(), Vec3::UnitZ(), 0, false, "bottom"});
+  const std::size_t i = w.add_grain(Vec3(0, 0, 100), 0.2);  // falling freely
+  w.set_time_step(0.25);
+  w.step();
+  w.step();  // t = 0.5 s; energies of t = 0.25 s
+  EnergyGuard guard(w, 10.0, 0.01, "the boulder's initial kinetic energy", "time_step_factor 0.2");
+  w.bodies().v[i].z() -= 1.0;
+  try {
+    guard.check(w);
+    FAIL() << "drift not detected";
+  } catch (const Unstable& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("unstable at t = 0.25 s: energy balance drift ", 0), 0u) << what;
+    EXPECT_NE(what.find(" % of the boulder's initial kinetic energy exceeds the tolerance 1 % "
+                        "(time_step_factor 0.2)"),
+              std::string::npos)
+        << what;
   }
 }

@@ -1,3 +1,4 @@
+// Per-contact state (contact.h): its strain energy and release.
 #include "contact/contact.h"
 
 namespace talus {

@@ -1,3 +1,4 @@
+// Pair constants of a contact (stiffness.h, MODEL.md 2).
 #include "contact/stiffness.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Sample preparation (deposition.h): cloud, settling, top-up, cut, and the sample's measures.
 #include "scenes/deposition.h"
 
 #include <algorithm>
@@ -14,7 +15,28 @@ namespace talus {
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+// The cloud's lattice spacing, in r_max: each grain is jittered within its own cell, so the
+// cloud starts with no overlap whatever the radii, and 2.5 % of room between the largest ones.
+constexpr double kCloudSpacing = 2.05;
+// The first cloud holds the grains of a layer this much thicker than H, plus one grain diameter
+// (kExtraDiameters), so that the cut, not the estimate of grains per height, decides H.
+constexpr double kOverfill = 1.1;
+constexpr double kExtraDiameters = 1;
+// A top-up cloud holds the grains of the missing height times this, plus one grain diameter: a
+// margin on the estimate of grains per height, since each further top-up costs a settling phase.
+constexpr double kTopUpOverfill = 1.2;
+// Top-up rounds before giving up (each settles a whole phase; one is the usual).
+constexpr int kMaxTopUps = 4;
+// Settling: the unbalanced force is checked every kSettleCheck [s] of simulated time, and not
+// before kSettleMin [s] of a phase, so that a phase starting close to balance (the layer just
+// cut) runs long enough for the change to travel through the layer (a wave crosses a few metres
+// in ~0.01 s).
+constexpr double kSettleCheck = 0.01;
+constexpr double kSettleMin = 0.05;
+// The cut level is found by bisection within H +- kCutRange r_max, in kCutIterations halvings
+// (4 r_max / 2^30: below a nanometre).
+constexpr double kCutRange = 2;
+constexpr int kCutIterations = 30;
 
 // Grains needed for a layer of height h (the estimate scenes are checked with).
 std::size_t grains_for(const Medium& m, double h) {
@@ -22,12 +44,12 @@ std::size_t grains_for(const Medium& m, double h) {
                                               m.radius_spread)) + 1;
 }
 
-// A loose cloud above height z0: one grain per node of a lattice of spacing 2 r_max (plus a
-// gap), jittered; `radius` continues the sample's seeded sequence.
+// A loose cloud above height z0: one grain per node of a lattice of spacing kCloudSpacing r_max,
+// jittered; `radius` continues the sample's seeded sequence.
 void cloud(const Medium& m, std::size_t n, double z0, RadiusLaw& radius, std::vector<Vec3>& x,
            std::vector<double>& r) {
   std::uniform_real_distribution<double> unit(-1, 1);
-  const double rmax = m.max_radius(), spacing = 2.05 * rmax;
+  const double rmax = m.max_radius(), spacing = kCloudSpacing * rmax;
   const int nx = std::max(1, int(m.length / spacing));
   const int ny = m.dimension == 2 ? 1 : std::max(1, int(m.width / spacing));
   const double sx = m.length / nx, sy = m.dimension == 2 ? 0 : m.width / ny;
@@ -60,12 +82,12 @@ double unbalanced(const World& w) {
 
 void settle(World& w, const DepositionOptions& o, const char* phase) {
   const double t0 = w.time();
-  const std::uint64_t chunk = std::max<std::uint64_t>(1, std::uint64_t(0.01 / w.time_step()));
+  const std::uint64_t chunk = std::max<std::uint64_t>(1, std::uint64_t(kSettleCheck / w.time_step()));
   for (;;) {
     w.run(chunk);
     if (o.progress) o.progress(phase, w.time());
     const double u = unbalanced(w);
-    if (w.time() - t0 >= 0.05 && u < o.settle_ratio) break;
+    if (w.time() - t0 >= kSettleMin && u < o.settle_ratio) break;
     if (w.time() - t0 > o.max_time) {
       std::ostringstream msg;
       msg << "deposition did not settle within " << o.max_time << " s (" << phase
@@ -187,7 +209,7 @@ Sample deposit(const Medium& m, const DepositionOptions& o) {
   RadiusLaw radius(m);
   std::vector<Vec3> x;
   std::vector<double> r;
-  cloud(m, grains_for(m, 1.1 * o.thickness + 2 * m.mean_radius), 0.0, radius, x, r);
+  cloud(m, grains_for(m, kOverfill * o.thickness + kExtraDiameters * 2 * m.mean_radius), 0.0, radius, x, r);
 
   Settings settings;
   settings.dimension = m.dimension;
@@ -202,17 +224,18 @@ Sample deposit(const Medium& m, const DepositionOptions& o) {
   w.add_box(m.length, m.width);
   settle(w, o, "settling");
 
-  // Top up while the layer is too thin: a further cloud above it, settled in turn.
+  // Top up while the layer is too thin: a further cloud above it, settled in turn. Thin means
+  // the surface is not half a grain (R_m) above H: the cut needs grains to take away.
   const double need = o.thickness + m.mean_radius;
   for (int round = 0; surface_height(m, w.bodies().x, w.bodies().r) < need; ++round) {
-    if (round == 4) throw std::runtime_error("deposition: could not reach the thickness");
+    if (round == kMaxTopUps) throw std::runtime_error("deposition: could not reach the thickness");
     double top = 0;
     for (std::size_t i = 0; i < w.grain_count(); ++i)
       top = std::max(top, w.bodies().x[i].z() + w.bodies().r[i]);
     const double missing = need - surface_height(m, w.bodies().x, w.bodies().r);
     x.clear();
     r.clear();
-    cloud(m, grains_for(m, 1.2 * missing + 2 * m.mean_radius), top, radius, x, r);
+    cloud(m, grains_for(m, kTopUpOverfill * missing + kExtraDiameters * 2 * m.mean_radius), top, radius, x, r);
     for (std::size_t i = 0; i < x.size(); ++i) w.add_grain(x[i], r[i]);
     settle(w, o, "top-up");
   }
@@ -236,8 +259,8 @@ Sample deposit(const Medium& m, const DepositionOptions& o) {
       }
     return surface_height(m, kx, kr);
   };
-  double lo = o.thickness - 2 * m.max_radius(), hi = o.thickness + 2 * m.max_radius();
-  for (int k = 0; k < 30; ++k) {
+  double lo = o.thickness - kCutRange * m.max_radius(), hi = o.thickness + kCutRange * m.max_radius();
+  for (int k = 0; k < kCutIterations; ++k) {
     const double c = 0.5 * (lo + hi);
     (surface_after(c) < o.thickness ? lo : hi) = c;
   }

@@ -20,9 +20,15 @@ class World;
 
 struct DepositionOptions {
   double thickness = 3;             // target H, the height of the free surface [m]
-  double damping = 0.3;             // Newton damping lambda while settling
+  // The defaults are those of schemas/scene.schema.json ("deposition"):
+  // Newton damping lambda while settling: it takes energy from every accelerating grain and so
+  // shortens settling; the sample is at rest when stored, so it leaves no trace in an impact.
+  double damping = 0.3;
+  // Settled below this mean out-of-balance force per mean weight (README "Settled").
   double settle_ratio = 0.02;
-  double max_time = 20;             // per phase [s] of simulated time; beyond: error
+  // Per phase [s] of simulated time; beyond: error. Phases take seconds (README "Performance":
+  // 7.95 s simulated for the whole reference bed): 20 s is ample room.
+  double max_time = 20;
   double time_step_factor = 0.2;
   int threads = 0;
   std::function<void(const std::string& phase, double t)> progress;

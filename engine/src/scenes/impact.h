@@ -1,13 +1,17 @@
-// Boulder impact on a prepared layer (MODEL.md 5.2-5.3): the scene, its time series and the
-// metrics derived from them.
+// Boulder impact on a prepared layer (MODEL.md 5.2-5.3): the scene, its result, and the run
+// (impact.cpp: the driver; series_recorder, early_stop, impact_metrics, auto_domain: its steps).
+// Also the grain-on-boulder collision check of MODEL.md 5.5.
 #pragma once
 #include <atomic>
+#include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "common/series.h"
 #include "material.h"
+#include "scenes/impact_metrics.h"
 #include "scenes/deposition.h"
 #include "vec.h"
 
@@ -36,7 +40,7 @@ struct ImpactSpec {
   double window = 0.05;               // t_w [s]
   // "Model no more than the scene needs" (each reported when used):
   bool early_stop = true;             // stop once the verdict can no longer change
-  bool auto_domain = false;           // cut the box to the wave criterion's extent (impact.cpp)
+  bool auto_domain = false;           // cut the box to the wave criterion's extent (auto_domain.h)
   double domain_margin = 1.5;         // auto domain: factor on the wave-criterion extent
   double energy_tolerance = 0.05;     // energy drift / boulder's initial kinetic energy
   int threads = 0;
@@ -49,25 +53,6 @@ struct Progress {
 // Time series (common/series.h: the row both sides of the protocol agree on).
 struct Series {
   std::vector<common::SeriesRow> rows;
-};
-
-struct ImpactMetrics {
-  double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
-  double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
-  double rebound_velocity = 0;              // max V_boul after the first impact [m/s]
-  double max_penetration = 0, final_penetration = 0;
-  double max_df_bott = 0, amplification = 0;
-  double wave_arrival = -1, wave_speed = -1;
-  bool lateral_ok = false;                  // (L / H) t_a > T_imp
-  double energy_drift = 0;                  // max |E_t - E_t0| / E_kb0 over the run
-  double impulse_error = 0;                 // |int (F_boul - W) dt - M_b dV| / (M_b |V_0|)
-  // Bouncing inputs (MODEL.md 5.3): t' and the window averages F_i of the scene's window.
-  double t_prime = -1;                      // first time V_boul > 0; -1 if never
-  std::vector<double> window_forces;        // F_i [N]
-  double weight = 0;                        // W = M_b g [N]
-  bool bounced = false;                     // verdict for the scene's own alpha_cri
-  // Restitution of the first rebound: normal, tangential, velocity and energy ratios.
-  double r_n = 0, r_t = 0, r_v = 0, r_e = 0;
 };
 
 struct ImpactResult {

@@ -1,3 +1,4 @@
+// The radius law's moments (medium.h).
 #include "scenes/medium.h"
 
 #include "common/grain_count.h"

@@ -1,3 +1,4 @@
+// Prepared samples (sample_io.h): their key, file format and cache.
 #include "scenes/sample_io.h"
 
 #include <unistd.h>

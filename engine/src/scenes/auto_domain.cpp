@@ -1,0 +1,82 @@
+// The automatic lateral extent of an impact (auto_domain.h): first guess, crop, box loop.
+#include "scenes/auto_domain.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "contact/stiffness.h"
+
+namespace talus {
+
+namespace {
+
+// The first box side: margin x c x T (auto_domain.h), kept as one product in this order.
+double first_guess(const ImpactSpec& spec) {
+  const Medium& m = spec.medium;
+  const double R = spec.boulder.radius;
+  const double mass = spec.boulder.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  const double kn = pair_constants(spec.contact, m.mean_radius, spec.contact, R).kn;
+  const double c = std::sqrt(spec.contact.normal_modulus / m.density);
+  const double L =
+      spec.domain_margin * c * kImpactTimeFactor * std::numbers::pi * std::sqrt(mass / kn);
+  return std::max(L, 2 * R + kMinSideRadii * m.mean_radius);
+}
+
+// The side a run that failed the lateral check calls for: margin x H T_imp / t_a, and at least
+// kGrowth times the side it ran on.
+double next_side(double L, const ImpactResult& r, double margin) {
+  const ImpactMetrics& m = r.metrics;
+  double need = kGrowth * L;
+  if (m.wave_arrival > 0 && m.impact_duration > 0)
+    need = std::max(need, margin * r.sample_info.height * m.impact_duration / m.wave_arrival);
+  return need;
+}
+
+}  // namespace
+
+Sample crop(const Sample& s, double cx, double cy, double L) {
+  Sample c = s;
+  c.x.clear();
+  c.r.clear();
+  const bool planar = s.medium.dimension == 2;
+  const double x0 = cx - L / 2, y0 = planar ? 0.0 : cy - L / 2;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Vec3& p = s.x[i];
+    const double r = s.r[i];
+    if (p.x() - r < x0 || p.x() + r > x0 + L) continue;
+    if (!planar && (p.y() - r < y0 || p.y() + r > y0 + L)) continue;
+    c.x.push_back(p - Vec3(x0, y0, 0));
+    c.r.push_back(r);
+  }
+  c.medium.length = L;
+  if (!planar) c.medium.width = L;
+  return c;
+}
+
+ImpactResult run_in_auto_domain(const ImpactSpec& spec, const Sample& sample, const ImpactInBox& run) {
+  const Medium& m = spec.medium;
+  const bool planar = m.dimension == 2;
+  const double full = planar ? m.length : std::min(m.length, m.width);
+  const double cx = spec.boulder.x >= 0 ? spec.boulder.x : m.length / 2;
+  const double cy = planar ? 0.0 : (spec.boulder.y >= 0 ? spec.boulder.y : m.width / 2);
+  // Room for a box centred on the location inside the sample.
+  const double room =
+      2 * std::min({cx, m.length - cx, planar ? full : cy, planar ? full : m.width - cy});
+  double L = first_guess(spec);
+  for (int attempt = 1;; ++attempt) {
+    const bool whole = L >= room;
+    ImpactSpec local = spec;
+    if (!whole) {
+      local.boulder.x = L / 2;
+      local.boulder.y = planar ? -1 : L / 2;
+    }
+    ImpactResult r = whole ? run(spec, sample) : run(local, crop(sample, cx, cy, L));
+    r.auto_domain = true;
+    r.domain_attempts = attempt;
+    if (whole || r.metrics.lateral_ok) return r;
+    L = next_side(L, r, spec.domain_margin);
+  }
+}
+
+}  // namespace talus

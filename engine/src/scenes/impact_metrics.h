@@ -1,0 +1,74 @@
+// The derived metrics of an impact run (MODEL.md 5.2) and its bouncing inputs (5.3), as a pure
+// function of what the run recorded (series_recorder.h) and a few facts of the scene: testable
+// on a hand-made series.
+//
+//  max F_boul, its time    the largest series row of F_boul (interval means)
+//  T_imp                   from t_first to the first row after the peak with F_boul <= 0
+//  penetration             max and final Z_boul over the steps
+//  rebound velocity        max V_boul over the steps after t_first
+//  max dF_bott, amplif.    largest row of F_bott - F_bott(0); its ratio to max F_boul
+//  t_a, wave speed         first row with dF_bott above kWaveArrivalFraction of its max, less
+//                          t_first; H / t_a
+//  lateral check           (L / H) t_a > T_imp: the wave reflected by a side wall comes back
+//                          after the impact (L: the box side, the smaller one in 3D)
+//  impulse error           |sum_rows (F_boul - W) n_row dt - M_b (V_end - V_0)| / (M_b |V_0|)
+//  window averages F_i     F_boul over whole windows t_w from t' (window_averages)
+//  restitution             at the step of largest V_boul from t': -V_z / V_0z, V_x / V_0x,
+//                          |V| / |V_0|, E_kb / E_kb0
+#pragma once
+#include <vector>
+
+#include "scenes/series_recorder.h"
+#include "vec.h"
+
+namespace talus {
+
+struct ImpactMetrics {
+  double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
+  double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
+  double rebound_velocity = 0;              // max V_boul after the first impact [m/s]
+  double max_penetration = 0, final_penetration = 0;
+  double max_df_bott = 0, amplification = 0;
+  double wave_arrival = -1, wave_speed = -1;
+  bool lateral_ok = false;                  // (L / H) t_a > T_imp
+  double energy_drift = 0;                  // max |E_t - E_t0| / E_kb0 over the run
+  double impulse_error = 0;                 // |int (F_boul - W) dt - M_b dV| / (M_b |V_0|)
+  // Bouncing inputs (MODEL.md 5.3): t' and the window averages F_i of the scene's window.
+  double t_prime = -1;                      // first time V_boul > 0; -1 if never
+  std::vector<double> window_forces;        // F_i [N]
+  double weight = 0;                        // W = M_b g [N]
+  bool bounced = false;                     // verdict for the scene's own alpha_cri
+  // Restitution of the first rebound: normal, tangential, velocity and energy ratios.
+  double r_n = 0, r_t = 0, r_v = 0, r_e = 0;
+};
+
+// The wave has arrived at the bottom when dF_bott first exceeds this fraction of its maximum:
+// above the noise of a bed at rest, early on the rising front.
+inline constexpr double kWaveArrivalFraction = 0.01;
+
+// The facts of the scene the metrics need besides the recording.
+struct ImpactFacts {
+  double mass = 0;          // M_b [kg]
+  double weight = 0;        // W = M_b g [N]
+  Vec3 v0 = Vec3::Zero();   // release velocity [m/s]
+  double ekb0 = 0;          // initial kinetic energy of the boulder [J]
+  double height = 0;        // H, the layer's measured thickness [m]
+  double lateral = 0;       // L, the box side (2D: the length; 3D: the smaller side) [m]
+  double window = 0;        // t_w [s]
+  double alpha_cri = 0;     // the scene's own bouncing criterion
+};
+
+ImpactMetrics impact_metrics(const Recording& recording, const ImpactFacts& facts);
+
+// Windows [start, start + t_w) of steps of length dt: a step at time t lies past the window's
+// end when t >= start + t_w - dt / 2 (half a step of slack against rounding in t).
+inline bool past_window_end(double t, double start, double tw, double dt) {
+  return t >= start + tw - 0.5 * dt;
+}
+
+// Window averages of F_boul from t' on: whole windows only (the last one counts when it is
+// short of whole by at most one step; a partial one when none is whole); none without t'.
+std::vector<double> window_averages(const std::vector<BoulderReading>& steps, double t_prime,
+                                    double tw, double dt);
+
+}  // namespace talus
