@@ -1,14 +1,25 @@
-# The orchestrator: campaign specs (validation, expansion), the SQLite store and job queue, the
-# supervised pool of talus-engine workers, aggregation (diagrams) and statistics.
+# The orchestrator: campaign specs (validation, expansion), the SQLite store in layers (sqlite,
+# schema, database, queue, reads; store.h is the facade), the backend interface and its local
+# implementation (worker_pool, worker_process, retry_policy), aggregation (diagrams) and
+# statistics.
 
 add_library(talus_orchestrator STATIC
   aggregate.cpp
   campaign.cpp
+  compression.cpp
+  database.cpp
   job_state.cpp
-  scheduler.cpp
+  queue.cpp
+  reads.cpp
+  records.cpp
+  retry_policy.cpp
+  schema.cpp
   sqlite.cpp
   stats.cpp
   store.cpp
+  worker_pool.cpp
+  worker_pool_run.cpp
+  worker_process.cpp
 )
 target_include_directories(talus_orchestrator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(talus_orchestrator

@@ -19,6 +19,17 @@ std::optional<JobState> parse_state(const std::string& s) {
   return std::nullopt;
 }
 
+const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::done: return "done";
+    case Outcome::retry: return "retry";
+    case Outcome::failed: return "failed";
+    case Outcome::cancelled: return "cancelled";
+    case Outcome::interrupted: return "interrupted";
+  }
+  return "failed";
+}
+
 std::int64_t& Counts::operator[](JobState s) {
   switch (s) {
     case JobState::queued: return queued;

@@ -6,6 +6,9 @@ add_executable(daemon_unit_tests
   test_stats.cpp
   test_campaign.cpp
   test_store.cpp
+  test_retry_policy.cpp
+  test_worker_process.cpp
+  test_worker_pool.cpp
   test_aggregate.cpp
   test_api.cpp
 )

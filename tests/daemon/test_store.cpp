@@ -272,3 +272,32 @@ TEST(Store, SeriesCompression) {
   EXPECT_EQ(inflate_text(deflate_text("")), "");
   EXPECT_THROW(inflate_text("short"), std::runtime_error);
 }
+
+TEST(Store, SchemaOfAnotherVersionIsRefused) {
+  const std::string db = fresh_db("schema");
+  { Store s(db); }
+  {
+    sql::Connection raw(db, false, 1000);
+    raw.exec("UPDATE meta SET value = '99' WHERE key = 'schema_version'");
+  }
+  try {
+    Store s(db);
+    ADD_FAILURE() << "a store of schema version 99 was opened";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("store schema version 99"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Store, TheQueueAndTheReadsAreTheStoresOwn) {
+  Store s(fresh_db("layers"));
+  const Submitted sub = s.queue().submit("x", plan_campaign(spec(), {}));
+  EXPECT_EQ(s.reads().campaign(sub.id)->counts.queued, 12);
+  const auto c = s.queue().claim("w0", "", {}, now_seconds());
+  ASSERT_TRUE(c);
+  EXPECT_TRUE(s.queue().requeue(c->job, c->attempt, "test", now_seconds()));
+  const auto j = s.job(c->job);
+  EXPECT_EQ(j->state, JobState::queued);
+  EXPECT_EQ(j->attempts, 0);  // an interrupted attempt does not count
+  EXPECT_EQ(s.attempts(c->job).back().outcome, "interrupted");
+  EXPECT_FALSE(s.queue().requeue(c->job, c->attempt, "twice", now_seconds()));
+}

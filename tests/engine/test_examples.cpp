@@ -16,6 +16,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/metrics.h"
 #include "common/schemas.h"
 #include "common/scene_rules.h"
 #include "common/series.h"
@@ -310,10 +311,10 @@ TEST(ResultJson, MatchesTheResultSchema) {
                     {"series", series_json(r.series.rows)}, {"run", run_info_json(r)}};
   const auto v = message_schema("result")->validate(json::parse(msg.dump()));
   EXPECT_TRUE(v.empty()) << violations_text(v);
-  for (const char* k : {"max_f_boul", "t_max_f_boul", "t_first_contact", "impact_duration", "rebound_velocity",
-                        "max_penetration", "final_penetration", "max_df_bott", "amplification",
-                        "wave_arrival", "wave_speed", "lateral_ok", "energy_drift", "impulse_error",
-                        "t_prime", "window_forces", "weight", "bounced", "r_n", "r_t", "r_v", "r_e"})
+  // Every metric talusd summarizes (the shared vocabulary) is in what the engine writes, and
+  // so are the bouncing inputs talusd re-evaluates for any criteria.
+  for (const std::string& k : metric_names()) EXPECT_TRUE(msg["metrics"].contains(k)) << k;
+  for (const char* k : {"t_prime", "window_forces", "weight", "bounced", "lateral_ok"})
     EXPECT_TRUE(msg["metrics"].contains(k)) << k;
   for (const char* k : {"dt", "time_step_factor", "steps", "grains", "length", "width", "early_stopped",
                         "early_stop_rule", "auto_domain"})

@@ -1,0 +1,287 @@
+// The queue transitions (queue.h): each public function is one BEGIN IMMEDIATE transaction on
+// the write connection. State names are bound from job_state.h, never spelled in the SQL.
+#include "queue.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "common/protocol.h"
+#include "compression.h"
+
+namespace talus::orch {
+
+namespace {
+
+const char* name(JobState s) { return state_name(s); }
+const char* name(Outcome o) { return outcome_name(o); }
+
+const std::string kCancelledCode = protocol::name(protocol::ErrorCode::cancelled);
+
+std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+// The running attempt `attempt` of `job`, or nullopt when that attempt is not the running one.
+struct RunningAttempt {
+  double started = std::numeric_limits<double>::quiet_NaN();
+  std::optional<std::string> worker;
+  std::string sample, campaign;
+  bool cancelled = false;  // its campaign was cancelled
+};
+
+std::optional<RunningAttempt> running_attempt(sql::Connection& db, const std::string& job, int attempt) {
+  auto q = db.prepare(
+      "SELECT j.started_at, j.worker, j.sample, c.id, c.cancelled FROM jobs j JOIN campaigns c ON c.id = j.campaign "
+      "WHERE j.id = ? AND j.state = ? AND j.attempts = ?");
+  q.bind_all(job, name(JobState::running), attempt);
+  if (!q.step()) return std::nullopt;
+  return RunningAttempt{q.real(0), q.optional_text(1), q.text(2), q.text(3), q.integer(4) != 0};
+}
+
+void log_attempt(sql::Connection& db, const std::string& job, int attempt, double started, double now,
+                 const std::optional<std::string>& worker, Outcome outcome, const std::string& code,
+                 const std::string& message) {
+  db.prepare("INSERT INTO attempts(job, attempt, started, finished, worker, outcome, code, message) "
+             "VALUES (?,?,?,?,?,?,?,?)")
+      .bind_all(job, attempt, started, now, worker, name(outcome), code, message)
+      .run();
+}
+
+// Back to the queue without counting the attempt (talusd, not the run, stopped it).
+void requeue_uncounted(sql::Connection& db, const std::string& job) {
+  db.prepare("UPDATE jobs SET state = ?, attempts = max(attempts - 1, 0), not_before = 0, worker = NULL, "
+             "started_at = NULL WHERE id = ?")
+      .bind_all(name(JobState::queued), job)
+      .run();
+}
+
+void touch_campaign(sql::Connection& db, const std::string& campaign, double now) {
+  db.prepare("UPDATE campaigns SET updated = ? WHERE id = ?").bind_all(now, campaign).run();
+}
+
+// The next campaign number: AUTOINCREMENT never reuses a seq, even of a deleted row, so follow
+// sqlite_sequence too.
+std::int64_t next_campaign_seq(sql::Connection& db) {
+  auto q = db.prepare("SELECT coalesce(max(seq), 0) + 1 FROM campaigns");
+  q.step();
+  std::int64_t seq = q.integer(0);
+  auto s = db.prepare("SELECT seq + 1 FROM sqlite_sequence WHERE name = 'campaigns'");
+  if (s.step()) seq = std::max(seq, s.integer(0));
+  return seq;
+}
+
+void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t seq, const std::string& verbatim,
+                     const Plan& plan, double now) {
+  db.prepare("INSERT INTO campaigns(seq, id, name, hash, cancelled, created, updated, spec, normalized, "
+             "n_cases, n_locations) VALUES (?,?,?,?,0,?,?,?,?,?,?)")
+      .bind_all(seq, id, plan.normalized.value("name", std::string()), plan.hash, now, now, verbatim,
+                plan.normalized.dump(), plan.cases.size(), plan.locations.size())
+      .run();
+  auto ins_case = db.prepare("INSERT INTO cases(campaign, idx, radius_rm, thickness_rm, sample) VALUES (?,?,?,?,?)");
+  auto ins_job = db.prepare(
+      "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, state, "
+      "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+  auto ins_sample = db.prepare(
+      "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING");
+  for (const CaseSpec& c : plan.cases) {
+    ins_case.bind_all(id, c.index, c.radius_rm, c.thickness_rm, c.sample).run();
+    ins_case.reset();
+    ins_sample.bind_all(c.sample, plan.dimension, c.thickness_rm, plan.normalized["medium"].dump()).run();
+    ins_sample.reset();
+    for (const LocationSpec& l : plan.locations) {
+      const std::string job = id + "-" + std::to_string(c.index) + "-" + std::to_string(l.index);
+      ins_job.bind_all(job, id, seq, c.index, l.index, l.x, l.y, c.sample, job_scene(plan, c, l).dump(),
+                       name(JobState::queued), now)
+          .run();
+      ins_job.reset();
+    }
+  }
+}
+
+}  // namespace
+
+Submitted Queue::submit(const std::string& verbatim, const Plan& plan) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  Submitted out;
+  {
+    auto q = db->prepare("SELECT id FROM campaigns WHERE hash = ? AND cancelled = 0");
+    q.bind_all(plan.hash);
+    if (q.step()) out.id = q.text(0);
+  }
+  if (out.id.empty()) {
+    const std::int64_t seq = next_campaign_seq(*db);
+    out.id = "c" + std::to_string(seq);
+    out.created = true;
+    insert_campaign(*db, out.id, seq, verbatim, plan, now_seconds());
+  }
+  t.commit();
+  return out;
+}
+
+std::optional<std::vector<std::string>> Queue::cancel(const std::string& campaign) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  {
+    auto q = db->prepare("SELECT cancelled FROM campaigns WHERE id = ?");
+    q.bind_all(campaign);
+    if (!q.step()) return std::nullopt;
+  }
+  const double now = now_seconds();
+  {
+    // A campaign with nothing left to run stays as it is (completed).
+    auto q = db->prepare("SELECT count(*) FROM jobs WHERE campaign = ? AND state IN (?, ?)");
+    q.bind_all(campaign, name(JobState::queued), name(JobState::running));
+    q.step();
+    if (q.integer(0) == 0) {
+      t.commit();
+      return std::vector<std::string>{};
+    }
+  }
+  db->prepare("UPDATE campaigns SET cancelled = 1, updated = ? WHERE id = ?").bind_all(now, campaign).run();
+  db->prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? "
+              "WHERE campaign = ? AND state = ?")
+      .bind_all(name(JobState::cancelled), now, kCancelledCode, "campaign cancelled before the job started", campaign,
+                name(JobState::queued))
+      .run();
+  std::vector<std::string> running;
+  auto q = db->prepare("SELECT id FROM jobs WHERE campaign = ? AND state = ?");
+  q.bind_all(campaign, name(JobState::running));
+  while (q.step()) running.push_back(q.text(0));
+  t.commit();
+  return running;
+}
+
+int Queue::recover() {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  const double now = now_seconds();
+  struct Row {
+    std::string id;
+    int attempts;
+    double started;
+    std::optional<std::string> worker;
+    bool cancelled;
+  };
+  std::vector<Row> rows;
+  {
+    auto q = db->prepare("SELECT j.id, j.attempts, j.started_at, j.worker, c.cancelled FROM jobs j "
+                         "JOIN campaigns c ON c.id = j.campaign WHERE j.state = ?");
+    q.bind_all(name(JobState::running));
+    while (q.step())
+      rows.push_back({q.text(0), int(q.integer(1)), q.real(2), q.optional_text(3), q.integer(4) != 0});
+  }
+  for (const Row& r : rows) {
+    log_attempt(*db, r.id, r.attempts, r.started, now, r.worker, Outcome::interrupted, kInterruptedByRestart,
+                "the daemon stopped while the job ran");
+    if (r.cancelled)
+      db->prepare("UPDATE jobs SET state = ?, finished_at = ?, worker = NULL WHERE id = ?")
+          .bind_all(name(JobState::cancelled), now, r.id)
+          .run();
+    else
+      requeue_uncounted(*db, r.id);
+  }
+  t.commit();
+  return int(rows.size());
+}
+
+std::optional<Claim> Queue::claim(const std::string& worker, const std::string& held_sample,
+                                  const std::set<std::string>& busy, double now) {
+  json busy_list = json::array();
+  for (const std::string& s : busy) busy_list.push_back(s);
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  Claim c;
+  {
+    auto q = db->prepare(
+        "SELECT id, campaign, sample, attempts, scene FROM jobs WHERE state = ? AND not_before <= ? "
+        "ORDER BY (sample = ?) DESC, (sample IN (SELECT value FROM json_each(?))) ASC, "
+        "campaign_seq, case_idx, location LIMIT 1");
+    q.bind_all(name(JobState::queued), now, held_sample, busy_list.dump());
+    if (!q.step()) return std::nullopt;
+    c.job = q.text(0);
+    c.campaign = q.text(1);
+    c.sample = q.text(2);
+    c.attempt = int(q.integer(3)) + 1;
+    c.scene = json::parse(q.text(4));
+  }
+  db->prepare("UPDATE jobs SET state = ?, attempts = ?, started_at = ?, worker = ? WHERE id = ?")
+      .bind_all(name(JobState::running), c.attempt, now, worker, c.job)
+      .run();
+  t.commit();
+  return c;
+}
+
+bool Queue::complete(const std::string& job, int attempt, const json& metrics, const json& run,
+                     const json& series, double now) {
+  const std::string series_blob = deflate_text(dump(series));
+  const double wall = run.value("wall", 0.0);
+  const double steps = double(run.value("steps", std::int64_t(0))) * double(run.value("grains", std::int64_t(0)));
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  const auto a = running_attempt(*db, job, attempt);
+  if (!a) return false;
+  db->prepare("UPDATE jobs SET state = ?, finished_at = ?, wall = ?, particle_steps = ? WHERE id = ?")
+      .bind_all(name(JobState::done), now, wall, steps, job)
+      .run();
+  db->prepare("INSERT INTO results(job, metrics, run, series, created) VALUES (?,?,?,?,?)")
+      .bind_all(job, dump(metrics), dump(run), sql::Blob{series_blob}, now)
+      .run();
+  log_attempt(*db, job, attempt, a->started, now, a->worker, Outcome::done, "", "");
+  const json info = run.contains("sample") ? run["sample"] : json(nullptr);
+  db->prepare("UPDATE samples SET runs = runs + 1, first_used = coalesce(first_used, ?), last_used = ?, "
+              "info = coalesce(?, info) WHERE key = ?")
+      .bind_all(now, now, info.is_null() ? std::optional<std::string>() : info.dump(), a->sample)
+      .run();
+  touch_campaign(*db, a->campaign, now);
+  t.commit();
+  return true;
+}
+
+bool Queue::fail(const std::string& job, int attempt, const std::string& code, const std::string& message,
+                 std::optional<double> retry_at, double now) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  const auto a = running_attempt(*db, job, attempt);
+  if (!a) return false;
+  Outcome outcome;
+  if (a->cancelled) {
+    outcome = Outcome::cancelled;
+    const bool asked = code == kCancelledCode;  // the worker answered the cancel
+    db->prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? WHERE id = ?")
+        .bind_all(name(JobState::cancelled), now, kCancelledCode,
+                  asked ? message : "campaign cancelled (" + code + ": " + message + ")", job)
+        .run();
+  } else if (retry_at) {
+    outcome = Outcome::retry;
+    db->prepare("UPDATE jobs SET state = ?, not_before = ?, error_code = ?, error_message = ?, "
+                "worker = NULL WHERE id = ?")
+        .bind_all(name(JobState::queued), *retry_at, code, message, job)
+        .run();
+  } else {
+    outcome = Outcome::failed;
+    db->prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? WHERE id = ?")
+        .bind_all(name(JobState::failed), now, code, message, job)
+        .run();
+  }
+  log_attempt(*db, job, attempt, a->started, now, a->worker, outcome, code, message);
+  touch_campaign(*db, a->campaign, now);
+  t.commit();
+  return true;
+}
+
+bool Queue::requeue(const std::string& job, int attempt, const std::string& why, double now) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  const auto a = running_attempt(*db, job, attempt);
+  if (!a) return false;
+  if (a->cancelled)
+    db->prepare("UPDATE jobs SET state = ?, finished_at = ? WHERE id = ?")
+        .bind_all(name(JobState::cancelled), now, job)
+        .run();
+  else
+    requeue_uncounted(*db, job);
+  log_attempt(*db, job, attempt, a->started, now, a->worker, Outcome::interrupted, kInterruptedByShutdown, why);
+  t.commit();
+  return true;
+}
+
+}  // namespace talus::orch

@@ -1,0 +1,69 @@
+// The job queue: every transition of job_state.h's state machine, each one BEGIN IMMEDIATE
+// transaction on the write connection (database.h), so a daemon killed at any instant leaves
+// either the state before or the state after, never half of one.
+//
+// Guarantees, and the tests that prove them (tests/daemon/test_store.cpp):
+//   - one result per job: complete() inserts the result in the transaction that marks the job
+//     done, and only while that attempt is still the running one; a late or repeated answer
+//     changes nothing (Store.ResultIsStoredOnceAndOnlyForTheRunningAttempt);
+//   - no job lost: a job leaves `running` only through complete, fail, requeue or recover, each
+//     of which puts it in a state that is final or claimable again
+//     (Store.RecoveryRequeuesWhatADeadDaemonLeftRunning, Store.FailuresAreRetriedAfterTheBackoff...);
+//   - an interrupted attempt (shutdown, daemon killed) does not count against max attempts;
+//   - every attempt that ends is logged in the job's history (table attempts);
+//   - a job of a cancelled campaign ends `cancelled`, whatever its attempt reports
+//     (Store.CancelStopsTheQueueAndReportsRunningJobs);
+//   - claims prefer the sample the worker holds, then one no other worker is on
+//     (Store.ClaimPrefersTheHeldSampleThenAFreeOne).
+#pragma once
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "campaign.h"
+#include "database.h"
+#include "records.h"
+
+namespace talus::orch {
+
+// Codes of an interrupted attempt: the daemon's own reasons, not the worker protocol's (nothing
+// went wrong in the run, so they never count as a failure).
+inline constexpr const char* kInterruptedByRestart = "daemon_restart";  // found running at start
+inline constexpr const char* kInterruptedByShutdown = "shutdown";       // talusd stopped cleanly
+
+class Queue {
+ public:
+  explicit Queue(Database& db) : db_(db) {}
+
+  // Inserts the campaign, its cases and jobs (queued), or returns the live (not cancelled)
+  // campaign with the same content hash.
+  Submitted submit(const std::string& verbatim, const Plan& plan);
+  // queued, running --cancel--> cancelled: marks the campaign cancelled and its queued jobs
+  // cancelled; returns the ids of its running jobs (to be stopped by the backend; they end
+  // `cancelled` through fail/requeue), or nullopt for an unknown campaign. A campaign with no
+  // queued or running job is left as it is.
+  std::optional<std::vector<std::string>> cancel(const std::string& campaign);
+  // Startup: jobs left `running` by a dead daemon go back to the queue (the interrupted attempt
+  // does not count) or, for a cancelled campaign, to `cancelled`. Returns how many.
+  int recover();
+  // queued --claim--> running: the next queued job whose backoff has passed, first one on
+  // `held_sample`, then one on a sample not in `busy`, then any; attempt + 1.
+  std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
+                             const std::set<std::string>& busy, double now);
+  // running --complete--> done, the result inserted in the same transaction. False (nothing
+  // written) when that attempt is no longer the running one.
+  bool complete(const std::string& job, int attempt, const json& metrics, const json& run,
+                const json& series, double now);
+  // running --fail--> queued (retry_at set: not before then) or failed (unset), the reason kept;
+  // cancelled for a cancelled campaign. False when not the running attempt.
+  bool fail(const std::string& job, int attempt, const std::string& code, const std::string& message,
+            std::optional<double> retry_at, double now);
+  // running --requeue--> queued: talusd interrupted the attempt (shutdown); not counted.
+  bool requeue(const std::string& job, int attempt, const std::string& why, double now);
+
+ private:
+  Database& db_;
+};
+
+}  // namespace talus::orch

@@ -1,0 +1,229 @@
+// The store's queries (reads.h). State names are bound from job_state.h, never spelled in SQL.
+#include "reads.h"
+
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "compression.h"
+
+namespace talus::orch {
+
+using sql::Statement;
+
+namespace {
+
+const char* const kJobColumns =
+    "j.id, j.campaign, j.case_idx, j.location, j.x, j.y, j.sample, j.state, j.attempts, j.queued_at, "
+    "j.started_at, j.finished_at, j.not_before, j.worker, j.error_code, j.error_message, j.wall, "
+    "j.particle_steps";
+constexpr int kAfterJobColumns = 18;  // the first column after kJobColumns
+
+JobRow read_job(const Statement& s) {
+  JobRow j;
+  j.id = s.text(0);
+  j.campaign = s.text(1);
+  j.case_index = int(s.integer(2));
+  j.location = int(s.integer(3));
+  j.x = s.real(4);
+  j.y = s.real(5);
+  j.sample = s.text(6);
+  j.state = parse_state(s.text(7)).value_or(JobState::queued);
+  j.attempts = int(s.integer(8));
+  j.queued_at = s.real(9);
+  j.started_at = s.real(10);
+  j.finished_at = s.real(11);
+  j.not_before = s.real(12);
+  j.worker = s.optional_text(13);
+  j.error_code = s.optional_text(14);
+  j.error_message = s.optional_text(15);
+  j.wall = s.real(16);
+  j.particle_steps = s.real(17);
+  return j;
+}
+
+// The metrics and run columns that follow kJobColumns, when the job has a result.
+void read_result(const Statement& s, JobRow& j) {
+  if (s.is_null(kAfterJobColumns)) return;
+  j.metrics = json::parse(s.text(kAfterJobColumns));
+  j.run = json::parse(s.text(kAfterJobColumns + 1));
+}
+
+const char* const kCampaignColumns =
+    "c.id, c.seq, c.name, c.hash, c.cancelled, c.created, c.updated, c.spec, c.normalized, c.n_cases, "
+    "c.n_locations";
+
+CampaignRow read_campaign(const Statement& s) {
+  CampaignRow c;
+  c.id = s.text(0);
+  c.seq = s.integer(1);
+  c.name = s.text(2);
+  c.hash = s.text(3);
+  c.cancelled = s.integer(4) != 0;
+  c.created = s.real(5);
+  c.updated = s.real(6);
+  c.spec = s.text(7);
+  c.normalized = json::parse(s.text(8));
+  c.cases = s.integer(9);
+  c.locations = s.integer(10);
+  c.done_wall = c.done_particle_steps = 0;
+  c.first_started = c.last_finished = std::numeric_limits<double>::quiet_NaN();
+  return c;
+}
+
+// Job counts, done wall time and particle-steps, first start and last finish: one grouped
+// scan of the jobs (of one campaign, or of all).
+void add_counts(sql::Connection& db, std::vector<CampaignRow>& rows, const std::string* only) {
+  std::string q =
+      "SELECT campaign, state, count(*), total(wall), total(particle_steps), min(started_at), max(finished_at) "
+      "FROM jobs";
+  if (only) q += " WHERE campaign = ?";
+  q += " GROUP BY campaign, state";
+  auto st = db.prepare(q);
+  if (only) st.bind(1, *only);
+  std::map<std::string, CampaignRow*> by_id;
+  for (CampaignRow& r : rows) by_id[r.id] = &r;
+  while (st.step()) {
+    auto it = by_id.find(st.text(0));
+    if (it == by_id.end()) continue;
+    CampaignRow& c = *it->second;
+    const auto state = parse_state(st.text(1));
+    if (!state) continue;
+    c.counts[*state] = st.integer(2);
+    if (*state == JobState::done) {
+      c.done_wall = st.real(3);
+      c.done_particle_steps = st.real(4);
+      c.last_finished = st.real(6);
+    }
+    const double started = st.real(5);
+    if (std::isfinite(started) && !(c.first_started <= started)) c.first_started = started;
+  }
+}
+
+}  // namespace
+
+std::optional<CampaignRow> Reads::campaign(const std::string& id) {
+  auto db = db_.read();
+  sql::Transaction t(*db, false);  // one snapshot for all the counts
+  auto q = db->prepare(std::string("SELECT ") + kCampaignColumns + " FROM campaigns c WHERE c.id = ?");
+  q.bind_all(id);
+  if (!q.step()) return std::nullopt;
+  std::vector<CampaignRow> rows = {read_campaign(q)};
+  add_counts(*db, rows, &id);
+  return rows.front();
+}
+
+std::vector<CampaignRow> Reads::campaigns() {
+  auto db = db_.read();
+  sql::Transaction t(*db, false);
+  auto q = db->prepare(std::string("SELECT ") + kCampaignColumns + " FROM campaigns c ORDER BY c.seq");
+  std::vector<CampaignRow> out;
+  while (q.step()) out.push_back(read_campaign(q));
+  add_counts(*db, out, nullptr);
+  return out;
+}
+
+std::vector<JobRow> Reads::jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics) {
+  auto db = db_.read();
+  sql::Transaction t(*db, false);
+  const std::string sql = std::string("SELECT ") + kJobColumns +
+                          (with_metrics ? ", r.metrics, r.run FROM jobs j LEFT JOIN results r ON r.job = j.id"
+                                        : " FROM jobs j") +
+                          " WHERE j.campaign = ?" + (case_index ? " AND j.case_idx = ?" : "") +
+                          " ORDER BY j.case_idx, j.location";
+  auto q = db->prepare(sql);
+  q.bind(1, campaign);
+  if (case_index) q.bind(2, *case_index);
+  std::vector<JobRow> out;
+  while (q.step()) {
+    JobRow j = read_job(q);
+    if (with_metrics) read_result(q, j);
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+std::optional<JobRow> Reads::job(const std::string& id) {
+  auto db = db_.read();
+  auto q = db->prepare(std::string("SELECT ") + kJobColumns +
+                       ", r.metrics, r.run, j.scene FROM jobs j LEFT JOIN results r ON r.job = j.id WHERE j.id = ?");
+  q.bind_all(id);
+  if (!q.step()) return std::nullopt;
+  JobRow j = read_job(q);
+  read_result(q, j);
+  j.scene = json::parse(q.text(kAfterJobColumns + 2));
+  return j;
+}
+
+std::vector<Attempt> Reads::attempts(const std::string& job) {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT attempt, started, finished, worker, outcome, code, message FROM attempts "
+                       "WHERE job = ? ORDER BY rowid");
+  q.bind_all(job);
+  std::vector<Attempt> out;
+  while (q.step())
+    out.push_back({int(q.integer(0)), q.real(1), q.real(2), q.text(3), q.text(4), q.text(5), q.text(6)});
+  return out;
+}
+
+std::optional<json> Reads::series(const std::string& job) {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT series FROM results WHERE job = ?");
+  q.bind_all(job);
+  if (!q.step()) return std::nullopt;
+  return json::parse(inflate_text(q.blob(0)));
+}
+
+std::vector<CaseSpec> Reads::cases(const std::string& campaign) {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT idx, radius_rm, thickness_rm, sample FROM cases WHERE campaign = ? ORDER BY idx");
+  q.bind_all(campaign);
+  std::vector<CaseSpec> out;
+  while (q.step()) out.push_back({int(q.integer(0)), q.real(1), q.real(2), q.text(3)});
+  return out;
+}
+
+StoreStats Reads::stats() {
+  auto db = db_.read();
+  sql::Transaction t(*db, false);
+  StoreStats s;
+  auto q = db->prepare("SELECT state, count(*), total(particle_steps) FROM jobs GROUP BY state");
+  while (q.step()) {
+    const auto st = parse_state(q.text(0));
+    if (!st) continue;
+    s.jobs[*st] = q.integer(1);
+    if (*st == JobState::done) s.particle_steps = q.real(2);
+  }
+  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns), (SELECT count(*) FROM results)");
+  c.step();
+  s.campaigns = c.integer(0);
+  s.results = c.integer(1);
+  return s;
+}
+
+double Reads::recent_mean_wall(int n) {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT avg(wall) FROM (SELECT wall FROM jobs WHERE state = ? AND wall IS NOT NULL "
+                       "ORDER BY finished_at DESC LIMIT ?)");
+  q.bind_all(state_name(JobState::done), n);
+  q.step();
+  return q.real(0);
+}
+
+std::int64_t Reads::results_count(const std::string& campaign) {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT count(*) FROM results r JOIN jobs j ON j.id = r.job WHERE j.campaign = ?");
+  q.bind_all(campaign);
+  q.step();
+  return q.integer(0);
+}
+
+double Reads::next_ready() {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT min(not_before) FROM jobs WHERE state = ?");
+  q.bind_all(state_name(JobState::queued));
+  q.step();
+  return q.real(0);
+}
+
+}  // namespace talus::orch

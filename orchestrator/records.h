@@ -1,0 +1,78 @@
+// What the store hands out: the rows of campaigns, jobs and attempts as callers see them, the
+// answers of the queue operations (Submitted, Claim), and the clock every stored timestamp uses.
+// Plain data; the queue (queue.h) and the reads (reads.h) fill them.
+#pragma once
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "campaign.h"
+#include "job_state.h"
+
+namespace talus::orch {
+
+double now_seconds();  // Unix time [s]
+
+struct CampaignRow {
+  std::string id;
+  std::int64_t seq = 0;
+  std::string name;
+  std::string hash;
+  bool cancelled = false;
+  double created = 0, updated = 0;
+  std::string spec;        // verbatim
+  json normalized;
+  std::int64_t cases = 0, locations = 0;
+  Counts counts;
+  double done_wall = 0;           // sum of wall times of the done jobs [s]
+  double done_particle_steps = 0; // sum of steps x grains of the done jobs
+  double first_started = 0, last_finished = 0;  // NaN when none
+  // queued, running, completed (every job done, failed or cancelled), cancelled.
+  std::string state() const;
+};
+
+struct JobRow {
+  std::string id;
+  std::string campaign;
+  int case_index = 0, location = 0;
+  double x = 0, y = 0;
+  std::string sample;
+  JobState state = JobState::queued;
+  int attempts = 0;
+  double queued_at = 0, started_at = 0, finished_at = 0, not_before = 0;  // NaN when not yet
+  std::optional<std::string> worker, error_code, error_message;
+  double wall = 0, particle_steps = 0;
+  json metrics;  // null unless done (and asked for)
+  json run;
+  json scene;    // job() only
+};
+
+struct Attempt {
+  int attempt = 0;
+  double started = 0, finished = 0;
+  std::string worker, outcome, code, message;  // outcome: outcome_name() of job_state.h
+};
+
+struct Submitted {
+  std::string id;
+  bool created = false;  // false: an identical spec (same content hash) was already submitted
+  CampaignRow row;
+};
+
+struct Claim {
+  std::string job;
+  std::string campaign;
+  std::string sample;
+  int attempt = 0;  // 1 for the first run
+  json scene;
+};
+
+struct StoreStats {
+  Counts jobs;
+  std::int64_t campaigns = 0;
+  double particle_steps = 0;  // of every stored result
+  std::int64_t results = 0;
+};
+
+}  // namespace talus::orch

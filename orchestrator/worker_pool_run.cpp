@@ -1,0 +1,172 @@
+// The run of one claimed job on a slot's worker (worker_pool.h): send `run`, then until the
+// attempt ends follow shutdown and cancel requests, read the worker's lines within the progress
+// timeout and handle each message type. Every path ends the attempt with exactly one of
+// Store::complete, Store::fail or Store::requeue (backend.h).
+#include <spdlog/spdlog.h>
+
+#include "worker_pool.h"
+#include "worker_pool_slot.h"
+
+namespace talus::orch {
+
+using protocol::ErrorCode;
+
+void WorkerPool::run_job(Slot& slot, const Claim& claim) {
+  Run run(claim);
+  spdlog::debug("worker {}: job {} attempt {}", slot.name, claim.job, claim.attempt);
+  const json message = {{"type", protocol::kRun}, {"job", run.wire_id}, {"scene", claim.scene}};
+  if (!slot.process.send(message.dump())) {
+    const std::string how = reap(slot, true, kGraceKilled);
+    count(&PoolCounters::crashed);
+    record_failure(claim, ErrorCode::worker_crashed, "the worker was gone before the job started (" + how + ")");
+    return;
+  }
+  for (;;) {
+    if (stopping_) {  // talusd shuts down: the attempt goes back to the queue, not counted
+      slot.process.send(json({{"type", protocol::kShutdown}}).dump());
+      reap(slot, false, kGraceShutdown);
+      store_.requeue(claim.job, claim.attempt, "talusd shut down", now_seconds());
+      return;
+    }
+    if (follow_cancel(slot, run) == Step::finished) return;
+    if (read_message(slot, run) == Step::finished) return;
+  }
+}
+
+// Sends `cancel` once the job's campaign was cancelled; kills the worker when it has not
+// answered within the grace period.
+WorkerPool::Step WorkerPool::follow_cancel(Slot& slot, Run& run) {
+  bool wanted;
+  {
+    std::lock_guard<std::mutex> lock(slot.mutex);
+    wanted = slot.cancel_requests.count(run.claim.job) > 0;
+  }
+  if (wanted && !run.cancel_sent) {
+    slot.process.send(json({{"type", protocol::kCancel}, {"job", run.wire_id}}).dump());
+    run.cancel_sent = PoolClock::now();
+    spdlog::info("worker {}: cancel sent for job {}", slot.name, run.claim.job);
+  }
+  if (!run.cancel_sent || seconds_since(*run.cancel_sent) <= options_.cancel_grace) return Step::more;
+  reap(slot, true, kGraceKilled);
+  store_.fail(run.claim.job, run.claim.attempt, protocol::name(ErrorCode::cancelled),
+              "killed: no answer to cancel within the grace period", std::nullopt, now_seconds());
+  count(&PoolCounters::cancelled);
+  return Step::finished;
+}
+
+// One line from the worker within what is left of the progress timeout: a hung or ended worker
+// fails the attempt; a message is handled.
+WorkerPool::Step WorkerPool::read_message(Slot& slot, Run& run) {
+  std::string line;
+  const double left = options_.progress_timeout - seconds_since(run.last_line);
+  switch (slot.process.read_line(std::max(0.0, left), line, slot.wake)) {
+    case WorkerProcess::Read::woken: return Step::more;  // a shutdown or cancel to look at
+    case WorkerProcess::Read::timeout: {
+      const std::string how = reap(slot, true, kGraceKilled);
+      count(&PoolCounters::hung);
+      record_failure(run.claim, ErrorCode::timeout,
+                     "no progress from the worker within " + std::to_string(int(options_.progress_timeout)) +
+                         " s (killed, " + how + ")");
+      return Step::finished;
+    }
+    case WorkerProcess::Read::eof: {
+      const std::string how = reap(slot, false, kGraceEnded);
+      count(&PoolCounters::crashed);
+      record_failure(run.claim, ErrorCode::worker_crashed, "the worker " + how + " while running the job");
+      return Step::finished;
+    }
+    case WorkerProcess::Read::line: break;
+  }
+  json msg;
+  try {
+    msg = json::parse(line);
+  } catch (const std::exception&) {
+    spdlog::warn("worker {}: not JSON: {}", slot.name, line.substr(0, kLogExcerpt));
+    return Step::more;
+  }
+  return handle_message(slot, run, msg, line);
+}
+
+// A message about our attempt: progress goes on, result and error end it. Anything else (a line
+// about an earlier attempt, an unknown type) is ignored.
+WorkerPool::Step WorkerPool::handle_message(Slot& slot, Run& run, const json& msg, const std::string& line) {
+  const std::string type = msg.value("type", "");
+  const bool ours = msg.contains("job") && msg["job"].is_string() && msg["job"] == run.wire_id;
+  auto ignore = [&] {
+    spdlog::debug("worker {}: ignored line: {}", slot.name, line.substr(0, kLogExcerpt));
+    return Step::more;
+  };
+  if (!ours) return ignore();
+  // The hang clock restarts on any line about the job except a progress line that repeats the
+  // last one (a worker whose heartbeat goes on while its run is stuck is hung too).
+  const bool progress = type == protocol::kProgress;
+  const std::string mark = progress ? msg.value("phase", "") + "/" + msg["time"].dump() : type;
+  if (!progress || mark != run.last_mark) run.last_line = PoolClock::now();
+  run.last_mark = mark;
+  if (progress) {
+    on_progress(slot, run, msg);
+    return Step::more;
+  }
+  if (type == protocol::kResult) {
+    on_result(run, msg);
+    return Step::finished;
+  }
+  if (type == protocol::kError) {
+    on_error(run, msg);
+    return Step::finished;
+  }
+  return ignore();
+}
+
+void WorkerPool::on_progress(Slot& slot, const Run& run, const json& msg) {
+  std::lock_guard<std::mutex> lock(slot.mutex);
+  slot.live.phase = msg.value("phase", "");
+  slot.live.fraction = msg.value("fraction", 0.0);
+  slot.live.time = msg.value("time", 0.0);
+  slot.live.rate = msg.value("particle_steps_per_s", 0.0);
+  slot.live.wall = seconds_since(run.started);
+}
+
+void WorkerPool::on_result(const Run& run, const json& msg) {
+  const Claim& c = run.claim;
+  try {
+    const bool stored = store_.complete(c.job, c.attempt, msg.value("metrics", json::object()),
+                                        msg.value("run", json::object()), msg.value("series", json::object()),
+                                        now_seconds());
+    if (stored) count(&PoolCounters::done);
+    else spdlog::warn("job {} attempt {}: result not stored (no longer the running attempt)", c.job, c.attempt);
+  } catch (const std::exception& e) {
+    spdlog::error("job {}: storing the result: {}", c.job, e.what());
+    record_failure(c, ErrorCode::internal, std::string("storing the result: ") + e.what());
+  }
+}
+
+void WorkerPool::on_error(const Run& run, const json& msg) {
+  // A code this talusd does not know counts as internal (retried).
+  const ErrorCode code = protocol::parse_error_code(msg.value("code", "")).value_or(ErrorCode::internal);
+  const std::string message = msg.value("message", "");
+  if (code == ErrorCode::cancelled && run.cancel_sent) {
+    store_.fail(run.claim.job, run.claim.attempt, protocol::name(code), message, std::nullopt, now_seconds());
+    count(&PoolCounters::cancelled);
+  } else if (code == ErrorCode::cancelled) {
+    record_failure(run.claim, ErrorCode::internal, "cancelled without a request: " + message);
+  } else {
+    record_failure(run.claim, code, message);
+  }
+}
+
+// Stores a failed attempt: queued again after the backoff, or failed for good (RetryPolicy).
+void WorkerPool::record_failure(const Claim& c, ErrorCode error, const std::string& message) {
+  const double now = now_seconds();
+  const std::string code = protocol::name(error);
+  const RetryPolicy::Decision d = retry_.after_failure(error, c.attempt, message);
+  if (d.delay) {
+    spdlog::warn("job {} attempt {}: {}: {}; retry in {:.1f} s", c.job, c.attempt, code, d.message, *d.delay);
+    if (store_.fail(c.job, c.attempt, code, d.message, now + *d.delay, now)) count(&PoolCounters::retried);
+  } else {
+    spdlog::warn("job {} attempt {}: {}: {}; failed", c.job, c.attempt, code, d.message);
+    if (store_.fail(c.job, c.attempt, code, d.message, std::nullopt, now)) count(&PoolCounters::failed);
+  }
+}
+
+}  // namespace talus::orch

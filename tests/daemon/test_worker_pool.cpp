@@ -1,0 +1,97 @@
+// The local worker pool with a shell script standing in for talus-engine (it speaks just enough
+// of the protocol: hello, a result for every run, exit on shutdown): a queued job runs to a
+// stored result through the pool's steps (start a worker, claim, run, result, finish, stop).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "common/protocol.h"
+#include "worker_pool.h"
+
+using nlohmann::json;
+using namespace talus::orch;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPatience = 60;  // [s] upper bound of every wait below (they end on a condition)
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-pool-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A fake engine: hello, then a result for each run. The run's job id is its first key (nlohmann
+// sorts keys).
+std::string fake_engine(const fs::path& dir) {
+  const fs::path script = dir / "fake-engine";
+  std::ofstream out(script);
+  out << "#!/bin/sh\n"
+      << "echo '{\"type\":\"hello\",\"protocol\":" << talus::protocol::kVersion << ",\"engine\":\"fake\"}'\n";
+  out << "while read -r line; do\n"
+      << "  case \"$line\" in\n"
+      << "    *'\"type\":\"run\"'*)\n"
+      << "      job=$(printf '%s\\n' \"$line\" | sed 's/^{\"job\":\"\\([^\"]*\\)\".*/\\1/')\n"
+      << "      echo \"{\\\"type\\\":\\\"result\\\",\\\"job\\\":\\\"$job\\\",\\\"metrics\\\":{\\\"max_f_boul\\\":1.0},"
+         "\\\"run\\\":{\\\"wall\\\":0.1,\\\"steps\\\":10,\\\"grains\\\":2},\\\"series\\\":{\\\"columns\\\":[],\\\"rows\\\":[]}}\";;\n"
+      << "    *'\"type\":\"shutdown\"'*) exit 0;;\n"
+      << "  esac\n"
+      << "done\n";
+  out.close();
+  fs::permissions(script, fs::perms::owner_all);
+  return script.string();
+}
+
+json one_job_spec(int thickness) {
+  return {{"dimension", 2},
+          {"medium", {{"length", 4}}},
+          {"grid", {{"boulder_radius_rm", {1}}, {"thickness_rm", {thickness}}}},
+          {"locations", {{"area", 1.0}, {"per_side", 1}}},
+          {"run", {{"duration", 0.1}}}};
+}
+
+template <class F>
+bool wait_until(F done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kPatience);
+  while (!done()) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::yield();
+  }
+  return true;
+}
+
+PoolOptions options(const std::string& engine) {
+  PoolOptions o;
+  o.engine = engine;
+  o.workers = 1;
+  o.idle_poll = 600;  // the pool sleeps until notified: nothing happens behind the test's back
+  o.backoff = 0.01;
+  return o;
+}
+
+}  // namespace
+
+TEST(WorkerPool, RunsAJobToAStoredResult) {
+  ::signal(SIGPIPE, SIG_IGN);  // as talusd: a dead worker's pipe is an error, not a signal
+  const fs::path dir = fresh_dir("run");
+  Store store((dir / "talus.db").string());
+  store.submit("x", plan_campaign(one_job_spec(8), {}));
+  WorkerPool pool(store, options(fake_engine(dir)));
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return store.job("c1-0-0")->state == JobState::done; }));
+  pool.stop();
+  const auto j = store.job("c1-0-0");
+  EXPECT_EQ(j->attempts, 1);
+  EXPECT_EQ(j->metrics["max_f_boul"], 1.0);
+  EXPECT_DOUBLE_EQ(j->particle_steps, 20);
+  EXPECT_EQ(pool.counters().done, 1u);
+  EXPECT_EQ(pool.counters().spawned, 1u);
+  EXPECT_EQ(store.campaign("c1")->state(), "completed");
+}
