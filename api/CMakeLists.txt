@@ -1,9 +1,8 @@
 # talusd: the HTTP API (cpp-httplib) over the orchestrator.
 
-# The dashboard page (api/dashboard.html) compiled in; Chart.js from Debian's libjs-chart.js,
-# found here and read by the daemon at start (without it the page runs without charts).
-# The OpenAPI document and the dashboard page compiled in (no dependence on the working
-# directory).
+# The OpenAPI document and the dashboard page (api/dashboard.html) compiled in (no dependence on
+# the working directory); Chart.js from Debian's libjs-chart.js, found here and read by the
+# daemon at start (without it the page runs without charts).
 talus_embed_texts(talusd_assets.h talus::api::embedded
   "kOpenApi=${PROJECT_SOURCE_DIR}/schemas/openapi.yaml"
   "kDashboard=${CMAKE_CURRENT_SOURCE_DIR}/dashboard.html")
@@ -15,12 +14,24 @@ else()
   set(TALUS_CHARTJS "")
 endif()
 
-add_library(talus_api STATIC server.cpp render.cpp)
+add_library(talus_api STATIC
+  assets.cpp            # the dashboard page and Chart.js
+  campaign_routes.cpp   # submit, list, get, cancel
+  csv.cpp               # the CSV table writer and the CSV answers
+  job_routes.cpp        # a campaign's jobs, a job, its series
+  params.cpp            # path ids and query parameters, with their 400s
+  prometheus.cpp        # GET /metrics
+  result_routes.cpp     # diagram, cases, locations, stats
+  router.cpp            # route table, 405 / 401, error envelope, request log
+  server.cpp            # the Api: which handler answers which route
+  service_routes.cpp    # dashboard, assets, healthz, metrics, openapi, workers
+  svg.cpp               # the SVG diagram
+  views.cpp             # JSON rows of campaigns, jobs, cases, locations, workers
+)
 target_include_directories(talus_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(talus_api PRIVATE TALUS_CHARTJS_PATH="${TALUS_CHARTJS}")
+target_compile_definitions(talus_api PRIVATE TALUS_CHARTJS_PATH="${TALUS_CHARTJS}" TALUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(talus_api PUBLIC talus_orchestrator PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
 
 add_executable(talusd main.cpp)
-target_compile_definitions(talusd PRIVATE TALUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(talusd PRIVATE talus_api CLI11::CLI11)
 install(TARGETS talusd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

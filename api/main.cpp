@@ -20,15 +20,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <thread>
 
-#include "scheduler.h"
+#include "worker_pool.h"
 #include "server.h"
 #include "store.h"
-
-#ifndef TALUS_VERSION
-#define TALUS_VERSION "unknown"
-#endif
 
 namespace fs = std::filesystem;
 
@@ -86,181 +83,240 @@ std::string resolve_executable(const std::string& name) {
   return "";
 }
 
+// What only the daemon process decides; the rest of the options fill orch::PoolOptions and
+// ApiOptions directly, so each default lives in its struct.
+struct DaemonOptions {
+  std::string listen = "127.0.0.1:8080";  // address:port (port 0: any free port)
+  std::string data_dir = "./var";
+  std::string cache_dir;                  // "": <data_dir>/cache
+  std::string engine = default_engine();
+  int worker_threads = 0;                 // 0: cores / workers, at least 1
+  std::string token_file;
+  std::string log_level = "info";
+  std::string port_file;
+  int http_threads = 16;
+};
+
+// HTTP server settings that are no options. cpp-httplib's own defaults close a kept-alive
+// connection after 5 requests and time out reads after 5 s; the dashboard and scripts poll.
+constexpr int kKeepAliveMaxCount = 100;
+constexpr int kKeepAliveSeconds = 5;
+constexpr int kReadWriteTimeoutSeconds = 30;
+// Accept queue for bursts of connections (see widen_backlog).
+constexpr int kListenBacklog = 1024;
+// Exit statuses.
+constexpr int kExitFailure = 1;  // the daemon failed while running
+constexpr int kExitUsage = 2;    // refused to start: bad option, data directory unusable or in use
+
+struct Options {
+  DaemonOptions daemon;
+  talus::orch::PoolOptions pool;
+  talus::api::ApiOptions api;
+};
+
+// Declares every option on `app`, bound to the members of `o` (their current values are the
+// defaults shown by --help).
+void declare_options(CLI::App& app, Options& o, unsigned cores) {
+  DaemonOptions& d = o.daemon;
+  talus::orch::PoolOptions& p = o.pool;
+  talus::api::ApiOptions& a = o.api;
+  p.workers = int(cores);
+  app.set_config("--config", "", "config file (TOML: key = value with the long option names)");
+  app.add_option("--listen", d.listen, "address:port to listen on (port 0: any free port)")->capture_default_str();
+  app.add_option("--data-dir", d.data_dir, "data directory: talus.db (SQLite), cache/ (samples), logs/")->capture_default_str();
+  app.add_option("--cache-dir", d.cache_dir, "sample cache passed to the workers (default: <data-dir>/cache)");
+  app.add_option("--workers", p.workers, "engine worker processes")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--worker-threads", d.worker_threads, "threads per worker (0: cores / workers, at least 1)")
+      ->capture_default_str()->check(CLI::Range(0, 1024));
+  app.add_option("--engine", d.engine, "talus-engine executable")->capture_default_str();
+  app.add_option("--token", a.token, "bearer token required for mutating requests (POST)")->envname("TALUS_TOKEN");
+  app.add_option("--token-file", d.token_file, "file holding the bearer token (first line)");
+  app.add_option("--log-level", d.log_level, "trace, debug, info, warn, error, critical, off")
+      ->capture_default_str()->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  app.add_option("--port-file", d.port_file, "write the bound port to this file once listening");
+  app.add_option("--max-jobs", a.limits.max_jobs, "most jobs one campaign may expand to")->capture_default_str();
+  app.add_option("--max-body", a.max_body, "largest request body [bytes]")->capture_default_str();
+  app.add_option("--max-attempts", p.max_attempts, "attempts of a job (crash, hang, internal error) before it fails")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--progress-timeout", p.progress_timeout, "seconds without a line from a busy worker before it is killed")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--retry-backoff", p.backoff, "seconds before a retry (doubles each attempt)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--cancel-grace", p.cancel_grace, "seconds a worker has to answer a cancel before it is killed")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--http-threads", d.http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--confidence", a.confidence, "default confidence C of the stats CI")
+      ->capture_default_str()->check(CLI::Range(0.5, 0.9999));
+}
+
+void start_logging(const std::string& level) {
+  auto logger = spdlog::stderr_color_mt("talusd");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+}
+
+struct Endpoint {
+  std::string host;
+  int port = 0;
+};
+
+// "address:port", or nullopt (logged).
+std::optional<Endpoint> parse_listen(const std::string& listen) {
+  const auto colon = listen.rfind(':');
+  if (colon == std::string::npos) {
+    spdlog::critical("--listen {}: expected address:port", listen);
+    return std::nullopt;
+  }
+  int port = -1;
+  try {
+    port = std::stoi(listen.substr(colon + 1));
+  } catch (const std::exception&) {
+  }
+  if (port < 0 || port > 65535) {
+    spdlog::critical("--listen {}: bad port", listen);
+    return std::nullopt;
+  }
+  return Endpoint{listen.substr(0, colon), port};
+}
+
+// The token from --token-file when given; false (logged) when it cannot be read.
+bool read_token(Options& o) {
+  const std::string& file = o.daemon.token_file;
+  if (file.empty()) return true;
+  std::ifstream f(file);
+  if (!f || !std::getline(f, o.api.token) || o.api.token.empty()) {
+    spdlog::critical("--token-file {}: cannot read a token", file);
+    return false;
+  }
+  return true;
+}
+
+// Completes the options from what the command line left open (engine path, the directories
+// under the data directory, threads per worker); false (logged) when one is unusable.
+bool resolve(Options& o, unsigned cores) {
+  DaemonOptions& d = o.daemon;
+  o.pool.engine = resolve_executable(d.engine);
+  if (o.pool.engine.empty()) {
+    spdlog::critical("--engine {}: no such executable", d.engine);
+    return false;
+  }
+  const fs::path data = fs::absolute(d.data_dir);
+  const fs::path cache = d.cache_dir.empty() ? data / "cache" : fs::absolute(d.cache_dir);
+  for (const fs::path& dir : {data, cache, data / "logs"}) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) {
+      spdlog::critical("{}: {}", dir.string(), ec.message());
+      return false;
+    }
+  }
+  d.data_dir = data.string();
+  o.pool.cache_dir = cache.string();
+  o.pool.log_dir = (data / "logs").string();
+  o.pool.threads_per_worker = d.worker_threads > 0 ? d.worker_threads : std::max(1, int(cores) / o.pool.workers);
+  return true;
+}
+
+// One daemon per data directory: an exclusive lock held until the process ends.
+bool lock_data_dir(const fs::path& data) {
+  const int lock_fd = ::open((data / "talusd.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    spdlog::critical("data directory {} is in use by another talusd", data.string());
+    return false;
+  }
+  return true;
+}
+
+void configure_http(httplib::Server& server, int threads) {
+  server.new_task_queue = [threads] { return new httplib::ThreadPool(std::size_t(threads)); };
+  server.set_keep_alive_max_count(kKeepAliveMaxCount);
+  server.set_keep_alive_timeout(kKeepAliveSeconds);
+  server.set_read_timeout(kReadWriteTimeoutSeconds, 0);
+  server.set_write_timeout(kReadWriteTimeoutSeconds, 0);
+}
+
+// Binds the endpoint; the bound port, or -1 (logged).
+int bind(httplib::Server& server, const Endpoint& at) {
+  int bound = at.port;
+  if (at.port == 0) bound = server.bind_to_any_port(at.host);
+  else if (!server.bind_to_port(at.host, at.port)) bound = -1;
+  if (bound <= 0) {
+    spdlog::critical("cannot listen on {}:{}", at.host, at.port);
+    return -1;
+  }
+  widen_backlog(bound, kListenBacklog);
+  return bound;
+}
+
+// Writes the port atomically (readers never see a partial file).
+void write_port_file(const std::string& path, int port) {
+  if (path.empty()) return;
+  const std::string tmp = path + ".tmp";
+  std::ofstream(tmp) << port << "\n";
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+}
+
+// Serves until SIGTERM or SIGINT (taken by one thread; blocked in every other), then stops the
+// workers (their jobs go back to the queue).
+int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
+  talus::orch::Store store((fs::path(o.daemon.data_dir) / "talus.db").string());
+  const int requeued = store.recover();
+  if (requeued > 0) spdlog::warn("recovery: {} jobs left running by the previous daemon requeued", requeued);
+  talus::orch::WorkerPool pool(store, o.pool);
+  talus::api::Api api(store, &pool, o.api);
+  httplib::Server server;
+  configure_http(server, o.daemon.http_threads);
+  api.install(server);
+  const int bound = bind(server, at);
+  if (bound < 0) return kExitUsage;
+  write_port_file(o.daemon.port_file, bound);
+  pool.start();
+  spdlog::info("talusd {} listening on http://{}:{} (data {}, {} workers x {} threads, engine {}{})", o.api.version,
+               at.host, bound, o.daemon.data_dir, o.pool.workers, o.pool.threads_per_worker, o.pool.engine,
+               o.api.token.empty() ? "" : ", token required for POST");
+  std::thread signals([&] {
+    int sig = 0;
+    sigwait(&stop_signals, &sig);
+    spdlog::info("signal {}: shutting down", sig);
+    server.stop();
+  });
+  server.listen_after_bind();
+  if (server.is_running()) server.stop();
+  // listen_after_bind returns on stop (from the signal thread) or on failure; make sure the
+  // signal thread ends either way.
+  ::kill(::getpid(), SIGTERM);
+  signals.join();
+  pool.stop();
+  spdlog::info("stopped");
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"talusd: campaigns of DEM boulder-impact simulations over HTTP (SERVICE.md)"};
-  app.set_config("--config", "", "config file (TOML: key = value with the long option names)");
-  std::string listen = "127.0.0.1:8080";
-  std::string data_dir = "./var";
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  int workers = int(cores);
-  int worker_threads = 0;
-  std::string engine = default_engine();
-  std::string token, token_file;
-  std::string log_level = "info";
-  std::string port_file;
-  std::string cache_dir;
-  std::size_t max_jobs = 20000;
-  std::size_t max_body = 1u << 20;
-  int max_attempts = 3;
-  double progress_timeout = 60, backoff = 1, cancel_grace = 10;
-  int http_threads = 16;
-  double confidence = 0.95;
-  app.add_option("--listen", listen, "address:port to listen on (port 0: any free port)")->capture_default_str();
-  app.add_option("--data-dir", data_dir, "data directory: talus.db (SQLite), cache/ (samples), logs/")->capture_default_str();
-  app.add_option("--cache-dir", cache_dir, "sample cache passed to the workers (default: <data-dir>/cache)");
-  app.add_option("--workers", workers, "engine worker processes")->capture_default_str()->check(CLI::Range(1, 1024));
-  app.add_option("--worker-threads", worker_threads, "threads per worker (0: cores / workers, at least 1)")
-      ->capture_default_str()->check(CLI::Range(0, 1024));
-  app.add_option("--engine", engine, "talus-engine executable")->capture_default_str();
-  app.add_option("--token", token, "bearer token required for mutating requests (POST)")->envname("TALUS_TOKEN");
-  app.add_option("--token-file", token_file, "file holding the bearer token (first line)");
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
-      ->capture_default_str()->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
-  app.add_option("--port-file", port_file, "write the bound port to this file once listening");
-  app.add_option("--max-jobs", max_jobs, "most jobs one campaign may expand to")->capture_default_str();
-  app.add_option("--max-body", max_body, "largest request body [bytes]")->capture_default_str();
-  app.add_option("--max-attempts", max_attempts, "attempts of a job (crash, hang, internal error) before it fails")
-      ->capture_default_str()->check(CLI::Range(1, 100));
-  app.add_option("--progress-timeout", progress_timeout, "seconds without a line from a busy worker before it is killed")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--retry-backoff", backoff, "seconds before a retry (doubles each attempt)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
-  app.add_option("--cancel-grace", cancel_grace, "seconds a worker has to answer a cancel before it is killed")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--http-threads", http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
-  app.add_option("--confidence", confidence, "default confidence C of the stats CI")
-      ->capture_default_str()->check(CLI::Range(0.5, 0.9999));
+  Options o;
+  declare_options(app, o, cores);
   CLI11_PARSE(app, argc, argv);
+  start_logging(o.daemon.log_level);
 
-  auto logger = spdlog::stderr_color_mt("talusd");
-  spdlog::set_default_logger(logger);
-  spdlog::set_level(spdlog::level::from_str(log_level));
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  if (!read_token(o)) return kExitUsage;
+  const std::optional<Endpoint> at = parse_listen(o.daemon.listen);
+  if (!at || !resolve(o, cores) || !lock_data_dir(o.daemon.data_dir)) return kExitUsage;
 
-  if (!token_file.empty()) {
-    std::ifstream f(token_file);
-    if (!f || !std::getline(f, token) || token.empty()) {
-      spdlog::critical("--token-file {}: cannot read a token", token_file);
-      return 2;
-    }
-  }
-  const auto colon = listen.rfind(':');
-  if (colon == std::string::npos) {
-    spdlog::critical("--listen {}: expected address:port", listen);
-    return 2;
-  }
-  const std::string host = listen.substr(0, colon);
-  int port = 0;
-  try {
-    port = std::stoi(listen.substr(colon + 1));
-  } catch (...) {
-    port = -1;
-  }
-  if (port < 0 || port > 65535) {
-    spdlog::critical("--listen {}: bad port", listen);
-    return 2;
-  }
-  const std::string engine_path = resolve_executable(engine);
-  if (engine_path.empty()) {
-    spdlog::critical("--engine {}: no such executable", engine);
-    return 2;
-  }
-
-  std::error_code ec;
-  const fs::path data = fs::absolute(data_dir);
-  const fs::path cache = cache_dir.empty() ? data / "cache" : fs::absolute(cache_dir);
-  for (const fs::path& dir : {data, cache, data / "logs"}) {
-    fs::create_directories(dir, ec);
-    if (ec) {
-      spdlog::critical("{}: {}", dir.string(), ec.message());
-      return 2;
-    }
-  }
-  // One daemon per data directory.
-  const int lock_fd = ::open((data / "talusd.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
-    spdlog::critical("data directory {} is in use by another talusd", data.string());
-    return 2;
-  }
-
-  // Signals: blocked in every thread, taken by one waiting thread.
   sigset_t stop_signals;
   sigemptyset(&stop_signals);
   sigaddset(&stop_signals, SIGTERM);
   sigaddset(&stop_signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   ::signal(SIGPIPE, SIG_IGN);
-
   try {
-    talus::orch::Store store((data / "talus.db").string(), 8);
-    const int requeued = store.recover();
-    if (requeued > 0) spdlog::warn("recovery: {} jobs left running by the previous daemon requeued", requeued);
-
-    talus::orch::PoolOptions po;
-    po.engine = engine_path;
-    po.cache_dir = cache.string();
-    po.log_dir = (data / "logs").string();
-    po.workers = workers;
-    po.threads_per_worker = worker_threads > 0 ? worker_threads : std::max(1, int(cores) / workers);
-    po.progress_timeout = progress_timeout;
-    po.max_attempts = max_attempts;
-    po.backoff = backoff;
-    po.cancel_grace = cancel_grace;
-    talus::orch::WorkerPool pool(store, po);
-
-    talus::api::ApiOptions ao;
-    ao.token = token;
-    ao.max_body = max_body;
-    ao.limits.max_jobs = max_jobs;
-    ao.confidence = confidence;
-    ao.version = TALUS_VERSION;
-    talus::api::Api api(store, &pool, ao);
-
-    httplib::Server server;
-    server.new_task_queue = [http_threads] { return new httplib::ThreadPool(std::size_t(http_threads)); };
-    server.set_keep_alive_max_count(100);
-    server.set_keep_alive_timeout(5);
-    server.set_read_timeout(30, 0);
-    server.set_write_timeout(30, 0);
-    api.install(server);
-
-    int bound = port;
-    if (port == 0) bound = server.bind_to_any_port(host);
-    else if (!server.bind_to_port(host, port)) bound = -1;
-    if (bound <= 0) {
-      spdlog::critical("cannot listen on {}:{}", host, port);
-      return 2;
-    }
-    widen_backlog(bound, 1024);
-    if (!port_file.empty()) {
-      const std::string tmp = port_file + ".tmp";
-      std::ofstream(tmp) << bound << "\n";
-      fs::rename(tmp, port_file, ec);
-    }
-    pool.start();
-    spdlog::info("talusd {} listening on http://{}:{} (data {}, {} workers x {} threads, engine {}{})", TALUS_VERSION,
-                 host, bound, data.string(), po.workers, po.threads_per_worker, engine_path,
-                 token.empty() ? "" : ", token required for POST");
-
-    std::thread signals([&] {
-      int sig = 0;
-      sigwait(&stop_signals, &sig);
-      spdlog::info("signal {}: shutting down", sig);
-      server.stop();
-    });
-    server.listen_after_bind();
-    if (server.is_running()) server.stop();
-    // listen_after_bind returns on stop (from the signal thread) or on failure; make sure the
-    // signal thread ends either way.
-    ::kill(::getpid(), SIGTERM);
-    signals.join();
-    pool.stop();
-    spdlog::info("stopped");
+    return serve(o, *at, stop_signals);
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return 1;
+    return kExitFailure;
   }
-  return 0;
 }

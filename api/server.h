@@ -1,107 +1,82 @@
-// The HTTP API of SERVICE.md (cpp-httplib): routes, validation of requests, JSON / CSV / SVG
-// rendering, bearer-token check for mutating requests, JSON errors
-// {"error": {"code", "message", "details"}}, request metrics.
+// The HTTP API of SERVICE.md (cpp-httplib): which handler answers which route, and the handlers.
+// What every request goes through (405, token, error envelope, request log) is router.h; the
+// reading of parameters params.h; the JSON rows views.h; CSV csv.h; SVG svg.h; /metrics
+// prometheus.h. The handlers live by subject: campaign_routes.cpp (submit, list, get, cancel),
+// result_routes.cpp (diagram, cases, locations, stats), job_routes.cpp (a campaign's jobs, a job,
+// its series), service_routes.cpp (dashboard, assets, health, metrics, OpenAPI, workers).
 #pragma once
-#include <atomic>
-#include <functional>
-#include <map>
-#include <mutex>
-#include <nlohmann/json.hpp>
-#include <regex>
 #include <string>
 #include <vector>
 
-#include "campaign.h"
-#include "scheduler.h"
-#include "store.h"
+#include "campaign.h"  // Limits
+#include "records.h"   // CampaignRow
+#include "router.h"
 
-namespace httplib {
-class Server;
-struct Request;
-struct Response;
-}  // namespace httplib
+namespace talus::orch {
+class Store;
+class Backend;
+}  // namespace talus::orch
 
 namespace talus::api {
 
 using nlohmann::json;
+
+// This build's version (CMake's PROJECT_VERSION).
+const std::string& build_version();
 
 struct ApiOptions {
   std::string token;                  // "" : no authentication
   std::size_t max_body = 1u << 20;    // [bytes] larger request bodies get 413
   orch::Limits limits;
   double confidence = 0.95;           // default C of the stats CI
-  std::string version = "0.1.0";
-};
-
-// An error answered as {"error": {code, message, details}} with `status`.
-struct ApiError {
-  int status;
-  std::string code;
-  std::string message;
-  json details = json::object();
+  std::string version = build_version();  // as /healthz reports it
 };
 
 class Api {
  public:
-  using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
-  struct Route {
-    std::string method;       // GET, POST
-    std::string path;         // OpenAPI form, e.g. /v1/campaigns/{id}
-    bool mutating = false;    // needs the token when one is configured
-    std::regex pattern;       // path with each {param} as ([^/]+)
-    Handler handler;
-  };
+  using Handler = Router::Handler;
+  using Route = Router::Route;
 
-  Api(orch::Store& store, orch::WorkerPool* pool, ApiOptions options);
+  // backend may be null (the API over the store alone, as in tests).
+  Api(orch::Store& store, orch::Backend* backend, ApiOptions options);
 
   // Registers every route and the pre-routing, error and logging handlers.
-  void install(httplib::Server& server);
-  const std::vector<Route>& routes() const { return routes_; }
+  void install(httplib::Server& server) { router_.install(server); }
+  const std::vector<Route>& routes() const { return router_.routes(); }
   std::string metrics_text();
 
  private:
-  void add(const std::string& method, const std::string& path, bool mutating, Handler h);
-  const Route* match(const std::string& method, const std::string& path, std::vector<std::string>* allowed) const;
-  void record(const std::string& route, const std::string& method, int status, double seconds);
-
-  // Handlers.
+  // service_routes.cpp
   void dashboard(const httplib::Request&, httplib::Response&);
   void chart_script(const httplib::Request&, httplib::Response&);
   void healthz(const httplib::Request&, httplib::Response&);
   void metrics(const httplib::Request&, httplib::Response&);
   void openapi(const httplib::Request&, httplib::Response&);
+  void workers(const httplib::Request&, httplib::Response&);
+  // campaign_routes.cpp
   void submit(const httplib::Request&, httplib::Response&);
   void list(const httplib::Request&, httplib::Response&);
   void get_campaign(const httplib::Request&, httplib::Response&);
   void cancel(const httplib::Request&, httplib::Response&);
+  // result_routes.cpp
   void diagram(const httplib::Request&, httplib::Response&);
   void cases(const httplib::Request&, httplib::Response&);
   void locations(const httplib::Request&, httplib::Response&);
   void stats(const httplib::Request&, httplib::Response&);
+  // job_routes.cpp
   void campaign_jobs(const httplib::Request&, httplib::Response&);
   void get_job(const httplib::Request&, httplib::Response&);
   void series(const httplib::Request&, httplib::Response&);
-  void workers(const httplib::Request&, httplib::Response&);
 
-  json campaign_json(const orch::CampaignRow& c, bool full);
+  // The campaign, or 404.
   orch::CampaignRow require_campaign(const std::string& id);
+  // views.h campaign_json with the backend's live progress and the store's recent pace.
+  json campaign_json(const orch::CampaignRow& c, bool full);
 
   orch::Store& store_;
-  orch::WorkerPool* pool_;
+  orch::Backend* backend_;
   ApiOptions options_;
-  std::vector<Route> routes_;
-
-  struct RouteStats {
-    std::map<int, std::uint64_t> by_status;
-    std::vector<std::uint64_t> buckets;  // cumulative counts per kLatencyBuckets
-    double sum = 0;
-    std::uint64_t count = 0;
-  };
-  std::mutex metrics_mutex_;
-  std::map<std::pair<std::string, std::string>, RouteStats> requests_;  // (route, method)
+  Router router_;
 };
-
-// Writes the error as JSON on the response.
-void send_error(httplib::Response& res, const ApiError& e);
 
 }  // namespace talus::api

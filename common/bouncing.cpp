@@ -5,17 +5,28 @@
 
 namespace talus::common {
 
+double smallest_window(const std::vector<double>& window_forces) {
+  double fmin = std::numeric_limits<double>::quiet_NaN();
+  for (double f : window_forces)
+    if (std::isfinite(f) && !(fmin <= f)) fmin = f;
+  return fmin;
+}
+
+std::vector<double> window_forces(const nlohmann::json& m) {
+  std::vector<double> forces;
+  if (!m.is_object()) return forces;
+  const auto wf = m.find("window_forces");
+  if (wf == m.end() || !wf->is_array()) return forces;
+  for (const auto& f : *wf)
+    forces.push_back(f.is_number() ? f.get<double>() : std::numeric_limits<double>::quiet_NaN());
+  return forces;
+}
+
 bool local_bounce(double t_prime, const std::vector<double>& window_forces, double weight,
                   double alpha_cri) {
   if (!(t_prime >= 0)) return false;
-  double fmin = std::numeric_limits<double>::infinity();
-  bool any = false;
-  for (double f : window_forces)
-    if (std::isfinite(f)) {
-      fmin = std::min(fmin, f);
-      any = true;
-    }
-  return any && fmin <= alpha_cri * weight;
+  const double fmin = smallest_window(window_forces);
+  return std::isfinite(fmin) && fmin <= alpha_cri * weight;
 }
 
 bool local_bounce(const nlohmann::json& m, double alpha_cri) {
@@ -26,10 +37,7 @@ bool local_bounce(const nlohmann::json& m, double alpha_cri) {
   if (tp == m.end() || !tp->is_number() || wf == m.end() || !wf->is_array() || w == m.end() ||
       !w->is_number())
     return false;
-  std::vector<double> forces;
-  for (const auto& f : *wf)
-    forces.push_back(f.is_number() ? f.get<double>() : std::numeric_limits<double>::quiet_NaN());
-  return local_bounce(tp->get<double>(), forces, w->get<double>(), alpha_cri);
+  return local_bounce(tp->get<double>(), window_forces(m), w->get<double>(), alpha_cri);
 }
 
 }  // namespace talus::common

@@ -10,6 +10,11 @@
 
 namespace talus::common {
 
+// F^ = min_i F_i over the finite window averages; NaN when there is none.
+double smallest_window(const std::vector<double>& window_forces);
+// The window averages of stored metrics (a null average reads as NaN); empty when absent.
+std::vector<double> window_forces(const nlohmann::json& metrics);
+
 bool local_bounce(double t_prime, const std::vector<double>& window_forces, double weight,
                   double alpha_cri);
 // The same on a result's metrics (t_prime, window_forces, weight); false when any is missing.

@@ -1,14 +1,15 @@
-// Aggregation of stored per-job results (no rerun): local and global bouncing (MODEL.md 5.3) for
-// any criteria, the occurrence diagram with its regime boundary, per-case and per-location
-// rows, and per-location statistics (MODEL.md 5.4).
+// Aggregation of stored per-job results (no rerun): global bouncing (MODEL.md 5.3) for any
+// criteria from the local rule of common/bouncing.h, the occurrence diagram with its regime
+// boundary and its JSON, the per-case row every answer about cases shares, and the per-case
+// values and statistics of a metric (MODEL.md 5.4). Renderings (CSV, SVG) are talusd's (api/).
 #pragma once
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "records.h"  // the store's rows (CaseSpec, JobRow): aggregation needs no store
 #include "stats.h"
-#include "store.h"
 
 namespace talus::orch {
 
@@ -20,8 +21,8 @@ struct Criteria {
 struct CaseResult {
   CaseSpec spec;
   int locations = 0;
-  int done = 0, failed = 0, running = 0, queued = 0, cancelled = 0;
-  int bounced = 0;
+  Counts counts;                    // the case's jobs by state
+  int bounced = 0;                  // done locations that bounce
   double fraction = 0;              // bounced / done (NaN when none done)
   std::optional<bool> bounce;       // verdict from the done locations (empty when none)
   bool complete = false;            // every location done
@@ -47,8 +48,13 @@ struct Diagram {
 
 Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::vector<JobRow>& jobs,
                 const Criteria& criteria);
+// The row of one case every answer about cases shares: case, radius_rm, thickness_rm,
+// locations, bounced, fraction, verdict ("bounce", "no_bounce", null), complete, failed,
+// pending (queued + running).
+json case_json(const CaseResult& r);
+// criteria, radii_rm, thicknesses_rm, boundary, complete, incomplete_cases, and cases: case_json
+// plus n (the done locations), decided and cancelled.
 json diagram_json(const Diagram& d);
-std::string diagram_csv(const Diagram& d);
 
 // Summary of a metric over the done locations of a case.
 Summary case_summary(const std::vector<JobRow>& jobs, int case_index, const std::string& metric);

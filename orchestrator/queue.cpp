@@ -7,6 +7,7 @@
 
 #include "common/protocol.h"
 #include "compression.h"
+#include "database.h"
 
 namespace talus::orch {
 

@@ -22,10 +22,11 @@
 #include <vector>
 
 #include "campaign.h"
-#include "database.h"
 #include "records.h"
 
 namespace talus::orch {
+
+class Database;  // database.h
 
 // Codes of an interrupted attempt: the daemon's own reasons, not the worker protocol's (nothing
 // went wrong in the run, so they never count as a failure).

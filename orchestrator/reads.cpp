@@ -6,6 +6,7 @@
 #include <map>
 
 #include "compression.h"
+#include "database.h"
 
 namespace talus::orch {
 

@@ -9,10 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "database.h"
 #include "records.h"
 
 namespace talus::orch {
+
+class Database;  // database.h
 
 class Reads {
  public:

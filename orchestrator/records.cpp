@@ -10,10 +10,10 @@ double now_seconds() {
 }
 
 std::string CampaignRow::state() const {
-  if (cancelled) return "cancelled";
-  if (counts.pending() == 0) return "completed";
-  if (counts.running > 0 || counts.done + counts.failed > 0) return "running";
-  return "queued";
+  if (cancelled) return kCampaignStates[3];
+  if (counts.pending() == 0) return kCampaignStates[2];
+  if (counts.running > 0 || counts.done + counts.failed > 0) return kCampaignStates[1];
+  return kCampaignStates[0];
 }
 
 }  // namespace talus::orch

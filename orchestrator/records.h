@@ -28,9 +28,13 @@ struct CampaignRow {
   double done_wall = 0;           // sum of wall times of the done jobs [s]
   double done_particle_steps = 0; // sum of steps x grains of the done jobs
   double first_started = 0, last_finished = 0;  // NaN when none
-  // queued, running, completed (every job done, failed or cancelled), cancelled.
+  // One of kCampaignStates: queued, running, completed (every job done, failed or cancelled),
+  // cancelled.
   std::string state() const;
 };
+
+// Every value CampaignRow::state() takes.
+inline constexpr const char* kCampaignStates[] = {"queued", "running", "completed", "cancelled"};
 
 struct JobRow {
   std::string id;

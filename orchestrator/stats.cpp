@@ -1,3 +1,4 @@
+// Sample moments, Shapiro-Wilk (AS R94) and the CI of a difference of means (stats.h).
 #include "stats.h"
 
 #include <algorithm>
@@ -37,10 +38,6 @@ double polynomial(const double* c, int k, double x) {
   for (int i = k - 1; i >= 0; --i) r = r * x + c[i];
   return r;
 }
-
-}  // namespace
-
-namespace {
 
 // The p-value from 1 - W (Royston 1995: exact for n = 3; a log-normal approximation of
 // gamma - log(1 - W) for 4 <= n <= 11; a normal approximation of log(1 - W) for n >= 12).

@@ -9,6 +9,7 @@
 // A layer calls only the ones below it. Store's methods forward to queue() and reads(), which
 // callers may also use directly. Proved by tests/daemon/test_store.cpp.
 #pragma once
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -16,7 +17,6 @@
 
 #include "campaign.h"
 #include "compression.h"
-#include "database.h"
 #include "job_state.h"
 #include "queue.h"
 #include "reads.h"
@@ -25,14 +25,20 @@
 
 namespace talus::orch {
 
+class Database;  // database.h: SQLite stays behind this line, callers never see it
+
 class Store {
  public:
+  // Read connections of the pool: more than the API's HTTP threads seldom wait.
+  static constexpr int kReadConnections = 8;
+
   // Opens or creates the database file (its directory must exist).
-  explicit Store(const std::string& path, int read_connections = 8);
+  explicit Store(const std::string& path, int read_connections = kReadConnections);
+  ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
-  const std::string& path() const { return db_.path(); }
+  const std::string& path() const;
   Queue& queue() { return queue_; }
   Reads& reads() { return reads_; }
 
@@ -72,7 +78,7 @@ class Store {
   double next_ready() { return reads_.next_ready(); }
 
  private:
-  Database db_;
+  std::unique_ptr<Database> db_;
   Queue queue_;
   Reads reads_;
 };

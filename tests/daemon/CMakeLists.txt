@@ -23,7 +23,7 @@ add_executable(daemon_integration_tests
   test_daemon_recovery.cpp
   test_daemon_requests.cpp
 )
-target_link_libraries(daemon_integration_tests PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+target_link_libraries(daemon_integration_tests PRIVATE talus_common PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)
 target_compile_definitions(daemon_integration_tests PRIVATE
   TALUSD="$<TARGET_FILE:talusd>"

@@ -2,17 +2,17 @@
 // diagram with its boundary, CSV and SVG renderings, per-case statistics.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <regex>
 
 #include "aggregate.h"
-#include "common/bouncing.h"
 #include "common/metrics.h"
-#include "render.h"
+#include "csv.h"
+#include "svg.h"
 
 using nlohmann::json;
 using namespace talus::orch;
 using talus::common::is_metric;
-using talus::common::local_bounce;
 
 namespace {
 
@@ -40,21 +40,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 
 }  // namespace
 
-TEST(Bouncing, LocalCriterion) {
-  EXPECT_TRUE(local_bounce(metrics(0.01, {50, 15}), 0.2));   // min 15 <= 0.2 x 100
-  EXPECT_FALSE(local_bounce(metrics(0.01, {50, 25}), 0.2));  // 25 > 20
-  EXPECT_TRUE(local_bounce(metrics(0.01, {50, 25}), 0.25));  // any alpha_cri, no rerun
-  EXPECT_TRUE(local_bounce(metrics(0.01, {20}), 0.2));       // equality bounces
-  EXPECT_FALSE(local_bounce(metrics(-1, {0}), 0.2));         // V_boul never positive
-  EXPECT_FALSE(local_bounce(metrics(0.01, {}), 0.2));        // no window
-  json m = metrics(0.01, {50});
-  m["window_forces"].push_back(nullptr);  // a non-finite average is ignored
-  EXPECT_FALSE(local_bounce(m, 0.2));
-  m["window_forces"].push_back(-3.0);
-  EXPECT_TRUE(local_bounce(m, 0.0));
-  EXPECT_FALSE(local_bounce(json(nullptr), 0.2));
-  EXPECT_FALSE(local_bounce(json{{"t_prime", 0.1}}, 0.2));
-}
+// The local rule itself is tested once, in tests/common/test_bouncing.cpp.
 
 TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
   // Radii 1, 2 (outer) x thicknesses 10, 20, 30 (inner); 4 locations per case.
@@ -83,8 +69,9 @@ TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
   EXPECT_DOUBLE_EQ(d.cases[3].fraction, 0.75);
   EXPECT_TRUE(*d.cases[3].bounce);
   EXPECT_FALSE(*d.cases[4].bounce);
-  EXPECT_EQ(d.cases[5].done, 2);
-  EXPECT_EQ(d.cases[5].failed, 1);
+  EXPECT_EQ(d.cases[5].counts.done, 2);
+  EXPECT_EQ(d.cases[5].counts.failed, 1);
+  EXPECT_EQ(d.cases[5].counts.queued, 1);
   EXPECT_FALSE(d.cases[5].complete);
   EXPECT_FALSE(*d.cases[5].bounce);
   EXPECT_TRUE(d.cases[5].decided);  // 0 of 3 with one pending cannot reach 0.6
@@ -113,7 +100,7 @@ TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
   EXPECT_EQ(j["incomplete_cases"], json({5}));
   EXPECT_EQ(j["boundary"][1]["thickness_rm"], 15);
 
-  const std::string csv = diagram_csv(d);
+  const std::string csv = talus::api::diagram_csv(d);
   EXPECT_EQ(count(csv, "\n"), 7u);
   EXPECT_NE(csv.find("3,2,10,4,4,3,0.75,bounce,true"), std::string::npos) << csv;
 
@@ -135,6 +122,20 @@ TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
   // Tags balance (a cheap well-formedness check).
   EXPECT_EQ(count(svg, "<g "), count(svg, "</g>"));
   EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
+}
+
+TEST(Csv, TableFollowsTheNumbersConvention) {
+  // Objects by column name (missing fields empty), arrays by position; integers as they are,
+  // other numbers with 10 significant digits, non-finite and null empty, text quoted when it
+  // holds a comma, quote or line break.
+  const json rows = {{{"a", 3}, {"b", 0.1 + 0.2}, {"c", nullptr}, {"d", "x,\"y\""}},
+                     {{"a", -7}, {"b", std::nan("")}, {"d", "plain"}},
+                     json::array({1e21, true, "two\nlines"})};
+  EXPECT_EQ(talus::api::csv_table({"a", "b", "c", "d"}, rows),
+            "a,b,c,d\n"
+            "3,0.3,,\"x,\"\"y\"\"\"\n"
+            "-7,,,plain\n"
+            "1e+21,true,\"two\nlines\",\n");
 }
 
 TEST(Bouncing, NonMonotonicColumnIsFlagged) {

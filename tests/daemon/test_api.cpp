@@ -224,6 +224,27 @@ TEST(Api, RendersStoredResults) {
   json cases = body(r)["cases"];
   ASSERT_EQ(cases.size(), 2u);
   EXPECT_EQ(cases[0]["metrics"]["max_f_boul"]["n"], 3);
+  // Case 0: 1000, 2000, 3000 N (the first three claims), mean 2000, s 1000.
+  EXPECT_DOUBLE_EQ(cases[0]["metrics"]["max_f_boul"]["mean"].get<double>(), 2000.0);
+  EXPECT_DOUBLE_EQ(cases[0]["metrics"]["max_f_boul"]["s"].get<double>(), 1000.0);
+  EXPECT_EQ(cases[1]["done"], 2);
+  EXPECT_EQ(cases[1]["pending"], 1);
+  // The diagram and the case table describe a case alike.
+  d = body(c.Get("/v1/campaigns/c1/diagram"));
+  for (std::size_t i = 0; i < 2; ++i)
+    for (const char* k : {"case", "radius_rm", "thickness_rm", "locations", "bounced", "fraction", "verdict", "complete",
+                          "failed", "pending"})
+      EXPECT_EQ(cases[i][k], d["cases"][i][k]) << "case " << i << ": " << k;
+  r = c.Get("/v1/campaigns/c1/cases?format=csv");
+  ASSERT_EQ(r->status, 200);
+  const std::string table = r->body;
+  EXPECT_EQ(table.substr(0, table.find('\n')),
+            "case,radius_rm,thickness_rm,locations,done,failed,pending,bounced,fraction,verdict,complete,"
+            "max_f_boul_mean,max_f_boul_s,rebound_velocity_mean,rebound_velocity_s,max_penetration_mean,"
+            "max_penetration_s,impact_duration_mean,impact_duration_s");
+  // (s of three equal penetrations is 0 up to rounding: the row is compared before it.)
+  EXPECT_NE(table.find("\n0,1,8,3,3,0,0,2,0.6666666667,bounce,true,2000,1000,2,0,0.1,"), std::string::npos) << table;
+  EXPECT_NE(table.find("\n1,2,8,3,2,0,1,0,0,no_bounce,false,4500,707.1067812,2,0,0.1,0,0.01,0\n"), std::string::npos) << table;
   r = c.Get("/v1/campaigns/c1/cases/0/locations");
   json locs = body(r)["locations"];
   ASSERT_EQ(locs.size(), 3u);

@@ -1,6 +1,7 @@
 // talusd end to end: submit a tiny 2D campaign, poll to completion, and check every view
 // (diagram JSON/CSV/SVG, cases, locations, stats, series, jobs, workers, metrics) against the jobs'
 // own metrics.
+#include "common/bouncing.h"
 #include "daemon_harness.h"
 
 using namespace talus::test;
@@ -39,12 +40,9 @@ TEST(Daemon, CampaignEndToEnd) {
     EXPECT_EQ(full["scene"]["boulder"]["x"], j["x"]);
     metrics[j["id"]] = full["metrics"];
   }
-  auto local = [&](const json& m, double alpha) {
-    if (m["t_prime"].get<double>() < 0 || m["window_forces"].empty()) return false;
-    double fmin = 1e300;
-    for (const json& f : m["window_forces"]) fmin = std::min(fmin, f.get<double>());
-    return fmin <= alpha * m["weight"].get<double>();
-  };
+  // The one bouncing rule (common/bouncing.h) on the stored inputs: at the scene's own alpha_cri
+  // it must give the verdict the engine reached during the run.
+  const auto local = [](const json& m, double alpha) { return talus::common::local_bounce(m, alpha); };
 
   // Diagram at the campaign's criteria: the local verdicts are the engine's own.
   const json diag = d.get("/v1/campaigns/" + id + "/diagram").doc();

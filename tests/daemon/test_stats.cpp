@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "stats.h"
@@ -31,9 +33,88 @@ double float_w(std::size_t n) { return 1e-6 * std::max(1.0, std::sqrt(double(n) 
 
 }  // namespace
 
-TEST(Stats, VectorsAreThere) {
-  ASSERT_GE(vectors()["samples"].size(), 20u);
+// The reference file against facts that do not come from SciPy (nor from stats.cpp), so that the
+// tests below compare with sound values and none of them passes vacuously: every sample is what
+// its name says (the normality test below picks samples by name), its mean and s are those of
+// its raw values (recomputed here in long double, two passes), every pair's interval is
+// mean_a - mean_b +- t* sqrt(s_a^2/n_a + s_b^2/n_b) with k = min(n_a - 1, n_b - 1), and the t
+// quantiles obey the closed forms of k = 1 (Cauchy: tan(pi C / 2)) and k = 2
+// ((2p - 1) / sqrt(2 p (1 - p)), p = (1 + C) / 2), grow with C and fall with k.
+TEST(Stats, VectorFileIsConsistent) {
+  const json& samples = vectors()["samples"];
+  ASSERT_GE(samples.size(), 20u);
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const json& s = samples[i];
+    const std::string name = s["name"];
+    SCOPED_TRACE(name);
+    const auto x = s["x"].get<std::vector<double>>();
+    const std::size_t n = s["n"];
+    EXPECT_EQ(x.size(), n);
+    EXPECT_GE(n, 3u);
+    EXPECT_LE(n, 5000u);
+    const std::string suffix = "-" + std::to_string(n) + "-" + std::to_string(i);
+    ASSERT_GT(name.size(), suffix.size());
+    EXPECT_EQ(name.substr(name.size() - suffix.size()), suffix);
+    names.insert(name.substr(0, name.size() - ("-" + std::to_string(i)).size()));
+    long double sum = 0;
+    for (double v : x) sum += v;
+    const long double mean = sum / n;
+    long double squares = 0;
+    for (double v : x) squares += (v - mean) * (v - mean);
+    const double sd = double(std::sqrt(squares / (n - 1)));
+    EXPECT_NEAR(s["mean"].get<double>(), double(mean), 1e-13 * std::max(1.0, std::fabs(double(mean))));
+    EXPECT_NEAR(s["sd"].get<double>(), sd, 1e-12 * sd);
+  }
+  for (const char* wanted : {"exponential-40", "exponential-5000", "normal-400", "normal-5000"})
+    EXPECT_TRUE(names.count(wanted)) << wanted << " is used by ShapiroWilkSeparatesNormalFromSkewed";
+
   ASSERT_GE(vectors()["pairs"].size(), 5u);
+  for (const json& p : vectors()["pairs"]) {
+    SCOPED_TRACE(p.dump().substr(0, 40));
+    ASSERT_LT(p["a"].get<std::size_t>(), samples.size());
+    ASSERT_LT(p["b"].get<std::size_t>(), samples.size());
+    const json& a = samples[p["a"].get<std::size_t>()];
+    const json& b = samples[p["b"].get<std::size_t>()];
+    const double na = a["n"], nb = b["n"], sa = a["sd"], sb = b["sd"], mb = b["mean"];
+    EXPECT_EQ(p["dof"].get<double>(), std::min(na - 1, nb - 1));
+    const double low = p["low"], high = p["high"];
+    const double half = p["t_star"].get<double>() * std::sqrt(sa * sa / na + sb * sb / nb);
+    const double scale = std::max(std::fabs(low), std::fabs(high));
+    EXPECT_NEAR((low + high) / 2, a["mean"].get<double>() - mb, 1e-12 * scale);
+    EXPECT_NEAR((high - low) / 2, half, 1e-12 * scale);
+    EXPECT_NEAR(p["percent"].get<double>(), half / mb * 100, 1e-10 * std::fabs(p["percent"].get<double>()));
+    EXPECT_EQ(p["zero_inside"].get<bool>(), low <= 0 && 0 <= high);
+  }
+
+  const json& q = vectors()["t_quantiles"];
+  ASSERT_GE(q.size(), 8u);
+  std::map<std::pair<double, double>, double> t;  // (C, k) -> t*
+  for (const json& e : q) t[{e["confidence"].get<double>(), e["dof"].get<double>()}] = e["t_star"].get<double>();
+  // SciPy's t.ppf (cephes, an iterative inversion) is off the closed forms by up to ~4e-11
+  // relative on these entries.
+  const double ppf_precision = 1e-9;
+  int closed_forms = 0;
+  for (const auto& [ck, t_star] : t) {
+    const auto [c, k] = ck;
+    const double p = (1 + c) / 2;
+    if (k == 1) {
+      EXPECT_NEAR(t_star, std::tan(M_PI * c / 2), ppf_precision * t_star) << "C = " << c;
+    }
+    if (k == 2) {
+      EXPECT_NEAR(t_star, (2 * p - 1) / std::sqrt(2 * p * (1 - p)), ppf_precision * t_star) << "C = " << c;
+    }
+    closed_forms += k == 1 || k == 2;
+    for (const auto& [ck2, t2] : t) {
+      if (ck2.first == c && ck2.second > k) {
+        EXPECT_LT(t2, t_star) << "C = " << c << ", k = " << k << " < " << ck2.second;
+      }
+      if (ck2.second == k && ck2.first > c) {
+        EXPECT_GT(t2, t_star) << "k = " << k << ", C = " << c << " < " << ck2.first;
+      }
+    }
+  }
+  EXPECT_GE(closed_forms, 2);
 }
 
 TEST(Stats, MeanAndSampleStandardDeviation) {

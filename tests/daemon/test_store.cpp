@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "sqlite.h"  // a raw connection, to age the schema as an older talusd would have
 #include "store.h"
 
 using nlohmann::json;

@@ -1,9 +1,5 @@
-#include "render.h"
-
-#include <fstream>
-#include <iterator>
-
-#include "talusd_assets.h"
+// The SVG occurrence diagram (svg.h).
+#include "svg.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +7,6 @@
 #include <sstream>
 
 namespace talus::api {
-
-using nlohmann::json;
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -58,23 +52,24 @@ Axis axis_for(const std::vector<double>& values, double p0, double p1) {
   return {lo - step / 2, hi + step / 2, p0, p1};
 }
 
-}  // namespace
+// The page: a plot frame with room for the title above, the axis labels below and left, and
+// the legend right [px].
+struct Layout {
+  double width = 720, height = 560, left = 80, right = 190, top = 78, bottom = 70;
+};
 
-std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std::string& name) {
-  const double W = 720, H = 560, left = 80, right = 190, top = 78, bottom = 70;
-  const Axis x = axis_for(d.radii, left, W - right);
-  const Axis y = axis_for(d.thicknesses, H - bottom, top);
-  std::ostringstream s;
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 "
-    << W << " " << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
-  s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+// The title, the criteria and whether every case is complete (else which are not).
+void write_header(std::ostringstream& s, const orch::Diagram& d, const std::string& id, const std::string& name,
+                  const Layout& page) {
   const std::string title = "Bouncing occurrence diagram: " + (name.empty() ? id : name + " (" + id + ")");
   s << "<title>" << xml_escape(title) << "</title>\n";
-  s << "<text x=\"" << left << "\" y=\"24\" font-size=\"16\" font-weight=\"bold\">" << xml_escape(title)
+  s << "<text x=\"" << page.left << "\" y=\"24\" font-size=\"16\" font-weight=\"bold\">" << xml_escape(title)
     << "</text>\n";
-  s << "<text x=\"" << left << "\" y=\"44\">criteria: alpha_cri = " << num(d.criteria.alpha_cri)
+  s << "<text x=\"" << page.left << "\" y=\"44\">criteria: alpha_cri = " << num(d.criteria.alpha_cri)
     << " (local: min window force &lt;= alpha_cri W), p_cri = " << num(d.criteria.p_cri)
     << " (case: n/N &gt;= p_cri)</text>\n";
+  // At most this many incomplete cases are named.
+  constexpr std::size_t kNamedCases = 20;
   std::string status;
   if (d.incomplete.empty()) {
     status = "complete: all " + std::to_string(d.cases.size()) + " cases";
@@ -82,14 +77,16 @@ std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std
     status = std::to_string(d.incomplete.size()) + " of " + std::to_string(d.cases.size()) +
              " cases incomplete (verdicts from the locations done so far): case";
     status += d.incomplete.size() > 1 ? "s " : " ";
-    for (std::size_t i = 0; i < d.incomplete.size() && i < 20; ++i)
+    for (std::size_t i = 0; i < d.incomplete.size() && i < kNamedCases; ++i)
       status += (i ? ", " : "") + std::to_string(d.incomplete[i]);
-    if (d.incomplete.size() > 20) status += ", ...";
+    if (d.incomplete.size() > kNamedCases) status += ", ...";
   }
-  s << "<text x=\"" << left << "\" y=\"62\" fill=\"" << (d.incomplete.empty() ? "#333" : "#b35900") << "\">"
+  s << "<text x=\"" << page.left << "\" y=\"62\" fill=\"" << (d.incomplete.empty() ? "#333" : "#b35900") << "\">"
     << xml_escape(status) << "</text>\n";
+}
 
-  // Frame, grid lines and ticks.
+// Frame, grid lines, ticks and axis labels.
+void write_axes(std::ostringstream& s, const orch::Diagram& d, const Axis& x, const Axis& y, const Layout& page) {
   s << "<rect x=\"" << px(x.pixel_lo) << "\" y=\"" << px(y.pixel_hi) << "\" width=\"" << px(x.pixel_hi - x.pixel_lo)
     << "\" height=\"" << px(y.pixel_lo - y.pixel_hi) << "\" fill=\"none\" stroke=\"#333\"/>\n";
   for (double v : d.radii) {
@@ -104,13 +101,15 @@ std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std
     s << "<text x=\"" << px(x.pixel_lo - 8) << "\" y=\"" << px(y(v) + 4) << "\" text-anchor=\"end\">" << num(v)
       << "</text>\n";
   }
-  s << "<text x=\"" << px((x.pixel_lo + x.pixel_hi) / 2) << "\" y=\"" << px(H - 24)
+  s << "<text x=\"" << px((x.pixel_lo + x.pixel_hi) / 2) << "\" y=\"" << px(page.height - 24)
     << "\" text-anchor=\"middle\" font-size=\"14\">boulder radius R_b / R_m</text>\n";
   s << "<text transform=\"translate(24 " << px((y.pixel_lo + y.pixel_hi) / 2)
     << ") rotate(-90)\" text-anchor=\"middle\" font-size=\"14\">layer thickness H / R_m</text>\n";
+}
 
-  // Boundary: through the midpoints between the last bouncing and the first non-bouncing H of
-  // each radius; "above" / "below" drawn at the edge of the plot.
+// The boundary: through the midpoints between the last bouncing and the first non-bouncing H of
+// each radius; "above" / "below" drawn at the edge of the plot.
+void write_boundary(std::ostringstream& s, const orch::Diagram& d, const Axis& x, const Axis& y) {
   std::vector<std::pair<double, double>> pts;
   for (const orch::BoundaryPoint& b : d.boundary) {
     double h;
@@ -120,24 +119,25 @@ std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std
     else continue;
     pts.push_back({x(b.radius_rm), y(h)});
   }
-  if (!pts.empty()) {
-    s << "<polyline fill=\"none\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\" points=\"";
-    for (auto& [px_, py_] : pts) s << px(px_) << "," << px(py_) << " ";
-    s << "\"><title>regime boundary</title></polyline>\n";
-  }
+  if (pts.empty()) return;
+  s << "<polyline fill=\"none\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\" points=\"";
+  for (auto& [px_, py_] : pts) s << px(px_) << "," << px(py_) << " ";
+  s << "\"><title>regime boundary</title></polyline>\n";
+}
 
-  // Marks.
-  const double r = std::clamp(std::min((x.pixel_hi - x.pixel_lo) / (2.5 * double(std::max<std::size_t>(1, d.radii.size()))),
-                                       (y.pixel_lo - y.pixel_hi) / (2.5 * double(std::max<std::size_t>(1, d.thicknesses.size())))),
-                              4.0, 14.0);
+// One mark per case, sized to the grid (between 4 and 14 px), with its counts as a tooltip.
+void write_marks(std::ostringstream& s, const orch::Diagram& d, const Axis& x, const Axis& y) {
+  const double per_radius = (x.pixel_hi - x.pixel_lo) / (2.5 * double(std::max<std::size_t>(1, d.radii.size())));
+  const double per_thickness = (y.pixel_lo - y.pixel_hi) / (2.5 * double(std::max<std::size_t>(1, d.thicknesses.size())));
+  const double r = std::clamp(std::min(per_radius, per_thickness), 4.0, 14.0);
   for (const orch::CaseResult& c : d.cases) {
     const double cx = x(c.spec.radius_rm), cy = y(c.spec.thickness_rm);
+    const std::string done = std::to_string(c.counts.done);
     const std::string tip = "case " + std::to_string(c.spec.index) + ": R_b/R_m = " + num(c.spec.radius_rm) +
-                            ", H/R_m = " + num(c.spec.thickness_rm) + ", " + std::to_string(c.bounced) + "/" +
-                            std::to_string(c.done) + " locations bounce" +
-                            (c.complete ? "" : " (" + std::to_string(c.done) + " of " + std::to_string(c.locations) + " done)");
-    const std::string opacity = c.complete ? "1" : "0.45";
-    s << "<g opacity=\"" << opacity << "\"><title>" << xml_escape(tip) << "</title>";
+                            ", H/R_m = " + num(c.spec.thickness_rm) + ", " + std::to_string(c.bounced) + "/" + done +
+                            " locations bounce" +
+                            (c.complete ? "" : " (" + done + " of " + std::to_string(c.locations) + " done)");
+    s << "<g opacity=\"" << (c.complete ? "1" : "0.45") << "\"><title>" << xml_escape(tip) << "</title>";
     if (!c.bounce) {
       s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r * 0.8)
         << "\" fill=\"none\" stroke=\"#999\" stroke-dasharray=\"3 2\"/>";
@@ -150,9 +150,11 @@ std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std
     }
     s << "</g>\n";
   }
+}
 
-  // Legend.
-  const double lx = W - right + 24, ly = top + 10;
+// The legend: the three marks, a partial case and the boundary line.
+void write_legend(std::ostringstream& s, const Layout& page) {
+  const double lx = page.width - page.right + 24, ly = page.top + 10;
   s << "<circle cx=\"" << lx << "\" cy=\"" << ly << "\" r=\"7\" fill=\"#d7301f\"/><text x=\"" << lx + 14 << "\" y=\""
     << ly + 4 << "\">bounce</text>\n";
   s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 18 << "\" width=\"14\" height=\"14\" fill=\"none\" stroke=\"#2166ac\" "
@@ -167,55 +169,25 @@ std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std
   s << "<line x1=\"" << lx - 8 << "\" y1=\"" << ly + 100 << "\" x2=\"" << lx + 8 << "\" y2=\"" << ly + 100
     << "\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\"/><text x=\"" << lx + 14 << "\" y=\""
     << ly + 104 << "\">boundary</text>\n";
+}
+
+}  // namespace
+
+std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std::string& name) {
+  const Layout page;
+  const Axis x = axis_for(d.radii, page.left, page.width - page.right);
+  const Axis y = axis_for(d.thicknesses, page.height - page.bottom, page.top);
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << page.width << "\" height=\"" << page.height
+    << "\" viewBox=\"0 0 " << page.width << " " << page.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
+  s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  write_header(s, d, id, name, page);
+  write_axes(s, d, x, y, page);
+  write_boundary(s, d, x, y);
+  write_marks(s, d, x, y);
+  write_legend(s, page);
   s << "</svg>\n";
   return s.str();
-}
-
-std::string csv_table(const std::vector<std::string>& columns, const json& rows) {
-  auto cell = [](const json& v) -> std::string {
-    if (v.is_null()) return "";
-    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-    if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
-    if (v.is_number()) {
-      const double d = v.get<double>();
-      if (!std::isfinite(d)) return "";
-      char b[40];
-      std::snprintf(b, sizeof b, "%.10g", d);
-      return b;
-    }
-    const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
-    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-    std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return q + "\"";
-  };
-  std::string out;
-  for (std::size_t i = 0; i < columns.size(); ++i) out += (i ? "," : "") + columns[i];
-  out += "\n";
-  for (const json& row : rows) {
-    for (std::size_t i = 0; i < columns.size(); ++i) {
-      if (i) out += ",";
-      if (row.is_array()) out += i < row.size() ? cell(row[i]) : "";
-      else out += row.contains(columns[i]) ? cell(row[columns[i]]) : "";
-    }
-    out += "\n";
-  }
-  return out;
-}
-
-const std::string& dashboard_html() {
-  static const std::string page = embedded::kDashboard;
-  return page;
-}
-
-const std::string& chart_js() {
-  static const std::string script = [] {
-    std::ifstream in(TALUS_CHARTJS_PATH, std::ios::binary);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    // Without Chart.js the page still works: `Chart` stays undefined and it says so.
-    return text.empty() ? std::string("/* Chart.js is not installed (libjs-chart.js) */\n") : text;
-  }();
-  return script;
 }
 
 }  // namespace talus::api

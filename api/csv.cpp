@@ -1,0 +1,90 @@
+// The CSV table writer and the tables talusd answers with (csv.h).
+#include "csv.h"
+
+#include "common/numbers.h"
+#include "views.h"
+
+namespace talus::api {
+
+using nlohmann::json;
+
+namespace {
+
+std::string quoted_if_needed(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string cell(const json& v) {
+  if (v.is_null()) return "";
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
+  if (v.is_number()) return common::csv_number(v.get<double>());
+  return quoted_if_needed(v.is_string() ? v.get<std::string>() : v.dump());
+}
+
+}  // namespace
+
+std::string csv_table(const std::vector<std::string>& columns, const json& rows) {
+  std::string out = common::csv_line(columns);
+  for (const json& row : rows) {
+    std::vector<std::string> fields;
+    for (std::size_t i = 0; i < columns.size(); ++i) {
+      if (row.is_array()) fields.push_back(i < row.size() ? cell(row[i]) : "");
+      else fields.push_back(row.contains(columns[i]) ? cell(row[columns[i]]) : "");
+    }
+    out += common::csv_line(fields);
+  }
+  return out;
+}
+
+std::string diagram_csv(const orch::Diagram& d) {
+  const json cases = orch::diagram_json(d)["cases"];
+  json rows = json::array();
+  for (json row : cases) {
+    row["alpha_cri"] = d.criteria.alpha_cri;
+    row["p_cri"] = d.criteria.p_cri;
+    rows.push_back(row);
+  }
+  return csv_table({"case", "radius_rm", "thickness_rm", "locations", "n", "bounced", "fraction", "verdict", "complete",
+                    "decided", "failed", "pending", "alpha_cri", "p_cri"},
+                   rows);
+}
+
+std::string cases_csv(const json& case_rows) {
+  std::vector<std::string> columns = {"case",    "radius_rm", "thickness_rm", "locations", "done",    "failed",
+                                      "pending", "bounced",   "fraction",     "verdict",   "complete"};
+  for (const char* name : kCaseMetrics) {
+    columns.push_back(std::string(name) + "_mean");
+    columns.push_back(std::string(name) + "_s");
+  }
+  json flat = json::array();
+  for (json r : case_rows) {
+    for (const char* name : kCaseMetrics) {
+      r[std::string(name) + "_mean"] = r["metrics"][name]["mean"];
+      r[std::string(name) + "_s"] = r["metrics"][name]["s"];
+    }
+    flat.push_back(r);
+  }
+  return csv_table(columns, flat);
+}
+
+std::string locations_csv(const json& location_rows) {
+  const std::vector<std::string> columns = {
+      "location", "x",          "y",          "id",         "state", "attempts", "bounced", "t_prime", "min_window_force",
+      "weight", "max_f_boul", "rebound_velocity", "max_penetration", "final_penetration", "impact_duration", "error_code"};
+  json flat = json::array();
+  for (json r : location_rows) {
+    r["error_code"] = r["error"].is_object() ? r["error"]["code"] : json(nullptr);
+    flat.push_back(r);
+  }
+  return csv_table(columns, flat);
+}
+
+std::string series_csv(const json& series) {
+  return csv_table(series["columns"].get<std::vector<std::string>>(), series["rows"]);
+}
+
+}  // namespace talus::api

@@ -1,0 +1,30 @@
+// The CSV answers of talusd, all written by one table writer on the common/numbers.h convention
+// (numbers "%.10g", non-finite and null as an empty field, a header line of column names): the
+// diagram, the case and location tables (their JSON rows flattened), a job's series.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "aggregate.h"
+
+namespace talus::api {
+
+// The Content-Type of every CSV answer.
+inline constexpr const char* kCsvContentType = "text/csv; charset=utf-8";
+
+// A header line of `columns`, then one line per row: a row is an object (fields by column name,
+// missing ones empty) or an array (fields by position). Strings holding a comma, quote or line
+// break are quoted.
+std::string csv_table(const std::vector<std::string>& columns, const nlohmann::json& rows);
+
+// One line per case: the diagram's case row and the criteria.
+std::string diagram_csv(const orch::Diagram& d);
+// Rows of views.h case_row(): their fields, then mean and s of each kCaseMetrics.
+std::string cases_csv(const nlohmann::json& case_rows);
+// Rows of views.h location_row(): their fields and the error code.
+std::string locations_csv(const nlohmann::json& location_rows);
+// A stored series {"columns", "rows"}.
+std::string series_csv(const nlohmann::json& series);
+
+}  // namespace talus::api

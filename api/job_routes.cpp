@@ -1,0 +1,62 @@
+// The job routes: GET /v1/campaigns/{id}/jobs (a campaign's jobs), GET /v1/jobs/{id} (one run:
+// metrics, run info, scene, attempt history, live progress), GET /v1/jobs/{id}/series.
+#include <httplib.h>
+
+#include "csv.h"
+#include "params.h"
+#include "backend.h"
+#include "server.h"
+#include "store.h"
+#include "views.h"
+
+namespace talus::api {
+
+void Api::campaign_jobs(const httplib::Request& req, httplib::Response& res) {
+  check_params(req, {"state"});
+  const orch::CampaignRow c = require_campaign(campaign_param(req));
+  const std::optional<orch::JobState> state = job_state_param(req);
+  json a = json::array();
+  for (const orch::JobRow& j : store_.jobs(c.id, std::nullopt, false))
+    if (!state || j.state == *state) a.push_back(job_json(j));
+  send_json(res, 200, {{"campaign", c.id}, {"jobs", a}});
+}
+
+void Api::get_job(const httplib::Request& req, httplib::Response& res) {
+  check_params(req, {});
+  const std::string id = job_param(req);
+  const auto j = store_.job(id);
+  if (!j) throw ApiError{404, "not_found", "no job " + id, {{"parameter", "id"}}};
+  json body = job_json(*j);
+  body["metrics"] = j->metrics;
+  body["run"] = j->run;
+  body["scene"] = j->scene;
+  json attempts = json::array();
+  for (const orch::Attempt& a : store_.attempts(id)) attempts.push_back(attempt_json(a));
+  body["history"] = attempts;
+  json live = nullptr;
+  if (backend_ && j->state == orch::JobState::running) {
+    const auto l = backend_->live();
+    if (auto it = l.find(id); it != l.end()) live = live_json(it->second);
+  }
+  body["progress"] = live;
+  body["links"] = {{"series", "/v1/jobs/" + id + "/series"}, {"campaign", "/v1/campaigns/" + j->campaign}};
+  send_json(res, 200, body);
+}
+
+void Api::series(const httplib::Request& req, httplib::Response& res) {
+  check_params(req, {"format"});
+  const std::string id = job_param(req);
+  const std::string format = enum_param(req, "format", {"json", "csv"});
+  const auto j = store_.job(id);
+  if (!j) throw ApiError{404, "not_found", "no job " + id, {{"parameter", "id"}}};
+  const auto s = store_.series(id);
+  if (!s)
+    throw ApiError{404, "no_result", "job " + id + " has no result (state " + orch::state_name(j->state) + ")",
+                   {{"state", orch::state_name(j->state)}}};
+  if (format == "csv") return res.set_content(series_csv(*s), kCsvContentType);
+  json body = *s;
+  body["job"] = id;
+  send_json(res, 200, body);
+}
+
+}  // namespace talus::api

@@ -1,0 +1,162 @@
+// The JSON rows of campaigns, jobs, attempts, workers, cases and locations (views.h).
+#include "views.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/bouncing.h"
+#include "common/numbers.h"
+
+namespace talus::api {
+
+using common::json_number;
+using orch::JobState;
+
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The stored metrics a location row shows as they are.
+const char* const kLocationMetrics[] = {"t_prime",         "weight",            "max_f_boul",     "rebound_velocity",
+                                        "max_penetration", "final_penetration", "impact_duration"};
+
+// The smallest finite window average of F_boul (the left side of the local bouncing rule,
+// common/bouncing.h), NaN when there is none.
+// Seconds until every pending job is done at the measured pace: 0 when none is pending, null
+// when there is no pace yet or the campaign is cancelled.
+json eta_seconds(const orch::CampaignRow& c, const CampaignActivity& a) {
+  const std::int64_t pending = c.counts.pending();
+  if (pending == 0) return 0.0;
+  if (!std::isfinite(a.mean_job_wall) || c.cancelled) return nullptr;
+  const double remaining_jobs = double(pending) - a.live_fraction;
+  return std::max(0.0, remaining_jobs * a.mean_job_wall / a.workers);
+}
+
+}  // namespace
+
+CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend) {
+  CampaignActivity a;
+  if (backend) {
+    a.workers = double(backend->size());
+    for (const auto& [job, l] : backend->live())
+      if (l.campaign == c.id) {
+        a.live_fraction += l.fraction;
+        a.live_rate += l.rate;
+        ++a.live_jobs;
+      }
+  }
+  a.mean_job_wall = c.counts.done > 0 ? c.done_wall / double(c.counts.done) : kNaN;
+  return a;
+}
+
+json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool full) {
+  const orch::Counts& n = c.counts;
+  const std::int64_t total = n.total();
+  const double measured_rate = c.done_wall > 0 ? c.done_particle_steps / c.done_wall : kNaN;
+  json j = {{"id", c.id},
+            {"name", c.name},
+            {"state", c.state()},
+            {"created", c.created},
+            {"updated", c.updated},
+            {"hash", c.hash},
+            {"cases", c.cases},
+            {"locations", c.locations},
+            {"progress",
+             {{"total", total},
+              {"done", n.done},
+              {"running", n.running},
+              {"queued", n.queued},
+              {"failed", n.failed},
+              {"cancelled", n.cancelled},
+              {"fraction", total > 0 ? double(n.done + n.failed + n.cancelled) / double(total) : 1.0}}},
+            {"rate",
+             {{"particle_steps_per_s", json_number(a.live_jobs > 0 ? a.live_rate : measured_rate)},
+              {"measured_particle_steps_per_s", json_number(measured_rate)},
+              {"mean_job_wall", json_number(a.mean_job_wall)}}},
+            {"eta_seconds", eta_seconds(c, a)}};
+  if (full) {
+    json verbatim;
+    try {
+      verbatim = json::parse(c.spec);
+    } catch (const json::exception&) {
+      verbatim = c.spec;  // stored as received: show it as text
+    }
+    j["spec"] = verbatim;
+    j["normalized"] = c.normalized;
+    j["links"] = {{"diagram", "/v1/campaigns/" + c.id + "/diagram"},
+                  {"cases", "/v1/campaigns/" + c.id + "/cases"},
+                  {"jobs", "/v1/campaigns/" + c.id + "/jobs"}};
+  }
+  return j;
+}
+
+json job_error_json(const orch::JobRow& j) {
+  if (!j.error_code) return nullptr;
+  return {{"code", *j.error_code}, {"message", j.error_message.value_or("")}};
+}
+
+json job_json(const orch::JobRow& j) {
+  return {{"id", j.id},
+          {"campaign", j.campaign},
+          {"case", j.case_index},
+          {"location", j.location},
+          {"x", j.x},
+          {"y", j.y},
+          {"state", orch::state_name(j.state)},
+          {"attempts", j.attempts},
+          {"worker", j.worker ? json(*j.worker) : json(nullptr)},
+          {"queued_at", json_number(j.queued_at)},
+          {"started_at", json_number(j.started_at)},
+          {"finished_at", json_number(j.finished_at)},
+          {"wall", json_number(j.wall)},
+          {"error", job_error_json(j)}};
+}
+
+json attempt_json(const orch::Attempt& a) {
+  return {{"attempt", a.attempt},  {"started", json_number(a.started)}, {"finished", json_number(a.finished)},
+          {"worker", a.worker},    {"outcome", a.outcome},              {"code", a.code},
+          {"message", a.message}};
+}
+
+json live_json(const orch::Live& l) {
+  return {{"phase", l.phase}, {"fraction", l.fraction}, {"time", l.time}, {"particle_steps_per_s", l.rate},
+          {"wall", l.wall}};
+}
+
+json worker_json(const orch::SlotStatus& s) {
+  auto if_busy = [&s](json v) { return s.busy ? v : json(nullptr); };
+  return {{"slot", s.slot},
+          {"pid", s.pid > 0 ? json(s.pid) : json(nullptr)},
+          {"busy", s.busy},
+          {"sample", s.sample.empty() ? json(nullptr) : json(s.sample)},
+          {"engine", s.engine},
+          {"starts", s.restarts},
+          {"job", if_busy(s.live.job)},
+          {"attempt", if_busy(s.live.attempt)},
+          {"phase", if_busy(s.live.phase)},
+          {"fraction", if_busy(s.live.fraction)},
+          {"particle_steps_per_s", if_busy(s.live.rate)}};
+}
+
+json case_row(const orch::CaseResult& r, const std::vector<orch::JobRow>& jobs) {
+  json row = orch::case_json(r);
+  row["sample"] = r.spec.sample;
+  row["done"] = r.counts.done;
+  json m = json::object();
+  for (const char* name : kCaseMetrics) m[name] = orch::summary_json(orch::case_summary(jobs, r.spec.index, name));
+  row["metrics"] = m;
+  return row;
+}
+
+json location_row(const orch::JobRow& j, double alpha_cri) {
+  json row = job_json(j);
+  const bool done = j.state == JobState::done;
+  row["bounced"] = done ? json(common::local_bounce(j.metrics, alpha_cri)) : json(nullptr);
+  row["min_window_force"] = json_number(done ? common::smallest_window(common::window_forces(j.metrics)) : kNaN);
+  for (const char* name : kLocationMetrics)
+    row[name] = done && j.metrics.contains(name) ? j.metrics[name] : json(nullptr);
+  return row;
+}
+
+}  // namespace talus::api

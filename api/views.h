@@ -1,0 +1,49 @@
+// The JSON rows the API answers with, built from the store's rows and the backend's snapshots:
+// a campaign (progress, rates, ETA), a job, its attempts and live progress, a case with its
+// metric summaries, a location with its bouncing inputs, a worker slot. Non-finite numbers are
+// null (common/numbers.h). The routes add only what is particular to one answer.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "aggregate.h"
+#include "backend.h"
+
+namespace talus::api {
+
+using nlohmann::json;
+
+// The metrics a case row summarizes (n, mean, s, ...), in column order.
+inline constexpr const char* kCaseMetrics[] = {"max_f_boul", "rebound_velocity", "max_penetration", "impact_duration"};
+
+// What the backend says of a campaign's running jobs, and what the ETA is measured on.
+struct CampaignActivity {
+  double live_fraction = 0;  // sum of the running jobs' fractions done
+  double live_rate = 0;      // [particle-steps/s] sum over the running jobs
+  int live_jobs = 0;
+  double workers = 1;        // slots jobs run on at once
+  double mean_job_wall = 0;  // [s] per done job: this campaign's, else the store's recent mean (NaN: none)
+};
+CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend);
+
+// id, name, state, counts, progress, rate, eta_seconds; `full` adds the verbatim and normalized
+// specs and the links.
+json campaign_json(const orch::CampaignRow& c, const CampaignActivity& activity, bool full);
+
+// {code, message} of a failed job, else null.
+json job_error_json(const orch::JobRow& j);
+// id, campaign, case, location, x, y, state, attempts, worker, times, wall, error.
+json job_json(const orch::JobRow& j);
+json attempt_json(const orch::Attempt& a);
+json live_json(const orch::Live& l);
+json worker_json(const orch::SlotStatus& s);
+
+// The case row of orch::case_json plus sample, done and the kCaseMetrics summaries over `jobs`.
+json case_row(const orch::CaseResult& r, const std::vector<orch::JobRow>& jobs);
+// job_json plus bounced (for alpha_cri), min_window_force and the stored metrics t_prime,
+// weight, max_f_boul, rebound_velocity, max_penetration, final_penetration, impact_duration;
+// all null unless the job is done.
+json location_row(const orch::JobRow& j, double alpha_cri);
+
+}  // namespace talus::api
