@@ -211,14 +211,6 @@ double Reads::recent_mean_wall(int n) {
   return q.real(0);
 }
 
-std::int64_t Reads::results_count(const std::string& campaign) {
-  auto db = db_.read();
-  auto q = db->prepare("SELECT count(*) FROM results r JOIN jobs j ON j.id = r.job WHERE j.campaign = ?");
-  q.bind_all(campaign);
-  q.step();
-  return q.integer(0);
-}
-
 double Reads::next_ready() {
   auto db = db_.read();
   auto q = db->prepare("SELECT min(not_before) FROM jobs WHERE state = ?");

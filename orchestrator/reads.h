@@ -32,8 +32,6 @@ class Reads {
   StoreStats stats();
   // Mean wall time of the last `n` done jobs [s] (NaN when none).
   double recent_mean_wall(int n);
-  // Results stored for the jobs of a campaign (test support: one per done job).
-  std::int64_t results_count(const std::string& campaign);
   // The earliest not_before of a queued job (NaN when none queued).
   double next_ready();
 

@@ -74,7 +74,6 @@ class Store {
   std::vector<CaseSpec> cases(const std::string& campaign) { return reads_.cases(campaign); }
   StoreStats stats() { return reads_.stats(); }
   double recent_mean_wall(int n) { return reads_.recent_mean_wall(n); }
-  std::int64_t results_count(const std::string& campaign) { return reads_.results_count(campaign); }
   double next_ready() { return reads_.next_ready(); }
 
  private:

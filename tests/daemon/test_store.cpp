@@ -16,6 +16,16 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// Rows of the results table for a campaign's jobs, read straight from the file: the guarantee
+// "one result per job" is about what is stored, whatever the store's own reads say.
+std::int64_t results_rows(const std::string& db, const std::string& campaign) {
+  sql::Connection raw(db, false, 1000);
+  auto q = raw.prepare("SELECT count(*) FROM results r JOIN jobs j ON j.id = r.job WHERE j.campaign = ?");
+  q.bind_all(campaign);
+  q.step();
+  return q.integer(0);
+}
+
 std::string fresh_db(const std::string& name) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("talus-store-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -119,7 +129,7 @@ TEST(Store, ResultIsStoredOnceAndOnlyForTheRunningAttempt) {
   EXPECT_TRUE(s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds()));
   EXPECT_FALSE(s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds()));  // twice
   EXPECT_FALSE(s.fail(c->job, c->attempt, "internal", "late", std::nullopt, now_seconds()));
-  EXPECT_EQ(s.results_count("c1"), 1);
+  EXPECT_EQ(results_rows(s.path(), "c1"), 1);
   const auto j = s.job(c->job);
   ASSERT_TRUE(j);
   EXPECT_EQ(j->state, JobState::done);
@@ -215,7 +225,7 @@ TEST(Store, RecoveryRequeuesWhatADeadDaemonLeftRunning) {
   EXPECT_EQ(j->state, JobState::queued);
   EXPECT_EQ(j->attempts, 0);  // the interrupted attempt does not count
   EXPECT_EQ(s.attempts(job).back().outcome, "interrupted");
-  EXPECT_EQ(s.results_count("c1"), 1);
+  EXPECT_EQ(results_rows(s.path(), "c1"), 1);
   EXPECT_EQ(s.recover(), 0);
   auto again = s.claim("w0", "", {}, now_seconds());
   ASSERT_TRUE(again);
@@ -260,7 +270,7 @@ TEST(Store, ConcurrentReadersAndWritersNeverSeeBusy) {
   for (std::size_t i = 3; i < threads.size(); ++i) threads[i].join();
   EXPECT_EQ(errors, 0);
   EXPECT_EQ(done, 100);
-  EXPECT_EQ(s.results_count("c1"), 100);
+  EXPECT_EQ(results_rows(s.path(), "c1"), 100);
   EXPECT_EQ(s.campaign("c1")->state(), "completed");
 }
 
