@@ -8,6 +8,7 @@ add_executable(engine_tests
   engine/test_neighbours.cpp
   engine/test_parallel.cpp
   engine/test_stability.cpp
+  engine/test_stability_boundary.cpp
 )
 target_link_libraries(engine_tests PRIVATE talus_engine GTest::gtest_main)
 include(GoogleTest)
