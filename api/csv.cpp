@@ -2,6 +2,7 @@
 #include "csv.h"
 
 #include "common/numbers.h"
+#include "common/validity.h"
 #include "views.h"
 
 namespace talus::api {
@@ -48,9 +49,18 @@ std::string diagram_csv(const orch::Diagram& d) {
     row["p_cri"] = d.criteria.p_cri;
     rows.push_back(row);
   }
-  return csv_table({"case", "radius_rm", "thickness_rm", "locations", "n", "bounced", "fraction", "verdict", "complete",
-                    "decided", "failed", "pending", "alpha_cri", "p_cri"},
-                   rows);
+  std::vector<std::string> columns = {"case",     "radius_rm", "thickness_rm", "locations", "n",       "bounced",
+                                      "fraction", "verdict",   "complete",     "decided",   "failed",  "pending",
+                                      "outside_validity"};
+  for (const std::string& limit : common::validity_limits()) columns.push_back("outside_validity_" + limit);
+  columns.insert(columns.end(), {"alpha_cri", "p_cri"});
+  for (json& row : rows) {
+    const json counts = row["outside_validity"];
+    row["outside_validity"] = counts["jobs"];
+    for (const std::string& limit : common::validity_limits())
+      row["outside_validity_" + limit] = counts["by_limit"][limit];
+  }
+  return csv_table(columns, rows);
 }
 
 std::string cases_csv(const json& case_rows) {
@@ -74,10 +84,15 @@ std::string cases_csv(const json& case_rows) {
 std::string locations_csv(const json& location_rows) {
   const std::vector<std::string> columns = {
       "location", "x",          "y",          "id",         "state", "attempts", "bounced", "t_prime", "min_window_force",
-      "weight", "max_f_boul", "rebound_velocity", "max_penetration", "final_penetration", "impact_duration", "error_code"};
+      "weight", "max_f_boul", "rebound_velocity", "max_penetration", "final_penetration", "impact_duration", "error_code",
+      "validity_flags"};
   json flat = json::array();
   for (json r : location_rows) {
     r["error_code"] = r["error"].is_object() ? r["error"]["code"] : json(nullptr);
+    std::string flags;  // the names of the limits broken, ';'-separated
+    if (r["validity"].is_object())
+      for (const json& f : r["validity"]["flags"]) flags += (flags.empty() ? "" : ";") + f["name"].get<std::string>();
+    r["validity_flags"] = flags;
     flat.push_back(r);
   }
   return csv_table(columns, flat);

@@ -18,11 +18,14 @@ inline constexpr const char* kCsvContentType = "text/csv; charset=utf-8";
 // break are quoted.
 std::string csv_table(const std::vector<std::string>& columns, const nlohmann::json& rows);
 
-// One line per case: the diagram's case row and the criteria.
+// One line per case: the diagram's case row (its outside_validity counts as the columns
+// outside_validity and outside_validity_<limit> for each common::validity_limits()) and the
+// criteria.
 std::string diagram_csv(const orch::Diagram& d);
 // Rows of views.h case_row(): their fields, then mean and s of each kCaseMetrics.
 std::string cases_csv(const nlohmann::json& case_rows);
-// Rows of views.h location_row(): their fields and the error code.
+// Rows of views.h location_row(): their fields, the error code and validity_flags (the names of
+// the limits broken, ';'-separated).
 std::string locations_csv(const nlohmann::json& location_rows);
 // A stored series {"columns", "rows"}.
 std::string series_csv(const nlohmann::json& series);

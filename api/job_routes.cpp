@@ -28,6 +28,7 @@ void Api::get_job(const httplib::Request& req, httplib::Response& res) {
   if (!j) throw ApiError{404, "not_found", "no job " + id, {{"parameter", "id"}}};
   json body = job_json(*j);
   body["metrics"] = j->metrics;
+  body["validity"] = job_validity_json(*j);
   body["run"] = j->run;
   body["scene"] = j->scene;
   json attempts = json::array();

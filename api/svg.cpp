@@ -125,7 +125,35 @@ void write_boundary(std::ostringstream& s, const orch::Diagram& d, const Axis& x
   s << "\"><title>regime boundary</title></polyline>\n";
 }
 
-// One mark per case, sized to the grid (between 4 and 14 px), with its counts as a tooltip.
+// The colour of everything that says "outside the model's validity".
+constexpr const char* kValidityColour = "#e66101";
+
+// The outside-validity marker: a filled triangle with a "!" at (x, y), size r [px]; `role` its
+// class (cells: "outside-validity", the legend: "legend-outside-validity").
+void write_validity_marker(std::ostringstream& s, double x, double y, double r, const char* role) {
+  s << "<path class=\"" << role << "\" d=\"M " << px(x) << " " << px(y - r) << " L " << px(x + r) << " "
+    << px(y + 0.8 * r) << " L " << px(x - r) << " " << px(y + 0.8 * r) << " Z\" fill=\"" << kValidityColour
+    << "\" stroke=\"white\" stroke-width=\"1\"/><text x=\"" << px(x) << "\" y=\"" << px(y + 0.65 * r)
+    << "\" text-anchor=\"middle\" font-size=\"" << px(1.3 * r) << "\" font-weight=\"bold\" fill=\"white\">!</text>";
+}
+
+// "k of N jobs outside the model's validity (overlap a, lateral_walls b)", "" when none.
+std::string validity_tip(const orch::CaseResult& c) {
+  if (!c.outside_validity.any()) return "";
+  std::string tip = "; " + std::to_string(c.outside_validity.jobs) + " of " + std::to_string(c.locations) +
+                    " jobs outside the model's validity (";
+  bool first = true;
+  for (const auto& [limit, n] : c.outside_validity.by_limit)
+    if (n > 0) {
+      tip += (first ? "" : ", ") + limit + " " + std::to_string(n);
+      first = false;
+    }
+  return tip + ")";
+}
+
+// One mark per case, sized to the grid (between 4 and 14 px), with its counts as a tooltip; a
+// case with a job outside the model's validity also carries the validity marker at its upper
+// right.
 void write_marks(std::ostringstream& s, const orch::Diagram& d, const Axis& x, const Axis& y) {
   const double per_radius = (x.pixel_hi - x.pixel_lo) / (2.5 * double(std::max<std::size_t>(1, d.radii.size())));
   const double per_thickness = (y.pixel_lo - y.pixel_hi) / (2.5 * double(std::max<std::size_t>(1, d.thicknesses.size())));
@@ -136,7 +164,8 @@ void write_marks(std::ostringstream& s, const orch::Diagram& d, const Axis& x, c
     const std::string tip = "case " + std::to_string(c.spec.index) + ": R_b/R_m = " + num(c.spec.radius_rm) +
                             ", H/R_m = " + num(c.spec.thickness_rm) + ", " + std::to_string(c.bounced) + "/" + done +
                             " locations bounce" +
-                            (c.complete ? "" : " (" + done + " of " + std::to_string(c.locations) + " done)");
+                            (c.complete ? "" : " (" + done + " of " + std::to_string(c.locations) + " done)") +
+                            validity_tip(c);
     s << "<g opacity=\"" << (c.complete ? "1" : "0.45") << "\"><title>" << xml_escape(tip) << "</title>";
     if (!c.bounce) {
       s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r * 0.8)
@@ -148,11 +177,12 @@ void write_marks(std::ostringstream& s, const orch::Diagram& d, const Axis& x, c
       s << "<rect x=\"" << px(cx - r) << "\" y=\"" << px(cy - r) << "\" width=\"" << px(2 * r) << "\" height=\""
         << px(2 * r) << "\" fill=\"none\" stroke=\"#2166ac\" stroke-width=\"2.5\"/>";
     }
+    if (c.outside_validity.any()) write_validity_marker(s, cx + r, cy - r, std::max(5.0, 0.7 * r), "outside-validity");
     s << "</g>\n";
   }
 }
 
-// The legend: the three marks, a partial case and the boundary line.
+// The legend: the three marks, a partial case, the boundary line and the validity marker.
 void write_legend(std::ostringstream& s, const Layout& page) {
   const double lx = page.width - page.right + 24, ly = page.top + 10;
   s << "<circle cx=\"" << lx << "\" cy=\"" << ly << "\" r=\"7\" fill=\"#d7301f\"/><text x=\"" << lx + 14 << "\" y=\""
@@ -169,6 +199,12 @@ void write_legend(std::ostringstream& s, const Layout& page) {
   s << "<line x1=\"" << lx - 8 << "\" y1=\"" << ly + 100 << "\" x2=\"" << lx + 8 << "\" y2=\"" << ly + 100
     << "\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\"/><text x=\"" << lx + 14 << "\" y=\""
     << ly + 104 << "\">boundary</text>\n";
+  write_validity_marker(s, lx, ly + 122, 7, "legend-outside-validity");
+  s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 126 << "\">outside validity</text>\n";
+  s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 140 << "\" font-size=\"10\" fill=\"#555\">"
+    << "jobs past the model's limits:</text>\n";
+  s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 152 << "\" font-size=\"10\" fill=\"#555\">"
+    << "overlap, lateral walls felt</text>\n";
 }
 
 }  // namespace

@@ -6,7 +6,10 @@
 #include <limits>
 
 #include "common/bouncing.h"
+#include "common/metrics.h"
 #include "common/numbers.h"
+#include "common/protocol.h"
+#include "common/validity.h"
 
 namespace talus::api {
 
@@ -113,6 +116,15 @@ json job_json(const orch::JobRow& j) {
           {"error", job_error_json(j)}};
 }
 
+json job_validity_json(const orch::JobRow& j) {
+  if (j.state == JobState::done) return common::validity_json(common::validity_flags(j.metrics));
+  if (j.state == JobState::failed && j.error_code == protocol::name(protocol::ErrorCode::outside_validity)) {
+    const std::string message = j.error_message.value_or("");
+    return common::validity_json({{common::exceeded_limit(message).value_or(common::kOverlap), message}});
+  }
+  return nullptr;
+}
+
 json attempt_json(const orch::Attempt& a) {
   return {{"attempt", a.attempt},  {"started", json_number(a.started)}, {"finished", json_number(a.finished)},
           {"worker", a.worker},    {"outcome", a.outcome},              {"code", a.code},
@@ -156,6 +168,9 @@ json location_row(const orch::JobRow& j, double alpha_cri) {
   row["min_window_force"] = json_number(done ? common::smallest_window(common::window_forces(j.metrics)) : kNaN);
   for (const char* name : kLocationMetrics)
     row[name] = done && j.metrics.contains(name) ? j.metrics[name] : json(nullptr);
+  const auto reasons = done && j.metrics.is_object() ? j.metrics.find(common::kUndefinedReasons) : j.metrics.end();
+  row["undefined"] = done && reasons != j.metrics.end() ? *reasons : json::object();
+  row["validity"] = job_validity_json(j);
   return row;
 }
 

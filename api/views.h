@@ -35,6 +35,10 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& activity,
 json job_error_json(const orch::JobRow& j);
 // id, campaign, case, location, x, y, state, attempts, worker, times, wall, error.
 json job_json(const orch::JobRow& j);
+// Where a job stands against the model's validity (common/validity.h): for a done job
+// {ok, flags} from its metrics; for a job failed outside_validity {ok: false, flags: [{name:
+// the limit, reason: the error message}]}; else null (nothing to judge).
+json job_validity_json(const orch::JobRow& j);
 json attempt_json(const orch::Attempt& a);
 json live_json(const orch::Live& l);
 json worker_json(const orch::SlotStatus& s);
@@ -42,8 +46,9 @@ json worker_json(const orch::SlotStatus& s);
 // The case row of orch::case_json plus sample, done and the kCaseMetrics summaries over `jobs`.
 json case_row(const orch::CaseResult& r, const std::vector<orch::JobRow>& jobs);
 // job_json plus bounced (for alpha_cri), min_window_force and the stored metrics t_prime,
-// weight, max_f_boul, rebound_velocity, max_penetration, final_penetration, impact_duration;
-// all null unless the job is done.
+// weight, max_f_boul, rebound_velocity, max_penetration, final_penetration, impact_duration
+// (all null unless the job is done), undefined (metric -> why the run could not know it) and
+// validity (job_validity_json).
 json location_row(const orch::JobRow& j, double alpha_cri);
 
 }  // namespace talus::api

@@ -7,7 +7,8 @@
 set(_schemas ${PROJECT_SOURCE_DIR}/schemas)
 talus_embed_texts(talus_schemas.h talus::common::schemas
   "kScene=${_schemas}/scene.schema.json"
-  "kCampaign=${_schemas}/campaign.schema.json")
+  "kCampaign=${_schemas}/campaign.schema.json"
+  "kStudy=${_schemas}/study.schema.json")
 # One schema per message type: schemas/messages/TYPE.schema.json, embedded under its type.
 file(GLOB _message_files CONFIGURE_DEPENDS ${_schemas}/messages/*.schema.json)
 set(_messages "")
@@ -30,6 +31,8 @@ add_library(talus_common STATIC
   scene_rules.cpp
   schemas.cpp
   series.cpp
+  validity.cpp
+  study.cpp study_errors.cpp study_knobs.cpp study_report.cpp study_scene.cpp pareto.cpp axis_boundary.cpp
 )
 target_include_directories(talus_common PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

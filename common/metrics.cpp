@@ -35,4 +35,13 @@ std::optional<double> metric_value(const nlohmann::json& m, const std::string& n
   return v;
 }
 
+std::optional<std::string> undefined_reason(const nlohmann::json& m, const std::string& name) {
+  if (!m.is_object()) return std::nullopt;
+  const auto reasons = m.find(kUndefinedReasons);
+  if (reasons == m.end() || !reasons->is_object()) return std::nullopt;
+  const auto it = reasons->find(name);
+  if (it == reasons->end() || !it->is_string()) return std::nullopt;
+  return it->get<std::string>();
+}
+
 }  // namespace talus::common

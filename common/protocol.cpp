@@ -4,9 +4,9 @@ namespace talus::protocol {
 
 namespace {
 
-constexpr ErrorCode kAll[] = {ErrorCode::invalid_scene, ErrorCode::unstable, ErrorCode::invalid_message,
-                              ErrorCode::cancelled,     ErrorCode::internal, ErrorCode::worker_crashed,
-                              ErrorCode::timeout};
+constexpr ErrorCode kAll[] = {ErrorCode::invalid_scene, ErrorCode::unstable,       ErrorCode::outside_validity,
+                              ErrorCode::invalid_message, ErrorCode::cancelled,    ErrorCode::internal,
+                              ErrorCode::worker_crashed, ErrorCode::timeout};
 
 }  // namespace
 
@@ -14,6 +14,7 @@ const char* name(ErrorCode code) {
   switch (code) {
     case ErrorCode::invalid_scene: return "invalid_scene";
     case ErrorCode::unstable: return "unstable";
+    case ErrorCode::outside_validity: return "outside_validity";
     case ErrorCode::invalid_message: return "invalid_message";
     case ErrorCode::cancelled: return "cancelled";
     case ErrorCode::internal: return "internal";
@@ -36,6 +37,7 @@ bool retryable(ErrorCode code) {
     case ErrorCode::timeout: return true;
     case ErrorCode::invalid_scene:
     case ErrorCode::unstable:
+    case ErrorCode::outside_validity:
     case ErrorCode::invalid_message:
     case ErrorCode::cancelled: return false;
   }
@@ -47,6 +49,7 @@ int exit_status(ErrorCode code) {
     case ErrorCode::invalid_scene:
     case ErrorCode::invalid_message: return 2;
     case ErrorCode::unstable: return 3;
+    case ErrorCode::outside_validity: return 4;
     case ErrorCode::cancelled: return 130;
     case ErrorCode::internal:
     case ErrorCode::worker_crashed:

@@ -21,11 +21,13 @@ inline constexpr const char* kRun = "run";
 inline constexpr const char* kCancel = "cancel";
 inline constexpr const char* kShutdown = "shutdown";
 
-// Why a job (or one message) did not give a result. The first five are sent by the worker; the
+// Why a job (or one message) did not give a result. The first six are sent by the worker; the
 // last two are the daemon's own findings about a worker.
 enum class ErrorCode {
   invalid_scene,    // the scene is refused (schema or semantic checks): rerunning cannot help
   unstable,         // the run broke a numerical guard (MODEL.md 3): rerunning cannot help
+  outside_validity, // the run left the model's validity (common/validity.h, e.g. an overlap beyond
+                    // the smaller radius) with sound numerics: rerunning cannot help
   invalid_message,  // the message itself is malformed: rerunning cannot help
   cancelled,        // stopped on request
   internal,         // anything else inside the engine: may be transient
@@ -42,7 +44,8 @@ std::optional<ErrorCode> parse_error_code(std::string_view name);
 bool retryable(ErrorCode code);
 
 // `talus-engine run` exit status for a run that ended with this code: 0 is success, 2 a refused
-// scene or message, 3 unstable, 130 cancelled (as an interrupted shell command), 1 otherwise.
+// scene or message, 3 unstable, 4 outside validity, 130 cancelled (as an interrupted shell
+// command), 1 otherwise.
 int exit_status(ErrorCode code);
 
 }  // namespace talus::protocol

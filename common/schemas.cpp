@@ -18,6 +18,11 @@ const JsonSchema& campaign_schema() {
   return schema;
 }
 
+const JsonSchema& study_schema() {
+  static const JsonSchema schema(schemas::kStudy);
+  return schema;
+}
+
 const JsonSchema* message_schema(const std::string& type) {
   static const auto table = [] {
     std::map<std::string, std::unique_ptr<JsonSchema>> m;

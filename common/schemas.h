@@ -9,6 +9,7 @@ namespace talus::common {
 
 const JsonSchema& scene_schema();
 const JsonSchema& campaign_schema();
+const JsonSchema& study_schema();  // schemas/study.schema.json: a fidelity study
 // nullptr for an unknown message type.
 const JsonSchema* message_schema(const std::string& type);
 

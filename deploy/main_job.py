@@ -42,20 +42,23 @@ def clock(seconds):
 
 def text_diagram(d):
     """R_b/R_m across, H/R_m down (thick layers on top): B bounce, . no bounce, ? not decided;
+    ! after a mark: jobs of that case are outside the model's validity (overlap, lateral walls);
     ~~ marks the boundary where bouncing (thinner) gives way to no bouncing (thicker)."""
     radii, heights = d["radii_rm"], sorted(d["thicknesses_rm"], reverse=True)
     cell = {(c["radius_rm"], c["thickness_rm"]): c for c in d["cases"]}
     edge = {p["radius_rm"]: p for p in d.get("boundary", [])}
     crit = d["criteria"]
     lines = [f"bouncing occurrence diagram (alpha_cri = {crit['alpha_cri']}, P_cri = {crit['p_cri']})",
-             "  B bounce   . no bounce   ? not decided yet   ~~ boundary",
-             "H/R_m \\ R_b/R_m " + "".join(f"{r:>5g}" for r in radii)]
+             "  B bounce   . no bounce   ? not decided yet   ! outside validity   ~~ boundary",
+             "H/R_m \\ R_b/R_m " + "".join(f"{r:>4g} " for r in radii)]
     for k, h in enumerate(heights):
         row = f"{h:>15g} "
         for r in radii:
             c = cell.get((r, h))
             verdict = c.get("verdict") if c else None
-            row += f"{'B' if verdict == 'bounce' else '.' if verdict == 'no_bounce' else '?':>5}"
+            mark = 'B' if verdict == 'bounce' else '.' if verdict == 'no_bounce' else '?'
+            outside = (c or {}).get("outside_validity", {}).get("jobs", 0)
+            row += f"{mark:>4}{'!' if outside else ' '}"
         lines.append(row)
         if k + 1 < len(heights):
             lo = heights[k + 1]
@@ -72,6 +75,14 @@ def text_diagram(d):
         lines.append(f"  bounces on every thickness for R_b/R_m = {', '.join(above)}")
     if below:
         lines.append(f"  bounces on no thickness for R_b/R_m = {', '.join(below)}")
+    limits = {}
+    for c in d["cases"]:
+        for name, n in c.get("outside_validity", {}).get("by_limit", {}).items():
+            limits[name] = limits.get(name, 0) + n
+    if any(limits.values()):
+        why = ", ".join(f"{n} {name}" for name, n in sorted(limits.items()) if n)
+        n = len(d.get("outside_validity_cases", []))
+        lines.append(f"  outside the model's validity (!): {why} in {n} case{'' if n == 1 else 's'}")
     return "\n".join(lines)
 
 

@@ -4,6 +4,8 @@
 #include "common/bouncing.h"
 #include "common/metrics.h"
 #include "common/numbers.h"
+#include "common/protocol.h"
+#include "common/validity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -65,7 +67,32 @@ BoundaryPoint boundary_of(double rb, const std::vector<CaseResult>& cases) {
   return p;
 }
 
+ValidityCount no_breaks() {
+  ValidityCount c;
+  for (const std::string& limit : common::validity_limits()) c.by_limit[limit] = 0;
+  return c;
+}
+
+void count_breaks(const JobRow& j, ValidityCount& c) {
+  const std::vector<std::string> limits = broken_limits(j);
+  if (limits.empty()) return;
+  ++c.jobs;
+  for (const std::string& l : limits) ++c.by_limit[l];
+}
+
 }  // namespace
+
+std::vector<std::string> broken_limits(const JobRow& j) {
+  std::vector<std::string> out;
+  if (j.state == JobState::failed && j.error_code == protocol::name(protocol::ErrorCode::outside_validity)) {
+    // overlap is the one limit that ends a run; a message of another form still names it
+    out.push_back(common::exceeded_limit(j.error_message.value_or("")).value_or(common::kOverlap));
+  } else if (j.state == JobState::done) {
+    for (const common::ValidityFlag& f : common::validity_flags(j.metrics))
+      if (std::find(out.begin(), out.end(), f.name) == out.end()) out.push_back(f.name);
+  }
+  return out;
+}
 
 Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::vector<JobRow>& jobs,
                 const Criteria& criteria) {
@@ -78,6 +105,7 @@ Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::ve
     CaseResult r;
     r.spec = c;
     r.locations = locations;
+    r.outside_validity = no_breaks();
     d.cases.push_back(r);
   }
   d.radii.assign(radii.begin(), radii.end());
@@ -87,10 +115,12 @@ Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::ve
     CaseResult& r = d.cases[std::size_t(j.case_index)];
     ++r.counts[j.state];
     if (j.state == JobState::done && local_bounce(j.metrics, criteria.alpha_cri)) ++r.bounced;
+    count_breaks(j, r.outside_validity);
   }
   for (CaseResult& r : d.cases) {
     decide(r, criteria.p_cri);
     if (!r.complete) d.incomplete.push_back(r.spec.index);
+    if (r.outside_validity.any()) d.outside_validity.push_back(r.spec.index);
   }
   for (double rb : d.radii) d.boundary.push_back(boundary_of(rb, d.cases));
   return d;
@@ -106,7 +136,8 @@ json case_json(const CaseResult& r) {
           {"verdict", r.bounce ? json(*r.bounce ? "bounce" : "no_bounce") : json(nullptr)},
           {"complete", r.complete},
           {"failed", r.counts.failed},
-          {"pending", r.counts.pending()}};
+          {"pending", r.counts.pending()},
+          {"outside_validity", {{"jobs", r.outside_validity.jobs}, {"by_limit", r.outside_validity.by_limit}}}};
 }
 
 json diagram_json(const Diagram& d) {
@@ -130,7 +161,8 @@ json diagram_json(const Diagram& d) {
           {"cases", cases},
           {"boundary", boundary},
           {"complete", d.incomplete.empty()},
-          {"incomplete_cases", d.incomplete}};
+          {"incomplete_cases", d.incomplete},
+          {"outside_validity_cases", d.outside_validity}};
 }
 
 std::vector<double> case_values(const std::vector<JobRow>& jobs, int case_index, const std::string& metric) {

@@ -3,6 +3,7 @@
 // boundary and its JSON, the per-case row every answer about cases shares, and the per-case
 // values and statistics of a metric (MODEL.md 5.4). Renderings (CSV, SVG) are talusd's (api/).
 #pragma once
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -18,6 +19,18 @@ struct Criteria {
   double p_cri = 0.6;
 };
 
+// The jobs of a case outside the model's validity (common/validity.h), and why: failed
+// `outside_validity` jobs by the limit their message names (overlap), done jobs by each flag of
+// their metrics (lateral_walls). A job counts once in `jobs`, once per limit in `by_limit`.
+struct ValidityCount {
+  int jobs = 0;
+  std::map<std::string, int> by_limit;  // every name of common::validity_limits(), 0 included
+  bool any() const { return jobs > 0; }
+};
+
+// The limits one job broke: none unless it failed outside_validity or is done with flags.
+std::vector<std::string> broken_limits(const JobRow& job);
+
 struct CaseResult {
   CaseSpec spec;
   int locations = 0;
@@ -27,6 +40,7 @@ struct CaseResult {
   std::optional<bool> bounce;       // verdict from the done locations (empty when none)
   bool complete = false;            // every location done
   bool decided = false;             // the verdict can no longer change, whatever the rest gives
+  ValidityCount outside_validity;   // its jobs outside the model's validity, by limit
 };
 
 struct BoundaryPoint {
@@ -44,16 +58,18 @@ struct Diagram {
   std::vector<CaseResult> cases;           // in case order
   std::vector<BoundaryPoint> boundary;     // one per radius, ascending
   std::vector<int> incomplete;             // case indices not complete
+  std::vector<int> outside_validity;       // case indices with a job outside validity
 };
 
 Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::vector<JobRow>& jobs,
                 const Criteria& criteria);
 // The row of one case every answer about cases shares: case, radius_rm, thickness_rm,
 // locations, bounced, fraction, verdict ("bounce", "no_bounce", null), complete, failed,
-// pending (queued + running).
+// pending (queued + running), outside_validity {jobs, by_limit: {overlap, lateral_walls}}.
 json case_json(const CaseResult& r);
-// criteria, radii_rm, thicknesses_rm, boundary, complete, incomplete_cases, and cases: case_json
-// plus n (the done locations), decided and cancelled.
+// criteria, radii_rm, thicknesses_rm, boundary, complete, incomplete_cases,
+// outside_validity_cases, and cases: case_json plus n (the done locations), decided and
+// cancelled.
 json diagram_json(const Diagram& d);
 
 // Summary of a metric over the done locations of a case.

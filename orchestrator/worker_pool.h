@@ -6,7 +6,8 @@
 //   - the worker exits or crashes, sends no progress within the progress timeout (no line, or
 //     only progress lines repeating the same simulated time; it is killed), or answers
 //     `internal`: retried per RetryPolicy (retry_policy.h), then failed with the reason kept;
-//   - `invalid_scene`, `unstable`: failed at once (retrying cannot help), reason kept;
+//   - `invalid_scene`, `unstable`, `outside_validity`: failed at once (retrying cannot help),
+//     reason kept;
 //   - cancel: the campaign's running jobs get a `cancel` message, and are killed when they do
 //     not answer within the grace period;
 //   - a worker that dies while idle is replaced before the next claim (no attempt charged).

@@ -98,6 +98,29 @@ components:
         eta_seconds: { type: number, nullable: true, description: "Remaining jobs x mean job wall time / workers; null while unknown." }
         spec: { type: object, description: "The submitted spec, verbatim (GET one campaign)." }
         normalized: { type: object, description: "The spec with every default filled in (GET one campaign)." }
+    Validity:
+      type: object
+      nullable: true
+      description: "Where a job stands against the model's validity limits (common/validity.h): a done job from its metrics, a job failed outside_validity from its error (flag overlap, reason the message); null for other jobs."
+      properties:
+        ok: { type: boolean, description: "No flag." }
+        flags:
+          type: array
+          items:
+            type: object
+            properties:
+              name: { type: string, enum: [overlap, lateral_walls], description: "overlap: an overlap beyond the smaller radius ended the run; lateral_walls: the lateral check (L / H) t_a > T_imp of MODEL.md 5.2 failed, the side walls may be felt." }
+              reason: { type: string, description: "What was measured against the limit." }
+    OutsideValidity:
+      type: object
+      description: "A case's jobs outside the model's validity: `jobs` counts each once, `by_limit` per limit (overlap: failed outside_validity, left out of n like every failure; lateral_walls: done with the flag, counted in n)."
+      properties:
+        jobs: { type: integer }
+        by_limit:
+          type: object
+          properties:
+            overlap: { type: integer }
+            lateral_walls: { type: integer }
     CampaignSpec:
       type: object
       description: schemas/campaign.schema.json (only `grid` is required).
@@ -185,7 +208,7 @@ paths:
   /v1/campaigns/{id}/diagram:
     get:
       summary: Bouncing occurrence diagram for any criteria, from stored results (no rerun).
-      description: "Per case n (done locations), bounced, fraction = bounced / n, verdict (bounce when fraction >= p_cri), complete, decided (the verdict can no longer change); the regime boundary per radius; incomplete_cases. SVG: R_b/R_m on x, H/R_m on y, marks, boundary, criteria in the title."
+      description: "Per case n (done locations), bounced, fraction = bounced / n, verdict (bounce when fraction >= p_cri), complete, decided (the verdict can no longer change), outside_validity (schema OutsideValidity: jobs past the model's validity, by limit); the regime boundary per radius; incomplete_cases; outside_validity_cases (the cases with such jobs). SVG: R_b/R_m on x, H/R_m on y, marks, boundary, criteria in the title; a case with jobs outside validity carries an orange triangle marker (class outside-validity, counts in its tooltip), explained in the legend. CSV: the outside_validity counts as columns outside_validity, outside_validity_overlap, outside_validity_lateral_walls."
       parameters:
         - $ref: "#/components/parameters/CampaignId"
         - $ref: "#/components/parameters/AlphaCri"
@@ -218,7 +241,7 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/cases/{case}/locations:
     get:
-      summary: Per-location rows of a case - coordinates, state, local verdict, t', min window force, W, metrics.
+      summary: Per-location rows of a case - coordinates, state, local verdict, t', min window force, W, metrics, undefined (metric -> why the run could not know it; such a metric is null), validity (schema Validity; CSV validity_flags, the flag names ';'-separated).
       parameters:
         - $ref: "#/components/parameters/CampaignId"
         - $ref: "#/components/parameters/CaseIndex"
@@ -266,7 +289,7 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/jobs/{id}:
     get:
-      summary: One run - state, attempts and their history, error, metrics (incl. t_prime, window_forces, weight), run info, scene, live progress.
+      summary: One run - state, attempts and their history, error, metrics (incl. t_prime, window_forces, weight, undefined, validity), validity (schema Validity), run info (incl. early_stop_rule, the one rule that stopped it), scene, live progress.
       parameters:
         - $ref: "#/components/parameters/JobId"
       responses:

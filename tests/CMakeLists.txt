@@ -19,6 +19,8 @@ gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
 add_executable(protocol_tests
   engine/test_protocol.cpp
   engine/test_examples.cpp
+  engine/test_run_validity.cpp
+  engine/test_study_cli.cpp
 )
 target_link_libraries(protocol_tests PRIVATE talus_engine_app GTest::gtest_main)
 target_compile_definitions(protocol_tests PRIVATE

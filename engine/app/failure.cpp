@@ -6,6 +6,7 @@
 
 #include "scenes/impact.h"
 #include "stability.h"
+#include "validity.h"
 
 namespace talus::app {
 
@@ -17,6 +18,8 @@ Failure current_failure() {
     return {ErrorCode::cancelled, e.what()};
   } catch (const Unstable& e) {
     return {ErrorCode::unstable, e.what()};
+  } catch (const OutsideValidity& e) {
+    return {ErrorCode::outside_validity, e.what()};
   } catch (const std::invalid_argument& e) {
     return {ErrorCode::invalid_scene, e.what()};
   } catch (const std::exception& e) {

@@ -15,8 +15,8 @@ struct Failure {
 };
 
 // The exception being handled (call inside a catch block): Cancelled -> cancelled, Unstable ->
-// unstable, std::invalid_argument (a scene the engine itself refused) -> invalid_scene,
-// anything else -> internal.
+// unstable, OutsideValidity -> outside_validity, std::invalid_argument (a scene the engine
+// itself refused) -> invalid_scene, anything else -> internal.
 Failure current_failure();
 
 // Writes "error CODE: MESSAGE" on stderr and returns the exit status of the code.

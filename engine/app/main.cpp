@@ -5,6 +5,7 @@
 
 #include "bench.h"
 #include "run.h"
+#include "study.h"
 #include "failure.h"
 #include "worker.h"
 
@@ -32,6 +33,13 @@ int main(int argc, char** argv) {
   r->add_option("--duration", run.duration, "simulated duration [s] (overrides run.duration)")
       ->check(CLI::PositiveNumber);
 
+  talus::app::StudyOptions study;
+  CLI::App* st = app.add_subcommand("study", "run a fidelity study (schemas/study.schema.json): variants against the reference");
+  st->add_option("study", study.study, "study file (JSON)")->required();
+  st->add_option("--out", study.out, "output directory (variants.json, variants.csv, runs/)")->capture_default_str();
+  st->add_option("--cache", study.cache, "sample cache directory")->capture_default_str();
+  st->add_option("--threads", study.threads, "threads per run (overrides run.threads)")->check(CLI::NonNegativeNumber);
+
   talus::app::WorkerOptions worker;
   CLI::App* w = app.add_subcommand("worker", "serve the worker protocol on stdin/stdout (SERVICE.md)");
   w->add_option("--cache", worker.cache, "sample cache directory")->capture_default_str();
@@ -41,6 +49,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (*r) return talus::app::run_scene_file(run);
   if (*w) return talus::app::run_worker(worker);
+  if (*st) return talus::app::run_study_file(study);
   try {
     if (*b && *bi) return talus::run_bench_impact(bench);
     if (*b) return talus::run_bench(bench);

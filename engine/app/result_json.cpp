@@ -1,18 +1,23 @@
 // Results as JSON (result_json.h).
 #include "result_json.h"
 
+#include "common/metrics.h"
+#include "common/validity.h"
+
 namespace talus::app {
 
 using nlohmann::json;
 
 json metrics_json(const ImpactMetrics& m) {
+  json undefined = json::object();
+  for (const auto& [name, why] : m.undefined) undefined[name] = why;
   return {{"max_f_boul", m.max_f_boul},
           {"t_max_f_boul", m.t_max_f_boul},
           {"t_first_contact", m.t_first_contact},
           {"impact_duration", m.impact_duration},
           {"rebound_velocity", m.rebound_velocity},
           {"max_penetration", m.max_penetration},
-          {"final_penetration", m.final_penetration},
+          {common::kFinalPenetration, m.final_penetration ? json(*m.final_penetration) : json(nullptr)},
           {"max_df_bott", m.max_df_bott},
           {"amplification", m.amplification},
           {"wave_arrival", m.wave_arrival},
@@ -27,7 +32,9 @@ json metrics_json(const ImpactMetrics& m) {
           {"r_n", m.r_n},
           {"r_t", m.r_t},
           {"r_v", m.r_v},
-          {"r_e", m.r_e}};
+          {"r_e", m.r_e},
+          {common::kUndefinedReasons, undefined},
+          {"validity", common::validity_json(m.validity)}};
 }
 
 json sample_json(const Sample& s, bool reused) {

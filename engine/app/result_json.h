@@ -8,6 +8,8 @@
 
 namespace talus::app {
 
+// The metrics (common/metrics.h names), with `undefined` (metric -> why the run could not know
+// it; such a metric is null) and `validity` (common/validity.h: {ok, flags}).
 nlohmann::json metrics_json(const ImpactMetrics& metrics);
 nlohmann::json sample_json(const Sample& sample, bool reused);
 // dt, time_step_factor, simulated, wall, particle_steps_per_s, steps, grains, length, width,

@@ -1,12 +1,15 @@
 // A method must fail loudly where it fails (MODEL.md 3): blow-ups stop the run with `unstable`.
 // The step loop guards each step (world.cpp); EnergyGuard guards the energy balance (MODEL.md 4).
+// An overlap beyond the smaller radius at a sound step is no blow-up but the model's validity
+// limit (validity.h, OutsideValidity).
 #pragma once
 #include <stdexcept>
 #include <string>
 
 namespace talus {
 
-// Thrown by the step loop (NaN/Inf, runaway speed, excessive overlap) and by EnergyGuard.
+// Thrown by the step loop (NaN/Inf, runaway speed, excessive overlap at a step beyond the
+// critical one) and by EnergyGuard.
 class Unstable : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

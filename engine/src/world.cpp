@@ -134,7 +134,7 @@ void World::step() {
   integrate();
   time_ += dt_;
   ++steps_;
-  if (bad_bodies_ > 0 || worst_overlap_ > settings_.max_overlap) raise_unstable();
+  if (bad_bodies_ > 0 || worst_overlap_ > settings_.max_overlap) raise_guard();
 }
 
 void World::run(std::uint64_t steps) {
@@ -296,10 +296,16 @@ void World::integrate() {
   max_disp_ = std::sqrt(disp2);
 }
 
-void World::raise_unstable() const {
-  std::ostringstream msg;
-  msg << "unstable at t = " << time_ << " s (step " << steps_ << ", dt = " << dt_ << " s): ";
+// Which guard fired, with its diagnosis. A runaway body is a blow-up. An overlap beyond the
+// limit is one too when the step exceeds the critical step (leapfrog's growth shows first as
+// contacts driven through each other); at a step within it, the integration of each contact is
+// sound and the overlap is the contact model's limit: outside validity, not instability.
+void World::raise_guard() const {
+  std::ostringstream when;
+  when << "at t = " << time_ << " s (step " << steps_ << ", dt = " << dt_ << " s)";
   if (bad_bodies_ > 0) {
+    std::ostringstream msg;
+    msg << "unstable " << when.str() << ": ";
     std::size_t i = 0;
     while (i < bodies_.size() && bodies_.v[i].squaredNorm() <= settings_.max_speed * settings_.max_speed &&
            bodies_.w[i].allFinite())
@@ -308,12 +314,23 @@ void World::raise_unstable() const {
         << " m/s)";
     if (i < bodies_.size()) msg << ", first body " << i << " |v| = " << bodies_.v[i].norm() << " m/s";
     msg << "; the time step is probably too large for the stiffnesses";
-  } else {
-    msg << "overlap reached " << worst_overlap_ << " of the smaller radius (limit "
-        << settings_.max_overlap << "): the contacts are too soft for these loads, or the step "
-           "too large";
+    throw Unstable(msg.str());
   }
-  throw Unstable(msg.str());
+  const double t_crit = critical_step().dt;
+  if (dt_ > t_crit) {
+    std::ostringstream msg;
+    msg << "unstable " << when.str() << ": overlap reached " << worst_overlap_
+        << " of the smaller radius (limit " << settings_.max_overlap << ") with a step "
+        << dt_ / t_crit << " times the critical step " << t_crit << " s: the step is too large";
+    throw Unstable(msg.str());
+  }
+  std::ostringstream detail;
+  detail << when.str() << " an overlap reached " << worst_overlap_ << " of the smaller radius, "
+         << (worst_overlap_ / settings_.max_overlap - 1) * 100 << " % beyond the limit "
+         << settings_.max_overlap << ", at a step " << dt_ / t_crit
+         << " of the critical step: the contacts are too soft for these loads (grains pushed "
+            "through each other)";
+  throw OutsideValidity(common::kOverlap, detail.str());
 }
 
 std::size_t World::bytes() const {

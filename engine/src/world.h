@@ -7,6 +7,7 @@
 #include "broad_phase.h"
 #include "material.h"
 #include "stability.h"
+#include "validity.h"
 #include "time_step.h"
 #include "wall.h"
 
@@ -24,7 +25,8 @@ struct Settings {
   double skin = 0;                  // Verlet skin [m]; 0: kSkinPerRadius x the largest grain radius
   double newton_damping = 0;        // lambda; deposition and quasi-static runs only (MODEL.md 3)
   double max_speed = 1e3;           // guard: a body faster than this [m/s] is a blow-up
-  double max_overlap = 1.0;         // guard: overlap / smaller radius beyond this is a blow-up
+  double max_overlap = 1.0;         // guard: overlap / smaller radius beyond this ends the run:
+                                    // Unstable when dt > t_crit, else OutsideValidity
   int threads = 0;                  // 0: every core; small worlds (< kParallelFromBodies) run on one
 };
 
@@ -66,7 +68,8 @@ class World {
   CriticalStep critical_step() const;
 
   // One leapfrog step: contact lists if stale, contact forces, then velocities and positions.
-  // Throws Unstable on NaN/Inf, runaway speed or excessive overlap.
+  // Throws Unstable on NaN/Inf, runaway speed or excessive overlap at a step beyond the critical
+  // step; OutsideValidity on excessive overlap at a step within it (validity.h).
   void step();
   void run(std::uint64_t steps);
 
@@ -80,7 +83,7 @@ class World {
   void prepare();
   void compute_contacts();
   void integrate();
-  void raise_unstable() const;
+  [[noreturn]] void raise_guard() const;
   struct Exchange {
     Vec3 f, ta, tb;
     double ws, wb, wt;

@@ -5,6 +5,8 @@ add_executable(common_tests
   test_json_pointer.cpp
   test_numbers.cpp
   test_protocol_codes.cpp
+  test_study.cpp
 )
 target_link_libraries(common_tests PRIVATE talus_common GTest::gtest_main)
+target_compile_definitions(common_tests PRIVATE TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")
 gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS common)

@@ -9,6 +9,7 @@ using namespace talus::protocol;
 TEST(Protocol, CodeNamesAreStableAndRoundTrip) {
   const std::pair<ErrorCode, const char*> names[] = {
       {ErrorCode::invalid_scene, "invalid_scene"}, {ErrorCode::unstable, "unstable"},
+      {ErrorCode::outside_validity, "outside_validity"},
       {ErrorCode::invalid_message, "invalid_message"}, {ErrorCode::cancelled, "cancelled"},
       {ErrorCode::internal, "internal"}, {ErrorCode::worker_crashed, "worker_crashed"},
       {ErrorCode::timeout, "timeout"}};
@@ -24,6 +25,7 @@ TEST(Protocol, OnlyTransientFailuresAreRetried) {
   // Rerunning the same scene on the same engine gives the same refusal or the same instability.
   EXPECT_FALSE(retryable(ErrorCode::invalid_scene));
   EXPECT_FALSE(retryable(ErrorCode::unstable));
+  EXPECT_FALSE(retryable(ErrorCode::outside_validity));  // the model's limit, not a fluke
   EXPECT_FALSE(retryable(ErrorCode::invalid_message));
   EXPECT_FALSE(retryable(ErrorCode::cancelled));
   // A crash, a hang or an unexpected engine error may not come back.
@@ -35,6 +37,7 @@ TEST(Protocol, OnlyTransientFailuresAreRetried) {
 TEST(Protocol, ExitStatusesOfTalusEngineRun) {
   EXPECT_EQ(exit_status(ErrorCode::invalid_scene), 2);
   EXPECT_EQ(exit_status(ErrorCode::unstable), 3);
+  EXPECT_EQ(exit_status(ErrorCode::outside_validity), 4);
   EXPECT_EQ(exit_status(ErrorCode::cancelled), 130);  // 128 + SIGINT, as a shell reports it
   EXPECT_EQ(exit_status(ErrorCode::internal), 1);
 }

@@ -180,3 +180,83 @@ TEST(CaseStats, ValuesSkipUndefinedAndUnfinished) {
   EXPECT_TRUE(k["shapiro_wilk"]["w"].is_null());
   EXPECT_NE(k["shapiro_wilk"]["note"].get<std::string>().find("at least 3"), std::string::npos);
 }
+
+// Validity limits on the diagram: a case whose runs broke them is counted by reason and marked.
+// Hand-made results, 3 locations per case, 3 cases: case 0 clean; case 1 one job failed
+// outside_validity (overlap), one done with the lateral_walls flag, one clean; case 2 one job
+// stored before the validity field with lateral_ok false, and an unstable failure (not a
+// validity limit).
+TEST(Validity, DiagramCountsMarksAndColumns) {
+  std::vector<CaseSpec> cases = {{0, 1, 10, "s"}, {1, 2, 10, "s"}, {2, 3, 10, "s"}};
+  const json clean = [] {
+    json m = metrics(0.01, {10});
+    m["validity"] = {{"ok", true}, {"flags", json::array()}};
+    return m;
+  }();
+  json flagged = metrics(0.01, {90});
+  flagged["validity"] = {{"ok", false},
+                         {"flags", {{{"name", "lateral_walls"}, {"reason", "(L / H) t_a = 0.01 s <= T_imp = 0.02 s"}}}}};
+  json legacy = metrics(0.01, {90});
+  legacy["lateral_ok"] = false;
+  JobRow overlap = job(1, 0, JobState::failed);
+  overlap.error_code = "outside_validity";
+  overlap.error_message = "outside validity (overlap): at t = 0.02 s (step 9, dt = 0.002 s) an overlap reached 1.2 of "
+                          "the smaller radius, 20 % beyond the limit 1, ...";
+  JobRow unstable = job(2, 1, JobState::failed);
+  unstable.error_code = "unstable";
+  unstable.error_message = "unstable at t = 0.1 s: energy balance drift 9 % ...";
+  const std::vector<JobRow> jobs = {job(0, 0, JobState::done, clean), job(0, 1, JobState::done, clean),
+                                    job(0, 2, JobState::done, clean), overlap,
+                                    job(1, 1, JobState::done, flagged), job(1, 2, JobState::done, clean),
+                                    job(2, 0, JobState::done, legacy), unstable,
+                                    job(2, 2, JobState::done, clean)};
+  const Diagram d = diagram(cases, 3, jobs, {0.2, 0.6});
+  EXPECT_EQ(d.outside_validity, (std::vector<int>{1, 2}));
+  const json j = diagram_json(d);
+  EXPECT_EQ(j["outside_validity_cases"], json({1, 2}));
+  EXPECT_EQ(j["cases"][0]["outside_validity"], json::parse(R"({"jobs": 0, "by_limit": {"overlap": 0, "lateral_walls": 0}})"));
+  EXPECT_EQ(j["cases"][1]["outside_validity"], json::parse(R"({"jobs": 2, "by_limit": {"overlap": 1, "lateral_walls": 1}})"));
+  EXPECT_EQ(j["cases"][2]["outside_validity"], json::parse(R"({"jobs": 1, "by_limit": {"overlap": 0, "lateral_walls": 1}})"));
+  // The overlap failure is left out of N like any failure; the flagged job still counts.
+  EXPECT_EQ(j["cases"][1]["n"], 2);
+  EXPECT_EQ(j["cases"][1]["failed"], 1);
+
+  const std::string csv = talus::api::diagram_csv(d);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "case,radius_rm,thickness_rm,locations,n,bounced,fraction,verdict,complete,decided,failed,pending,"
+            "outside_validity,outside_validity_overlap,outside_validity_lateral_walls,alpha_cri,p_cri");
+  EXPECT_NE(csv.find("\n0,1,10,3,3,3,1,bounce,true,true,0,0,0,0,0,0.2,0.6\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,2,10,3,2,1,0.5,no_bounce,false,true,1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n2,3,10,3,2,1,0.5,no_bounce,false,true,1,0,1,0,1,0.2,0.6\n"), std::string::npos) << csv;
+
+  const std::string svg = talus::api::diagram_svg(d, "c1", "validity");
+  // One marker per case outside validity, and one in the legend.
+  EXPECT_EQ(count(svg, "class=\"outside-validity\""), 2u);
+  EXPECT_EQ(count(svg, "class=\"legend-outside-validity\""), 1u);
+  EXPECT_NE(svg.find(">outside validity</text>"), std::string::npos);
+  EXPECT_NE(svg.find("2 of 3 jobs outside the model&#39;s validity (lateral_walls 1, overlap 1)"), std::string::npos)
+      << svg;
+  // Case 2 and a clean no-bounce case with the same verdict would otherwise look alike: its
+  // group holds the marker, case 0's does not.
+  const auto group = [&](int k) {
+    const std::size_t a = svg.find("<title>case " + std::to_string(k) + ":");
+    return svg.substr(a, svg.find("</g>", a) - a);
+  };
+  EXPECT_EQ(group(0).find("outside-validity"), std::string::npos);
+  EXPECT_NE(group(2).find("outside-validity"), std::string::npos);
+  EXPECT_EQ(count(svg, "<g "), count(svg, "</g>"));
+  EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
+}
+
+TEST(Validity, BrokenLimitsOfOneJob) {
+  JobRow queued = job(0, 0, JobState::queued);
+  EXPECT_TRUE(broken_limits(queued).empty());
+  JobRow odd = job(0, 0, JobState::failed);
+  odd.error_code = "outside_validity";
+  odd.error_message = "no limit named";  // the one limit that ends a run
+  EXPECT_EQ(broken_limits(odd), std::vector<std::string>{"overlap"});
+  json both = metrics(0.01, {1});
+  both["lateral_ok"] = false;  // ignored: the validity field says it all
+  both["validity"] = {{"ok", true}, {"flags", json::array()}};
+  EXPECT_TRUE(broken_limits(job(0, 0, JobState::done, both)).empty());
+}

@@ -282,3 +282,88 @@ TEST(Api, RendersStoredResults) {
   EXPECT_EQ(body(r)["state"], "cancelled");
   EXPECT_EQ(st.campaign("c1")->counts.cancelled, 1);
 }
+
+// The model's validity per job and on the diagram, over HTTP: one case of 3 locations, one job
+// failed outside_validity (overlap), one done with the lateral_walls flag and an unknown final
+// penetration, one done and clean.
+TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
+  InProcess s("validity");
+  auto c = s.client();
+  const json spec = {{"name", "validity"},
+                     {"dimension", 2},
+                     {"medium", {{"length", 4}}},
+                     {"grid", {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}}},
+                     {"locations", {{"area", 1.0}, {"per_side", 3}}},
+                     {"run", {{"duration", 0.1}}}};
+  auto r = c.Post("/v1/campaigns", spec.dump(), "application/json");
+  ASSERT_EQ(r->status, 201) << r->body;
+  const json series = {{"columns", {"t", "F_boul"}}, {"rows", {{0.0, 1.0}}}};
+  const std::string overlap_message =
+      "outside validity (overlap): at t = 0.02 s (step 9, dt = 0.002 s) an overlap reached 1.2 of the smaller "
+      "radius, 20 % beyond the limit 1, at a step 0.2 of the critical step";
+  const std::string lateral_reason = "(L / H) t_a = (4 m / 1.6 m) x 0.004 s = 0.01 s <= T_imp = 0.02 s";
+  orch::Store& st = s.store();
+  for (int i = 0; i < 3; ++i) {
+    auto cl = st.claim("w0", "", {}, orch::now_seconds());
+    ASSERT_TRUE(cl);
+    if (cl->job == "c1-0-0") {
+      ASSERT_TRUE(st.fail(cl->job, cl->attempt, "outside_validity", overlap_message, std::nullopt, orch::now_seconds()));
+      continue;
+    }
+    json m = {{"t_prime", 0.01}, {"window_forces", {1.0}}, {"weight", 10.0}, {"max_f_boul", 1000.0},
+              {"final_penetration", nullptr}, {"undefined", json::object()},
+              {"validity", {{"ok", true}, {"flags", json::array()}}}};
+    if (cl->job == "c1-0-1") {
+      m["undefined"]["final_penetration"] = "the run stopped at t = 0.05 s once the bounce verdict was final";
+      m["validity"] = {{"ok", false}, {"flags", {{{"name", "lateral_walls"}, {"reason", lateral_reason}}}}};
+    } else {
+      m["final_penetration"] = 0.1;
+    }
+    ASSERT_TRUE(st.complete(cl->job, cl->attempt, m, {{"wall", 1.0}, {"steps", 10}, {"grains", 5}}, series,
+                            orch::now_seconds()));
+  }
+  // One job at a time: the failed one says which limit, the flagged one why.
+  json j = body(c.Get("/v1/jobs/c1-0-0"));
+  EXPECT_EQ(j["error"]["code"], "outside_validity");
+  EXPECT_EQ(j["validity"], json({{"ok", false}, {"flags", {{{"name", "overlap"}, {"reason", overlap_message}}}}}));
+  j = body(c.Get("/v1/jobs/c1-0-1"));
+  EXPECT_EQ(j["validity"]["ok"], false);
+  EXPECT_EQ(j["validity"]["flags"][0]["name"], "lateral_walls");
+  EXPECT_EQ(j["metrics"]["undefined"]["final_penetration"],
+            "the run stopped at t = 0.05 s once the bounce verdict was final");
+  j = body(c.Get("/v1/jobs/c1-0-2"));
+  EXPECT_EQ(j["validity"], json({{"ok", true}, {"flags", json::array()}}));
+
+  // The locations view: validity and the reasons of unknown metrics per row, flags in the CSV.
+  json locs = body(c.Get("/v1/campaigns/c1/cases/0/locations"))["locations"];
+  ASSERT_EQ(locs.size(), 3u);
+  EXPECT_EQ(locs[0]["validity"]["flags"][0]["name"], "overlap");
+  EXPECT_EQ(locs[1]["validity"]["flags"][0]["reason"], lateral_reason);
+  EXPECT_TRUE(locs[1]["final_penetration"].is_null());
+  EXPECT_EQ(locs[1]["undefined"]["final_penetration"],
+            "the run stopped at t = 0.05 s once the bounce verdict was final");
+  EXPECT_EQ(locs[2]["validity"]["ok"], true);
+  const std::string table = c.Get("/v1/campaigns/c1/cases/0/locations?format=csv")->body;
+  const std::string header = table.substr(0, table.find('\n'));
+  EXPECT_EQ(header.substr(header.size() - std::string(",error_code,validity_flags").size()), ",error_code,validity_flags");
+  const auto line = [&](int k) {
+    std::size_t a = 0;
+    for (int n = 0; n <= k; ++n) a = table.find('\n', a) + 1;
+    return table.substr(a, table.find('\n', a) - a);
+  };
+  EXPECT_EQ(line(0).substr(line(0).size() - std::string(",outside_validity,overlap").size()), ",outside_validity,overlap");
+  EXPECT_EQ(line(1).substr(line(1).size() - std::string(",lateral_walls").size()), ",lateral_walls");
+  EXPECT_EQ(line(2).back(), ',');  // no flag: an empty field
+
+  // The diagram: the counts by reason, the marker and its legend, the CSV columns.
+  const json d = body(c.Get("/v1/campaigns/c1/diagram"));
+  EXPECT_EQ(d["cases"][0]["outside_validity"],
+            json::parse(R"({"jobs": 2, "by_limit": {"overlap": 1, "lateral_walls": 1}})"));
+  EXPECT_EQ(d["outside_validity_cases"], json({0}));
+  const std::string svg = c.Get("/v1/campaigns/c1/diagram?format=svg")->body;
+  EXPECT_NE(svg.find("class=\"outside-validity\""), std::string::npos);
+  EXPECT_NE(svg.find(">outside validity</text>"), std::string::npos);
+  const std::string csv = c.Get("/v1/campaigns/c1/diagram?format=csv")->body;
+  EXPECT_NE(csv.find(",outside_validity,outside_validity_overlap,outside_validity_lateral_walls,"), std::string::npos);
+  EXPECT_NE(csv.find(",1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;  // failed, pending, the counts
+}

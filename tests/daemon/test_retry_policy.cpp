@@ -29,7 +29,8 @@ TEST(RetryPolicy, TheLastAttemptFailsForGoodAndSaysSo) {
 
 TEST(RetryPolicy, RefusedScenesAndUnstableRunsFailAtOnce) {
   const RetryPolicy p{5, 1.0, 60.0};
-  for (ErrorCode c : {ErrorCode::invalid_scene, ErrorCode::unstable, ErrorCode::invalid_message}) {
+  for (ErrorCode c : {ErrorCode::invalid_scene, ErrorCode::unstable, ErrorCode::outside_validity,
+                      ErrorCode::invalid_message}) {
     const auto d = p.after_failure(c, 1, "energy grew");
     EXPECT_FALSE(d.delay) << talus::protocol::name(c);
     EXPECT_EQ(d.message, "energy grew");  // no "gave up": there was nothing to retry

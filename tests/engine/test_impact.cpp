@@ -129,9 +129,36 @@ TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
   EXPECT_EQ(me.max_df_bott, mf.max_df_bott);
   EXPECT_LE(e.simulated, f.simulated);
   EXPECT_FALSE(f.early_stopped);
+  EXPECT_EQ(f.stop_rule, StopRule::none);
+  EXPECT_EQ(f.early_stop_rule, "");
+  ASSERT_TRUE(mf.final_penetration.has_value());
   if (GetParam().stops) {
     EXPECT_TRUE(e.early_stopped);
     EXPECT_LT(e.simulated, 0.5 * f.simulated);
+  }
+  // The run names the one rule that fired, and leaves unknown what it could not see.
+  if (!e.early_stopped) {
+    EXPECT_EQ(e.early_stop_rule, "");
+    return;
+  }
+  ASSERT_NE(e.stop_rule, StopRule::none);
+  const bool bounce = e.stop_rule == StopRule::bounce_final;
+  EXPECT_EQ(e.early_stop_rule.rfind(bounce ? "bounce final: " : "rest: ", 0), 0u) << e.early_stop_rule;
+  EXPECT_EQ(e.early_stop_rule.find(bounce ? "rest" : "bounce final"), std::string::npos) << e.early_stop_rule;
+  EXPECT_EQ(bounce, mf.bounced);  // the bounce rule fires on boulders that bounce
+  if (bounce) {
+    // Still in flight when it stopped: the penetration then is not the full run's final one.
+    EXPECT_NE(e.series.rows.back().z_boul, *mf.final_penetration);
+    EXPECT_FALSE(me.final_penetration.has_value());
+    ASSERT_EQ(me.undefined.count("final_penetration"), 1u);
+    EXPECT_NE(me.undefined.at("final_penetration").find("once the bounce verdict was final, before the "
+                                                         "boulder came to rest"),
+              std::string::npos);
+  } else {
+    // At rest: the penetration no longer changes (|V| < 1e-3 |V_0| for two windows).
+    ASSERT_TRUE(me.final_penetration.has_value());
+    EXPECT_NEAR(*me.final_penetration, *mf.final_penetration, 0.01 * full.medium.mean_radius);
+    EXPECT_TRUE(me.undefined.empty());
   }
 }
 

@@ -103,7 +103,9 @@ TEST(ImpactMetrics, HandMadeSeries) {
   EXPECT_DOUBLE_EQ(m.t_first_contact, 0.006);
   EXPECT_NEAR(m.impact_duration, 0.011, 1e-15);
   EXPECT_DOUBLE_EQ(m.max_penetration, 0.14);
-  EXPECT_NEAR(m.final_penetration, 0.14 - 0.02 * 46, 1e-15);
+  ASSERT_TRUE(m.final_penetration.has_value());
+  EXPECT_NEAR(*m.final_penetration, 0.14 - 0.02 * 46, 1e-15);
+  EXPECT_TRUE(m.undefined.empty());
   EXPECT_DOUBLE_EQ(m.rebound_velocity, 0.9);
   // Bottom: 20000 N at most; 1 % of it is 200 N, first exceeded at row 5 (11 ms): t_a = 5 ms.
   EXPECT_DOUBLE_EQ(m.max_df_bott, 20000);
@@ -111,8 +113,15 @@ TEST(ImpactMetrics, HandMadeSeries) {
   EXPECT_NEAR(m.wave_arrival, 0.005, 1e-15);
   EXPECT_NEAR(m.wave_speed, 200, 1e-9);
   // Lateral check: (L / H) t_a = 15 ms > T_imp = 11 ms with L = 3 m, 10 ms < 11 ms with 2 m.
+  // A failed check is the validity flag lateral_walls, its reason the same numbers.
   EXPECT_TRUE(m.lateral_ok);
-  EXPECT_FALSE(impact_metrics(hand_made(), hand_made_facts(2)).lateral_ok);
+  EXPECT_TRUE(m.validity.empty());
+  const ImpactMetrics close = impact_metrics(hand_made(), hand_made_facts(2));
+  EXPECT_FALSE(close.lateral_ok);
+  ASSERT_EQ(close.validity.size(), 1u);
+  EXPECT_EQ(close.validity[0].name, "lateral_walls");
+  EXPECT_NE(close.validity[0].reason.find("= 0.01 s <= T_imp = 0.011 s"), std::string::npos)
+      << close.validity[0].reason;
   // Impulse: the steps' forces sum to 47 500 N ms, the weight over 61 ms is 61 000 N ms:
   // -13.5 N s, against M_b dV = 100 (-2.085 + 2) = -8.5 N s: 5 N s off, over M_b |V_0|.
   EXPECT_NEAR(m.impulse_error, 5 / (100 * std::sqrt(4.25)), 1e-12);
@@ -208,6 +217,38 @@ TEST(ImpactEarlyStop, NoBounceIsFinalAfterTwoRestWindowsCarried) {
               ek = 1;
             }),
             -1);
+}
+
+// The run learns which rule fired, reports that rule's text alone, and after the bounce rule
+// (the boulder still in flight) leaves the final penetration unknown with the reason.
+TEST(ImpactEarlyStop, TheRuleThatFiredIsNamedAndWhatItHidesIsSaid) {
+  auto fired = [](double f, double v, double ek) {
+    EarlyStop stop({.window = 0.01, .dt = kDt, .v0 = 2, .ekb0 = 200, .weight = 1000});
+    EXPECT_EQ(stop.fired(), StopRule::none);
+    for (int k = 0; k < 50; ++k)
+      if (stop.observe(0.0, k * kDt, f, v, ek)) break;
+    return stop.fired();
+  };
+  EXPECT_EQ(fired(0, 3, 100), StopRule::bounce_final);   // clear of the medium, flying up
+  EXPECT_EQ(fired(1000, 1e-3, 1e-4), StopRule::rest);    // carried at rest
+  EXPECT_EQ(fired(400, 1e-3, 1e-4), StopRule::none);     // not carried: no rule
+  const std::string bounce = rule_text(StopRule::bounce_final), rest = rule_text(StopRule::rest);
+  EXPECT_EQ(bounce.rfind("bounce final: ", 0), 0u);
+  EXPECT_EQ(bounce.find("rested"), std::string::npos) << bounce;
+  EXPECT_EQ(rest.rfind("rest: ", 0), 0u);
+  EXPECT_NE(rest.find("1e-3 |V_0|"), std::string::npos) << rest;
+  EXPECT_EQ(rest.find("F_i <= 0"), std::string::npos) << rest;
+  EXPECT_EQ(std::string(rule_text(StopRule::none)), "");
+
+  ImpactMetrics m;
+  m.final_penetration = 0.3;
+  hide_unknowable(StopRule::rest, 0.5, m);  // at rest: the penetration is final
+  EXPECT_EQ(m.final_penetration, std::optional<double>(0.3));
+  EXPECT_TRUE(m.undefined.empty());
+  hide_unknowable(StopRule::bounce_final, 0.25, m);
+  EXPECT_FALSE(m.final_penetration.has_value());
+  EXPECT_EQ(m.undefined.at("final_penetration"),
+            "the run stopped at t = 0.25 s once the bounce verdict was final, before the boulder came to rest");
 }
 
 // A pulse down a straight chain: N equal grains (radius r, mass m) in a column on the bottom

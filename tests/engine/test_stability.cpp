@@ -105,3 +105,46 @@ TEST(Stability, EnergyGuardMessageNamesScaleAndContext) {
         << what;
   }
 }
+
+// The overlap guard at a sound step is the model's validity limit, not instability. A boulder of
+// R = 2 m (90 t) at 20 m/s lands on one grain of r = 0.1 m resting on the floor, both on the
+// axis (nothing pushes the grain aside). Flattening the grain to one radius on both contacts
+// stores at most 1/2 (k_wall + k_boulder) r^2 = 1/2 (E r + 2 E r R / (r + R)) r^2 = 2.9e5 J of
+// elastic energy (less with the plastic limit), against the boulder's 1.8e7 J: the overlap must
+// pass the smaller radius whatever the step. So it ends outside_validity at f = 0.2 and at half
+// that, within the critical step, and never as Unstable.
+TEST(Validity, OverlapBeyondTheRadiusAtASoundStepIsOutsideValidity) {
+  const double r = 0.1, R = 2.0, v = 20, E = 2e8;
+  const double stored = 0.5 * (E * r + 2 * E * r * R / (r + R)) * r * r;
+  const double kinetic = 0.5 * sphere_mass(R) * v * v;
+  ASSERT_LT(10 * stored, kinetic);  // the premise, from the numbers alone
+  for (double f : {0.2, 0.1}) {
+    World w = make_world(Material::impact(), 3, Vec3(0, 0, -9.81));
+    w.add_wall(Wall{Vec3::Zero(), Vec3::UnitZ(), 0, false, "bottom"});
+    w.add_grain(Vec3(0, 0, r), r);
+    const std::size_t b = w.add_boulder(Vec3(0, 0, 2 * r + R + 1e-3), R);
+    w.bodies().v[b] = Vec3(0, 0, -v);
+    w.set_time_step(f * w.critical_step().dt);
+    std::string what, limit;
+    bool unstable = false;
+    try {
+      w.run(20000);
+    } catch (const OutsideValidity& e) {
+      what = e.what();
+      limit = e.limit();
+    } catch (const Unstable& e) {
+      unstable = true;
+      what = e.what();
+    }
+    EXPECT_FALSE(unstable) << "f = " << f << ": " << what;
+    EXPECT_EQ(limit, "overlap") << what;
+    // The message names the limit (in the shared form), by how much and when.
+    EXPECT_EQ(common::exceeded_limit(what), std::optional<std::string>("overlap")) << what;
+    EXPECT_EQ(what.rfind("outside validity (overlap): at t = ", 0), 0u) << what;
+    EXPECT_NE(what.find("of the smaller radius, "), std::string::npos) << what;
+    EXPECT_NE(what.find(" % beyond the limit 1"), std::string::npos) << what;
+    // The boulder was still coming down: it had not spent its kinetic energy.
+    EXPECT_LT(w.bodies().v[b].z(), 0.0) << what;
+    std::printf("f = %g: '%s'\n", f, what.c_str());
+  }
+}

@@ -5,8 +5,13 @@
 //    medium for t_w, and F^ <= 0 <= alpha_cri W whatever alpha_cri;
 //  - no-bounce is final once the boulder has rested kRestWindows whole windows in a row, each
 //    with F_i > kRestLoad W: a resting boulder carried by the medium is not going to leave.
+// A run reports the rule that fired (rule_text) and, for the bounce rule, leaves undefined what
+// it cannot know: the final penetration of a boulder still in the air (hide_unknowable).
 #pragma once
 #include <cstdint>
+
+#include "scenes/impact_metrics.h"
+#include "scenes/stop_rule.h"
 
 namespace talus {
 
@@ -23,8 +28,10 @@ inline constexpr int kRestWindows = 2;
 // F_i ~ W, one that spent much of the window off the medium has less.
 inline constexpr double kRestLoad = 0.5;
 
-// The rules in words, as a run reports them (the numbers above, spelled out).
-extern const char* const kEarlyStopRule;
+// The metrics a run stopped by `rule` at time t cannot know, made undefined with the reason
+// (common/metrics.h): after bounce_final the boulder is still in flight, so its final
+// penetration is not known. Nothing for none and rest (the boulder is at rest).
+void hide_unknowable(StopRule rule, double t, ImpactMetrics& metrics);
 
 // What the rules are told about the run.
 struct EarlyStopSetup {
@@ -41,9 +48,11 @@ class EarlyStop {
   // Called after every step from t' on (t' included) with the step's time, F_boul and V_boul,
   // and the boulder's kinetic energy; true once the verdict is final.
   bool observe(double t_prime, double t, double f_boul, double v_boul, double ek);
+  // The rule that made observe() return true; none before.
+  StopRule fired() const { return fired_; }
 
  private:
-  bool close_window(double fi);
+  StopRule close_window(double fi);
 
   EarlyStopSetup setup_;
   double rest_speed_, rest_energy_, rest_load_;  // the thresholds in the run's units
@@ -51,6 +60,7 @@ class EarlyStop {
   std::uint64_t window_steps_ = 0;
   bool window_at_rest_ = true;  // every step of the open window so far at rest
   int rest_windows_ = 0;        // whole rest windows in a row, each carried by the medium
+  StopRule fired_ = StopRule::none;
 };
 
 }  // namespace talus

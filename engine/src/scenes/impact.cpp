@@ -109,7 +109,6 @@ ImpactResult describe_run(const ImpactSpec& spec, const Sample& sample, bool reu
   res.grains = w.grain_count();
   res.length = sample.medium.length;
   res.width = sample.medium.dimension == 2 ? 0.0 : sample.medium.width;
-  res.early_stop_rule = spec.early_stop ? kEarlyStopRule : "";
   return res;
 }
 
@@ -172,6 +171,7 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
         stop->observe(recorder.t_prime(), s.t, s.f_boul, s.v_boul,
                       kinetic_energy(w.bodies(), boulder.body))) {
       res.early_stopped = true;
+      res.stop_rule = stop->fired();
       break;
     }
     ticker.tick(w);
@@ -179,6 +179,8 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
 
   Recording recording = recorder.finish(w);
   res.metrics = impact_metrics(recording, facts);
+  res.early_stop_rule = rule_text(res.stop_rule);
+  hide_unknowable(res.stop_rule, w.time(), res.metrics);
   res.series.rows = std::move(recording.rows);
   res.simulated = w.time();
   res.steps = w.steps();

@@ -11,8 +11,9 @@
 
 #include "common/series.h"
 #include "material.h"
-#include "scenes/impact_metrics.h"
 #include "scenes/deposition.h"
+#include "scenes/impact_metrics.h"
+#include "scenes/stop_rule.h"
 #include "vec.h"
 
 namespace talus {
@@ -67,7 +68,8 @@ struct ImpactResult {
   double length = 0, width = 0;             // the box used (auto domain may cut it)
   bool early_stopped = false, auto_domain = false;
   int domain_attempts = 0;                  // auto domain: boxes tried (the last one is this run)
-  std::string early_stop_rule;
+  StopRule stop_rule = StopRule::none;      // the early-stop rule that ended the run
+  std::string early_stop_rule;              // its text (stop_rule.h rule_text), "" for none
   Sample sample_info;                       // porosity, H, ... (positions dropped)
   bool sample_reused = false;
 };

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "common/bouncing.h"
 
@@ -51,6 +52,22 @@ void bottom_wave(const Rows& rows, double t_first, const ImpactFacts& f, ImpactM
   if (mt.wave_arrival > 0) mt.wave_speed = H / mt.wave_arrival;
   mt.lateral_ok = mt.wave_arrival > 0 && mt.impact_duration > 0 &&
                   (f.lateral / H) * mt.wave_arrival > mt.impact_duration;
+}
+
+// Why the lateral check failed, with its numbers: the lateral_walls flag's reason.
+std::string lateral_reason(const ImpactMetrics& mt, const ImpactFacts& f) {
+  std::ostringstream why;
+  if (!(mt.wave_arrival > 0))
+    why << "no wave arrival at the bottom was measured: the lateral check (L / H) t_a > T_imp "
+           "cannot pass";
+  else if (!(mt.impact_duration > 0))
+    why << "F_boul never returned to zero after its peak (no T_imp): the lateral check "
+           "(L / H) t_a > T_imp cannot pass";
+  else
+    why << "(L / H) t_a = (" << f.lateral << " m / " << f.height << " m) x " << mt.wave_arrival
+        << " s = " << f.lateral / f.height * mt.wave_arrival << " s <= T_imp = " << mt.impact_duration
+        << " s: the wave reflected by the side walls returns during the impact";
+  return why.str();
 }
 
 // The series' impulse, each row's mean force times its steps, against M_b dV: V after the last
@@ -114,6 +131,7 @@ ImpactMetrics impact_metrics(const Recording& rec, const ImpactFacts& f) {
   peak_force(rec.rows, rec.t_first, mt);
   penetration_and_rebound(rec.steps, rec.t_first, mt);
   bottom_wave(rec.rows, rec.t_first, f, mt);
+  if (!mt.lateral_ok) mt.validity.push_back({common::kLateralWalls, lateral_reason(mt, f)});
   mt.impulse_error = impulse_error(rec, f);
   mt.window_forces = window_averages(rec.steps, rec.t_prime, f.window, rec.dt);
   mt.bounced = common::local_bounce(rec.t_prime, mt.window_forces, f.weight, f.alpha_cri);

@@ -10,14 +10,20 @@
 //  t_a, wave speed         first row with dF_bott above kWaveArrivalFraction of its max, less
 //                          t_first; H / t_a
 //  lateral check           (L / H) t_a > T_imp: the wave reflected by a side wall comes back
-//                          after the impact (L: the box side, the smaller one in 3D)
+//                          after the impact (L: the box side, the smaller one in 3D); when it
+//                          fails, the validity flag lateral_walls with the numbers
+//                          (common/validity.h)
 //  impulse error           |sum_rows (F_boul - W) n_row dt - M_b (V_end - V_0)| / (M_b |V_0|)
 //  window averages F_i     F_boul over whole windows t_w from t' (window_averages)
 //  restitution             at the step of largest V_boul from t': -V_z / V_0z, V_x / V_0x,
 //                          |V| / |V_0|, E_kb / E_kb0
 #pragma once
+#include <map>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "common/validity.h"
 #include "scenes/series_recorder.h"
 #include "vec.h"
 
@@ -27,10 +33,14 @@ struct ImpactMetrics {
   double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
   double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
   double rebound_velocity = 0;              // max V_boul after the first impact [m/s]
-  double max_penetration = 0, final_penetration = 0;
+  double max_penetration = 0;
+  std::optional<double> final_penetration = 0.0;  // empty when the run could not know it
+  // Metrics the run could not know (common/metrics.h), by name, with the reason.
+  std::map<std::string, std::string> undefined;
   double max_df_bott = 0, amplification = 0;
   double wave_arrival = -1, wave_speed = -1;
   bool lateral_ok = false;                  // (L / H) t_a > T_imp
+  std::vector<common::ValidityFlag> validity;  // the model's limits the run broke (lateral_walls)
   double energy_drift = 0;                  // max |E_t - E_t0| / E_kb0 over the run
   double impulse_error = 0;                 // |int (F_boul - W) dt - M_b dV| / (M_b |V_0|)
   // Bouncing inputs (MODEL.md 5.3): t' and the window averages F_i of the scene's window.
