@@ -20,12 +20,16 @@
 #include "common/schemas.h"
 #include "common/scene_rules.h"
 #include "common/series.h"
+#include "cli_helpers.h"
 #include "result_json.h"
 #include "scene.h"
 
 using nlohmann::json;
 using namespace talus;
 using namespace talus::app;
+using talus::test::read_json;
+using talus::test::read_text;
+using talus::test::run_engine;
 using namespace talus::common;
 namespace fs = std::filesystem;
 
@@ -33,14 +37,7 @@ namespace {
 
 const fs::path kSchemas = TALUS_SCHEMA_DIR;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
-json read_json(const fs::path& p) { return json::parse(read_text(p)); }
 
 std::vector<fs::path> examples() {
   std::vector<fs::path> v;
@@ -104,21 +101,6 @@ void expect_same(const ImpactSpec& a, const ImpactSpec& b) {
   EXPECT_EQ(a.threads, b.threads);
 }
 
-// Runs talus-engine with arguments; its exit status.
-int engine(const std::vector<std::string>& args, const std::string& log) {
-  std::string cmd = std::string("'") + TALUS_ENGINE + "'";
-  for (const std::string& a : args) cmd += " '" + a + "'";
-  cmd += " > '" + log + "' 2>&1";
-  const int s = std::system(cmd.c_str());
-  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-}
-
-std::string fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("talus-examples-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
 
 }  // namespace
 
@@ -332,10 +314,10 @@ TEST(ResultJson, MatchesTheResultSchema) {
 }
 
 TEST(RunCommand, SmallExamplesRun) {
-  const std::string cache = fresh_dir("cache");
+  const std::string cache = talus::test::fresh_dir("talus-examples", "cache");
   {
-    const std::string out = fresh_dir("impact");
-    ASSERT_EQ(engine({"run", (kSchemas / "examples" / "impact.json").string(), "--out", out, "--cache", cache,
+    const std::string out = talus::test::fresh_dir("talus-examples", "impact");
+    ASSERT_EQ(run_engine({"run", (kSchemas / "examples" / "impact.json").string(), "--out", out, "--cache", cache,
                       "--duration", "0.1", "--threads", "1"},
                      out + "/log"),
               0)
@@ -349,8 +331,8 @@ TEST(RunCommand, SmallExamplesRun) {
     EXPECT_GT(std::count(csv.begin(), csv.end(), '\n'), 10);
   }
   {
-    const std::string out = fresh_dir("deposition");
-    ASSERT_EQ(engine({"run", (kSchemas / "examples" / "deposition.json").string(), "--out", out, "--cache",
+    const std::string out = talus::test::fresh_dir("talus-examples", "deposition");
+    ASSERT_EQ(run_engine({"run", (kSchemas / "examples" / "deposition.json").string(), "--out", out, "--cache",
                       cache, "--threads", "1"},
                      out + "/log"),
               0)
@@ -361,8 +343,8 @@ TEST(RunCommand, SmallExamplesRun) {
     EXPECT_NEAR(s["sample"]["height"].get<double>(), 1.6, 0.2);
   }
   {
-    const std::string out = fresh_dir("collision");
-    ASSERT_EQ(engine({"run", (kSchemas / "examples" / "collision.json").string(), "--out", out}, out + "/log"), 0)
+    const std::string out = talus::test::fresh_dir("talus-examples", "collision");
+    ASSERT_EQ(run_engine({"run", (kSchemas / "examples" / "collision.json").string(), "--out", out}, out + "/log"), 0)
         << read_text(out + "/log");
     const json c = read_json(out + "/collision.json");
     EXPECT_GT(c["metrics"]["measured"].get<double>(), 0);
@@ -372,13 +354,13 @@ TEST(RunCommand, SmallExamplesRun) {
 }
 
 TEST(RunCommand, InvalidSceneExitsTwoListingEveryViolation) {
-  const std::string dir = fresh_dir("invalid");
+  const std::string dir = talus::test::fresh_dir("talus-examples", "invalid");
   std::ofstream(dir + "/bad.json") << R"({"medium": {"mean_radius": -1, "length": 0}, "run": {"threads": -2}})";
-  ASSERT_EQ(engine({"run", dir + "/bad.json", "--out", dir}, dir + "/log"), 2);
+  ASSERT_EQ(run_engine({"run", dir + "/bad.json", "--out", dir}, dir + "/log"), 2);
   const std::string log = read_text(dir + "/log");
   for (const char* p : {"/medium/mean_radius", "/medium/length", "/run/threads"})
     EXPECT_NE(log.find(p), std::string::npos) << p << " in:\n" << log;
   std::ofstream(dir + "/notjson.json") << "{ nope";
-  EXPECT_EQ(engine({"run", dir + "/notjson.json", "--out", dir}, dir + "/log"), 2);
-  EXPECT_EQ(engine({"run", dir + "/missing.json", "--out", dir}, dir + "/log"), 2);
+  EXPECT_EQ(run_engine({"run", dir + "/notjson.json", "--out", dir}, dir + "/log"), 2);
+  EXPECT_EQ(run_engine({"run", dir + "/missing.json", "--out", dir}, dir + "/log"), 2);
 }

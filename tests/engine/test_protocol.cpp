@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_helpers.h"
 #include "common/schemas.h"
 #include "common/series.h"
 
@@ -22,15 +23,10 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// A fresh, empty directory under the test temp dir.
+// A fresh, empty directory named by the running test.
 std::string fresh_dir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
-                                    ("talus-" + std::string(info->name()) + "-" + name + "-" +
-                                     std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
+  return talus::test::fresh_dir("talus-" + std::string(info->name()), name);
 }
 
 // talus-engine worker as a child process with its stdin and stdout on pipes (stderr inherited:

@@ -18,11 +18,15 @@
 #include "common/metrics.h"
 #include "common/schemas.h"
 #include "common/series.h"
+#include "cli_helpers.h"
 #include "result_json.h"
 
 using nlohmann::json;
 using namespace talus;
 using namespace talus::app;
+using talus::test::read_json;
+using talus::test::read_text;
+using talus::test::run_engine;
 using namespace talus::common;
 namespace fs = std::filesystem;
 
@@ -30,28 +34,7 @@ namespace {
 
 const fs::path kSchemas = TALUS_SCHEMA_DIR;
 
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
-// Runs talus-engine with arguments, output to `log`; its exit status.
-int engine(const std::vector<std::string>& args, const std::string& log) {
-  std::string cmd = std::string("'") + TALUS_ENGINE + "'";
-  for (const std::string& a : args) cmd += " '" + a + "'";
-  cmd += " > '" + log + "' 2>&1";
-  const int s = std::system(cmd.c_str());
-  return WIFEXITED(s) ? WEXITSTATUS(s) : -1;
-}
-
-std::string fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("talus-validity-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
 
 }  // namespace
 
@@ -86,14 +69,14 @@ TEST(ResultJson, UnknownMetricsAndValidityFlags) {
 // grain radii, to stop 724 kg; the step stays 0.2 of the critical one. The run ends
 // outside_validity (exit status 4), not unstable, and says which limit, by how much, when.
 TEST(RunCommand, SoftContactsEndOutsideValidity) {
-  const std::string out = fresh_dir("soft");
+  const std::string out = talus::test::fresh_dir("talus-validity", "soft");
   json scene = json::parse(read_text(kSchemas / "examples" / "impact.json"));
   scene["contact"]["normal_modulus"] = 1e6;
   {
     std::ofstream f(out + "/soft.json");
     f << scene.dump();
   }
-  const int status = engine({"run", out + "/soft.json", "--out", out, "--cache", out + "/cache", "--threads", "1"},
+  const int status = run_engine({"run", out + "/soft.json", "--out", out, "--cache", out + "/cache", "--threads", "1"},
                             out + "/log");
   const std::string log = read_text(out + "/log");
   EXPECT_EQ(status, 4) << log;

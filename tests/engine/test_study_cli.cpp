@@ -10,17 +10,17 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_helpers.h"
+
 namespace fs = std::filesystem;
 
 TEST(StudyCli, SmallExampleWritesOneRowPerVariant) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-study-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = talus::test::fresh_dir("talus-study", "small");
   const std::string study = std::string(TALUS_SCHEMA_DIR) + "/examples/studies/study-2d-small.json";
-  const std::string cmd = std::string("'") + TALUS_ENGINE + "' study '" + study + "' --out '" + (dir / "out").string() +
-                          "' --cache '" + (dir / "cache").string() + "' > '" + (dir / "log").string() + "' 2>&1";
-  const int s = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(s) && WEXITSTATUS(s) == 0) << cmd;
+  ASSERT_EQ(talus::test::run_engine({"study", study, "--out", (dir / "out").string(), "--cache", (dir / "cache").string()},
+                                    (dir / "log").string()),
+            0)
+      << talus::test::read_text(dir / "log");
   std::ifstream csv(dir / "out" / "variants.csv");
   std::string line;
   int rows = -1;  // the header
