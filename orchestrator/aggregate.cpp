@@ -25,7 +25,9 @@ using common::metric_value;
 // The verdict of a case from its done locations, and whether the pending ones could change it.
 void decide(CaseResult& r, double p_cri) {
   const std::int64_t done = r.counts.done;
-  r.complete = done == r.locations;
+  // Complete: every location has its final state (done, failed or cancelled); nothing more
+  // will come, so a finished campaign with failed runs is not shown as still running.
+  r.complete = r.counts.done + r.counts.failed + r.counts.cancelled == r.locations;
   if (done == 0) {
     r.fraction = kNaN;
     return;

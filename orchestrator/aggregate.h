@@ -38,7 +38,7 @@ struct CaseResult {
   int bounced = 0;                  // done locations that bounce
   double fraction = 0;              // bounced / done (NaN when none done)
   std::optional<bool> bounce;       // verdict from the done locations (empty when none)
-  bool complete = false;            // every location done
+  bool complete = false;            // no location pending (each done, failed or cancelled)
   bool decided = false;             // the verdict can no longer change, whatever the rest gives
   ValidityCount outside_validity;   // its jobs outside the model's validity, by limit
 };

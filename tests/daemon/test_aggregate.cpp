@@ -226,8 +226,8 @@ TEST(Validity, DiagramCountsMarksAndColumns) {
             "case,radius_rm,thickness_rm,locations,n,bounced,fraction,verdict,complete,decided,failed,pending,"
             "outside_validity,outside_validity_overlap,outside_validity_lateral_walls,alpha_cri,p_cri");
   EXPECT_NE(csv.find("\n0,1,10,3,3,3,1,bounce,true,true,0,0,0,0,0,0.2,0.6\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n1,2,10,3,2,1,0.5,no_bounce,false,true,1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n2,3,10,3,2,1,0.5,no_bounce,false,true,1,0,1,0,1,0.2,0.6\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,2,10,3,2,1,0.5,no_bounce,true,true,1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n2,3,10,3,2,1,0.5,no_bounce,true,true,1,0,1,0,1,0.2,0.6\n"), std::string::npos) << csv;
 
   const std::string svg = talus::api::diagram_svg(d, "c1", "validity");
   // One marker per case outside validity, and one in the legend.

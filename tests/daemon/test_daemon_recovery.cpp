@@ -113,7 +113,7 @@ TEST(Daemon, UnstableRunsFailAtOnceWithTheirReason) {
   EXPECT_EQ(diag["cases"][0]["failed"], 2);
   EXPECT_TRUE(diag["cases"][0]["verdict"].is_null());
   EXPECT_EQ(diag["cases"][0]["outside_validity"]["jobs"], 0);  // a blow-up is no validity limit
-  EXPECT_EQ(diag["complete"], false);
+  EXPECT_EQ(diag["complete"], true);  // nothing pending: failed, not still running
   const json loc = d.get("/v1/campaigns/" + id + "/cases/0/locations").doc();
   EXPECT_EQ(loc["locations"][0]["error"]["code"], "unstable");
 }
