@@ -312,7 +312,9 @@ void World::raise_guard() const {
       ++i;
     msg << bad_bodies_ << " bodies with non-finite or runaway velocity (> " << settings_.max_speed
         << " m/s)";
-    if (i < bodies_.size()) msg << ", first body " << i << " |v| = " << bodies_.v[i].norm() << " m/s";
+    if (i < bodies_.size())
+      msg << ", first body " << i << " |v| = " << bodies_.v[i].norm() << " m/s, |omega| = " << bodies_.w[i].norm()
+          << " rad/s";
     msg << "; the time step is probably too large for the stiffnesses";
     throw Unstable(msg.str());
   }
