@@ -3,13 +3,15 @@
 #include <string>
 #include <vector>
 
+#include "defaults.h"
+
 namespace talus {
 
 struct BenchOptions {
   std::vector<int> threads{1, 2};
   unsigned steps = 2000;
   double length = 20, height = 3;
-  std::string cache = "var/cache";
+  std::string cache = app::kDefaultCacheDir;
   std::string export_dir;  // write the scene for the peers and stop
   double duration = 0.2;   // bench impact: simulated time
 };

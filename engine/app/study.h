@@ -8,12 +8,14 @@
 #pragma once
 #include <string>
 
+#include "defaults.h"
+
 namespace talus::app {
 
 struct StudyOptions {
   std::string study;                 // path of the study file
   std::string out = "study";         // output directory (created)
-  std::string cache = "var/cache";   // sample cache directory
+  std::string cache = kDefaultCacheDir;   // sample cache directory
   int threads = 0;                   // > 0: overrides the scenes' run.threads
 };
 

@@ -11,10 +11,12 @@
 #pragma once
 #include <string>
 
+#include "defaults.h"
+
 namespace talus::app {
 
 struct WorkerOptions {
-  std::string cache = "var/cache";  // sample cache directory ("" : memory only)
+  std::string cache = kDefaultCacheDir;  // sample cache directory ("" : memory only)
   int threads = 0;                   // > 0: overrides the scenes' run.threads
 };
 

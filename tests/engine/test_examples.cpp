@@ -37,8 +37,6 @@ namespace {
 
 const fs::path kSchemas = TALUS_SCHEMA_DIR;
 
-
-
 std::vector<fs::path> examples() {
   std::vector<fs::path> v;
   for (const auto& e : fs::directory_iterator(kSchemas / "examples"))
@@ -100,7 +98,6 @@ void expect_same(const ImpactSpec& a, const ImpactSpec& b) {
   EXPECT_EQ(a.energy_tolerance, b.energy_tolerance);
   EXPECT_EQ(a.threads, b.threads);
 }
-
 
 }  // namespace
 

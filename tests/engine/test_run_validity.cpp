@@ -34,8 +34,6 @@ namespace {
 
 const fs::path kSchemas = TALUS_SCHEMA_DIR;
 
-
-
 }  // namespace
 
 // What a run could not know is null with its reason, and a broken validity limit is a named
