@@ -28,6 +28,7 @@ add_library(talus_common STATIC
   metrics.cpp
   numbers.cpp
   protocol.cpp
+  scene_hash.cpp
   scene_rules.cpp
   schemas.cpp
   series.cpp

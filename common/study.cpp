@@ -3,6 +3,7 @@
 #include <set>
 
 #include "common/hash.h"
+#include "common/scene_hash.h"
 #include "common/scene_rules.h"
 #include "common/schemas.h"
 #include "common/study_knobs.h"
@@ -105,7 +106,7 @@ void add_scenes(StudyPlan& plan, StudyVariant& v) {
   v.locations = variant_locations(base, v.settings);
   for (const StudyLocation& l : v.locations) {
     json scene = variant_scene(base, v.settings, l);
-    const std::string h = hash_text(scene.dump());
+    const std::string h = scene_hash(scene);
     if (plan.scenes.emplace(h, std::move(scene)).second) plan.runs.push_back(h);
     v.scenes.push_back(h);
   }
@@ -219,7 +220,7 @@ void idle_axes(const StudyPlan& p, std::vector<Violation>& out) {
       settings[knob] = value;
       const auto locations = variant_locations(base, settings);
       std::vector<std::string> scenes;
-      for (const StudyLocation& l : locations) scenes.push_back(hash_text(variant_scene(base, settings, l).dump()));
+      for (const StudyLocation& l : locations) scenes.push_back(scene_hash(variant_scene(base, settings, l)));
       if (scenes != ref.scenes) changes = true;
     }
     if (!changes)

@@ -2,7 +2,7 @@
 // (the JSON Schema, then the semantic checks, each violation with its JSON pointer) and expansion
 // into variants: the reference, then each axis value (one_at_a_time) or each combination (grid),
 // every variant a list of impact scenes, one per location. Scenes are named by their content hash
-// (hash_text of the scene's dump): variants with identical scenes share them, and each distinct
+// (common/scene_hash.h): variants with identical scenes share them, and each distinct
 // scene is run once. Shared by `talus-engine study` and talusd; engine-free.
 #pragma once
 #include <map>

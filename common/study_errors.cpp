@@ -53,6 +53,22 @@ Cost cost_of(const Runs& r) {
   return c;
 }
 
+Drift drift_of(const Runs& r) {
+  Drift d;
+  double sum = 0;
+  int n = 0;
+  for (const RunOutcome* o : r.outcomes) {
+    if (!o || !o->ok) continue;
+    const auto v = metric_value(o->metrics, "energy_drift");
+    if (!v) continue;
+    sum += *v;
+    ++n;
+    d.worst = std::max(d.worst.value_or(*v), *v);
+  }
+  if (n > 0) d.mean = sum / n;
+  return d;
+}
+
 // Pairs (variant location, reference location) at the same place.
 std::vector<std::pair<std::size_t, std::size_t>> matches(const Runs& v, const Runs& ref) {
   std::vector<std::pair<std::size_t, std::size_t>> out;
@@ -193,6 +209,7 @@ VariantComparison compare_variant(const StudyPlan& plan, const StudyVariant& var
       c.failed_location = v.locations[i].index;
     }
   }
+  c.drift = drift_of(v);
   if (c.status != "done") return c;
   const bool ref_done = std::all_of(ref.outcomes.begin(), ref.outcomes.end(),
                                     [](const RunOutcome* o) { return o && o->ok; });

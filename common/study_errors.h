@@ -62,11 +62,19 @@ struct VerdictAgreement {
   std::string reason;
 };
 
+// The energy drift of a variant's done runs (metric energy_drift: |energy balance error| as a fraction
+// of the boulder's initial kinetic energy, MODEL.md 3): a quality of the run itself, not an error
+// against the reference. Null where no run defines it.
+struct Drift {
+  std::optional<double> mean, worst;
+};
+
 struct VariantComparison {
   std::string status;          // "done", "failed" (a location failed), "pending" (not all run)
   std::string code, message;   // the first failure
   int failed_location = -1;    // its index in the base's list
   Cost cost;
+  Drift drift;
   std::vector<MetricError> errors;  // compared_metrics() order; empty unless done
   VerdictAgreement verdicts;
 };

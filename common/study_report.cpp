@@ -24,7 +24,11 @@ json cost_json(const Cost& c) {
 }
 
 json comparison_json(const VariantComparison& c) {
-  json j = {{"status", c.status}, {"cost", cost_json(c.cost)}, {"failure", nullptr}, {"errors", nullptr}};
+  json j = {{"status", c.status},
+            {"cost", cost_json(c.cost)},
+            {"energy_drift", {{"mean", optional_json(c.drift.mean)}, {"worst", optional_json(c.drift.worst)}}},
+            {"failure", nullptr},
+            {"errors", nullptr}};
   if (c.status == "failed")
     j["failure"] = {{"code", c.code}, {"message", c.message}, {"location", c.failed_location}};
   if (!c.errors.empty()) {
@@ -136,6 +140,8 @@ json study_report(const StudyPlan& p, const Outcomes& outcomes) {
 std::string study_csv(const json& report) {
   std::vector<std::string> head = {"id", "axis", "value", "status", "locations", "same_as_reference"};
   for (const char* c : kCostFields) head.push_back(c);
+  head.push_back("energy_drift_mean");
+  head.push_back("energy_drift_worst");
   for (const std::string& m : compared_metrics())
     for (const char* s : {"_mean", "_worst", "_of_mean"}) head.push_back(m + s);
   for (const char* c : {"local_agreement", "case_agreement", "case_agrees_at_alpha_cri", "pareto", "error_code",
@@ -146,6 +152,8 @@ std::string study_csv(const json& report) {
     std::vector<std::string> row = {csv_field(v["id"]), v["axis"], csv_field(v["value_text"]), v["status"],
                                     std::to_string(v["locations"].get<int>()), csv_json(v["same_as_reference"])};
     for (const char* c : kCostFields) row.push_back(csv_json(v["cost"][c]));
+    row.push_back(csv_json(v["energy_drift"]["mean"]));
+    row.push_back(csv_json(v["energy_drift"]["worst"]));
     for (const std::string& m : compared_metrics())
       for (const char* s : {"mean", "worst", "of_mean"})
         row.push_back(v["errors"].is_object() ? csv_json(v["errors"][m][s]) : "");

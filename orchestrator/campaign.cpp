@@ -44,8 +44,6 @@ Plan expand(const json& spec) {
   }
   // A sample is determined by the dimension, the medium (box, law, seed) and the thickness;
   // deposition options are the engine's defaults for every campaign.
-  json medium = m;
-  if (p.dimension == 2) medium.erase("width");
   int index = 0;
   for (const json& rb : n["grid"]["boulder_radius_rm"])
     for (const json& h : n["grid"]["thickness_rm"]) {
@@ -53,8 +51,7 @@ Plan expand(const json& spec) {
       c.index = index++;
       c.radius_rm = rb.get<double>();
       c.thickness_rm = h.get<double>();
-      const json key = {{"dimension", p.dimension}, {"medium", medium}, {"thickness_rm", c.thickness_rm}};
-      c.sample = "s" + hash_text(key.dump());
+      c.sample = sample_key(p.dimension, m, c.thickness_rm);
       p.cases.push_back(std::move(c));
     }
   return p;
@@ -129,6 +126,13 @@ Plan plan_campaign(const json& spec, const Limits& limits) {
   std::vector<Violation> v = campaign_violations(spec, limits);
   if (!v.empty()) throw InvalidCampaign(std::move(v));
   return expand(spec);
+}
+
+std::string sample_key(int dimension, const json& medium, double thickness_rm) {
+  json m = medium;
+  m.erase("thickness_rm");
+  if (dimension == 2) m.erase("width");
+  return "s" + hash_text(json{{"dimension", dimension}, {"medium", m}, {"thickness_rm", thickness_rm}}.dump());
 }
 
 json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {

@@ -56,4 +56,9 @@ Plan plan_campaign(const json& spec, const Limits& limits);
 // The impact scene of one job (schemas/scene.schema.json).
 json job_scene(const Plan& plan, const CaseSpec& c, const LocationSpec& l);
 
+// The key of the sample a scene runs on: "s" + the hash of its dimension, medium (box, law, seed;
+// its thickness_rm, and its width in 2D, left out) and thickness. Jobs on one key share a sample,
+// which the workers keep between jobs.
+std::string sample_key(int dimension, const json& medium, double thickness_rm);
+
 }  // namespace talus::orch

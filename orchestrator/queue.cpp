@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <limits>
+#include <map>
 
 #include "common/protocol.h"
+#include "common/scene_hash.h"
 #include "compression.h"
 #include "database.h"
 
@@ -78,8 +80,8 @@ void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t se
       .run();
   auto ins_case = db.prepare("INSERT INTO cases(campaign, idx, radius_rm, thickness_rm, sample) VALUES (?,?,?,?,?)");
   auto ins_job = db.prepare(
-      "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, state, "
-      "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+      "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, scene_hash, state, "
+      "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
   auto ins_sample = db.prepare(
       "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING");
   for (const CaseSpec& c : plan.cases) {
@@ -89,12 +91,76 @@ void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t se
     ins_sample.reset();
     for (const LocationSpec& l : plan.locations) {
       const std::string job = id + "-" + std::to_string(c.index) + "-" + std::to_string(l.index);
-      ins_job.bind_all(job, id, seq, c.index, l.index, l.x, l.y, c.sample, job_scene(plan, c, l).dump(),
+      const json scene = job_scene(plan, c, l);
+      ins_job.bind_all(job, id, seq, c.index, l.index, l.x, l.y, c.sample, scene.dump(), common::scene_hash(scene),
                        name(JobState::queued), now)
           .run();
       ins_job.reset();
     }
   }
+}
+
+// The live (not cancelled) row of that kind and content hash, if any.
+std::string live_with_hash(sql::Connection& db, const char* kind, const std::string& hash) {
+  auto q = db.prepare("SELECT id FROM campaigns WHERE hash = ? AND kind = ? AND cancelled = 0");
+  q.bind_all(hash, kind);
+  return q.step() ? q.text(0) : std::string();
+}
+
+// A done job of any campaign or study whose scene has this content hash (the earliest), or "".
+std::string done_job_with_scene(sql::Connection& db, const std::string& scene_hash) {
+  auto q = db.prepare("SELECT id FROM jobs WHERE scene_hash = ? AND state = ? ORDER BY finished_at, id LIMIT 1");
+  q.bind_all(scene_hash, name(JobState::done));
+  return q.step() ? q.text(0) : std::string();
+}
+
+// The study's row, its runs, and a queued job for each run no stored done job answers. A run's
+// job is <study>-<run>-<location>: run the index in plan.runs (its case_idx), location the index
+// of its impact location in the base's list. Returns how many runs were
+// answered by stored jobs.
+std::int64_t insert_study(sql::Connection& db, const std::string& id, std::int64_t seq, const std::string& verbatim,
+                          const common::StudyPlan& plan, double now) {
+  db.prepare("INSERT INTO campaigns(seq, id, name, hash, cancelled, created, updated, spec, normalized, "
+             "n_cases, n_locations, kind) VALUES (?,?,?,?,0,?,?,?,?,?,?,?)")
+      .bind_all(seq, id, plan.normalized.value("name", std::string()), plan.hash, now, now, verbatim,
+                plan.normalized.dump(), plan.variants.size(), plan.runs.size(), kKindStudy)
+      .run();
+  std::map<std::string, int> location_of;
+  for (const common::StudyVariant& v : plan.variants)
+    for (std::size_t i = 0; i < v.scenes.size(); ++i) location_of.emplace(v.scenes[i], v.locations[i].index);
+  auto ins_run = db.prepare("INSERT INTO study_runs(study, scene_hash, job) VALUES (?,?,?)");
+  auto ins_job = db.prepare(
+      "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, scene_hash, state, "
+      "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+  auto ins_sample = db.prepare(
+      "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING");
+  std::int64_t reused = 0;
+  for (std::size_t k = 0; k < plan.runs.size(); ++k) {
+    const std::string& hash = plan.runs[k];
+    std::string job = done_job_with_scene(db, hash);
+    if (!job.empty()) {
+      ++reused;
+    } else {
+      const json& scene = plan.scenes.at(hash);
+      const int dimension = scene.at("dimension").get<int>();
+      const json& medium = scene.at("medium");
+      const double thickness = medium.at("thickness_rm").get<double>();
+      const std::string sample = sample_key(dimension, medium, thickness);
+      json sample_medium = medium;
+      sample_medium.erase("thickness_rm");
+      ins_sample.bind_all(sample, dimension, thickness, sample_medium.dump()).run();
+      ins_sample.reset();
+      const json& boulder = scene.at("boulder");
+      job = id + "-" + std::to_string(k) + "-" + std::to_string(location_of.at(hash));
+      ins_job.bind_all(job, id, seq, int(k), location_of.at(hash), boulder.value("x", 0.0), boulder.value("y", 0.0),
+                       sample, scene.dump(), hash, name(JobState::queued), now)
+          .run();
+      ins_job.reset();
+    }
+    ins_run.bind_all(id, hash, job).run();
+    ins_run.reset();
+  }
+  return reused;
 }
 
 }  // namespace
@@ -103,16 +169,27 @@ Submitted Queue::submit(const std::string& verbatim, const Plan& plan) {
   auto db = db_.write();
   sql::Transaction t(*db);
   Submitted out;
-  {
-    auto q = db->prepare("SELECT id FROM campaigns WHERE hash = ? AND cancelled = 0");
-    q.bind_all(plan.hash);
-    if (q.step()) out.id = q.text(0);
-  }
+  out.id = live_with_hash(*db, kKindCampaign, plan.hash);
   if (out.id.empty()) {
     const std::int64_t seq = next_campaign_seq(*db);
     out.id = "c" + std::to_string(seq);
     out.created = true;
     insert_campaign(*db, out.id, seq, verbatim, plan, now_seconds());
+  }
+  t.commit();
+  return out;
+}
+
+Submitted Queue::submit_study(const std::string& verbatim, const common::StudyPlan& plan) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  Submitted out;
+  out.id = live_with_hash(*db, kKindStudy, plan.hash);
+  if (out.id.empty()) {
+    const std::int64_t seq = next_campaign_seq(*db);
+    out.id = "st" + std::to_string(seq);
+    out.created = true;
+    out.reused = insert_study(*db, out.id, seq, verbatim, plan, now_seconds());
   }
   t.commit();
   return out;

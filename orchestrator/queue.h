@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "campaign.h"
+#include "common/study.h"
 #include "records.h"
 
 namespace talus::orch {
@@ -40,6 +41,10 @@ class Queue {
   // Inserts the campaign, its cases and jobs (queued), or returns the live (not cancelled)
   // campaign with the same content hash.
   Submitted submit(const std::string& verbatim, const Plan& plan);
+  // Inserts the study (a campaigns row of kind study) and one run per distinct scene: the done
+  // job of any campaign or study with the same scene content hash when the store has one (no run
+  // of its own), else a queued job of the study. Or returns the live study with the same hash.
+  Submitted submit_study(const std::string& verbatim, const common::StudyPlan& plan);
   // queued, running --cancel--> cancelled: marks the campaign cancelled and its queued jobs
   // cancelled; returns the ids of its running jobs (to be stopped by the backend; they end
   // `cancelled` through fail/requeue), or nullopt for an unknown campaign. A campaign with no

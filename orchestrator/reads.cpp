@@ -52,7 +52,7 @@ void read_result(const Statement& s, JobRow& j) {
 
 const char* const kCampaignColumns =
     "c.id, c.seq, c.name, c.hash, c.cancelled, c.created, c.updated, c.spec, c.normalized, c.n_cases, "
-    "c.n_locations";
+    "c.n_locations, c.kind";
 
 CampaignRow read_campaign(const Statement& s) {
   CampaignRow c;
@@ -67,6 +67,7 @@ CampaignRow read_campaign(const Statement& s) {
   c.normalized = json::parse(s.text(8));
   c.cases = s.integer(9);
   c.locations = s.integer(10);
+  c.kind = s.text(11);
   c.done_wall = c.done_particle_steps = 0;
   c.first_started = c.last_finished = std::numeric_limits<double>::quiet_NaN();
   return c;
@@ -114,13 +115,40 @@ std::optional<CampaignRow> Reads::campaign(const std::string& id) {
   return rows.front();
 }
 
-std::vector<CampaignRow> Reads::campaigns() {
+std::vector<CampaignRow> Reads::campaigns(const char* kind) {
   auto db = db_.read();
   sql::Transaction t(*db, false);
-  auto q = db->prepare(std::string("SELECT ") + kCampaignColumns + " FROM campaigns c ORDER BY c.seq");
+  auto q = db->prepare(std::string("SELECT ") + kCampaignColumns + " FROM campaigns c WHERE c.kind = ? ORDER BY c.seq");
+  q.bind_all(kind);
   std::vector<CampaignRow> out;
   while (q.step()) out.push_back(read_campaign(q));
   add_counts(*db, out, nullptr);
+  return out;
+}
+
+std::vector<StudyRun> Reads::study_runs(const std::string& study) {
+  auto db = db_.read();
+  sql::Transaction t(*db, false);
+  auto q = db->prepare(
+      "SELECT s.scene_hash, s.job, j.campaign, j.state, j.error_code, j.error_message, r.metrics, r.run "
+      "FROM study_runs s JOIN jobs j ON j.id = s.job LEFT JOIN results r ON r.job = j.id "
+      "WHERE s.study = ? ORDER BY j.case_idx, s.scene_hash");
+  q.bind_all(study);
+  std::vector<StudyRun> out;
+  while (q.step()) {
+    StudyRun r;
+    r.scene_hash = q.text(0);
+    r.job = q.text(1);
+    r.reused = q.text(2) != study;
+    r.state = parse_state(q.text(3)).value_or(JobState::queued);
+    r.error_code = q.optional_text(4);
+    r.error_message = q.optional_text(5);
+    if (!q.is_null(6)) {
+      r.metrics = json::parse(q.text(6));
+      r.run = json::parse(q.text(7));
+    }
+    out.push_back(std::move(r));
+  }
   return out;
 }
 
@@ -195,7 +223,8 @@ StoreStats Reads::stats() {
     s.jobs[*st] = q.integer(1);
     if (*st == JobState::done) s.particle_steps = q.real(2);
   }
-  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns), (SELECT count(*) FROM results)");
+  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns WHERE kind = ?), (SELECT count(*) FROM results)");
+  c.bind_all(kKindCampaign);
   c.step();
   s.campaigns = c.integer(0);
   s.results = c.integer(1);

@@ -19,8 +19,11 @@ class Reads {
  public:
   explicit Reads(Database& db) : db_(db) {}
 
-  std::optional<CampaignRow> campaign(const std::string& id);
-  std::vector<CampaignRow> campaigns();  // in submission order
+  std::optional<CampaignRow> campaign(const std::string& id);  // of any kind (records.h)
+  std::vector<CampaignRow> campaigns(const char* kind = kKindCampaign);  // of one kind, in submission order
+  // The distinct runs of a study with their jobs' outcomes, in run order (reused runs sort by
+  // their own job's case index).
+  std::vector<StudyRun> study_runs(const std::string& study);
   // Jobs of a campaign (optionally one case), in case/location order; with_metrics loads the
   // metrics and run info of the done ones.
   std::vector<JobRow> jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics);

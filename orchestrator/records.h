@@ -14,6 +14,11 @@ namespace talus::orch {
 
 double now_seconds();  // Unix time [s]
 
+// What a campaigns row holds: a diagram campaign (POST /v1/campaigns) or a fidelity study (POST
+// /v1/studies, common/study.h), whose jobs are its distinct runs.
+inline constexpr const char* kKindCampaign = "campaign";
+inline constexpr const char* kKindStudy = "study";
+
 struct CampaignRow {
   std::string id;
   std::int64_t seq = 0;
@@ -21,9 +26,10 @@ struct CampaignRow {
   std::string hash;
   bool cancelled = false;
   double created = 0, updated = 0;
+  std::string kind = kKindCampaign;
   std::string spec;        // verbatim
   json normalized;
-  std::int64_t cases = 0, locations = 0;
+  std::int64_t cases = 0, locations = 0;  // a study: its variants and its distinct runs
   Counts counts;
   double done_wall = 0;           // sum of wall times of the done jobs [s]
   double done_particle_steps = 0; // sum of steps x grains of the done jobs
@@ -61,7 +67,19 @@ struct Attempt {
 struct Submitted {
   std::string id;
   bool created = false;  // false: an identical spec (same content hash) was already submitted
+  std::int64_t reused = 0;  // a new study: runs answered by done jobs already in the store
   CampaignRow row;
+};
+
+// One distinct run of a study: its scene's content hash and the job that runs or ran it (the
+// study's own, or a done job of another campaign or study with the same scene), with that job's
+// state and outcome.
+struct StudyRun {
+  std::string scene_hash, job;
+  bool reused = false;  // the job belongs to another campaign or study
+  JobState state = JobState::queued;
+  std::optional<std::string> error_code, error_message;
+  json metrics, run;    // null unless done
 };
 
 struct Claim {

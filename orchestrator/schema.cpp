@@ -1,16 +1,22 @@
 // The store's DDL and its version check (schema.h).
 #include "schema.h"
 
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
+#include "common/scene_hash.h"
 #include "job_state.h"
+#include "records.h"
 
 namespace talus::orch::schema {
 
 namespace {
 
 // @JOB_STATES@ is replaced by the quoted names of job_state.h, so the CHECK and the state
-// machine cannot disagree.
+// machine cannot disagree; @CAMPAIGN_KIND@ by records.h's kKindCampaign.
 const char* const kTemplate = R"sql(
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS campaigns (
@@ -24,7 +30,8 @@ CREATE TABLE IF NOT EXISTS campaigns (
   spec       TEXT NOT NULL,
   normalized TEXT NOT NULL,
   n_cases    INTEGER NOT NULL,
-  n_locations INTEGER NOT NULL
+  n_locations INTEGER NOT NULL,
+  kind       TEXT NOT NULL DEFAULT @CAMPAIGN_KIND@
 );
 -- One live campaign per content: a resubmitted identical spec returns the existing one.
 CREATE UNIQUE INDEX IF NOT EXISTS campaigns_live_hash ON campaigns(hash) WHERE cancelled = 0;
@@ -56,11 +63,13 @@ CREATE TABLE IF NOT EXISTS jobs (
   error_code    TEXT,
   error_message TEXT,
   wall          REAL,
-  particle_steps REAL
+  particle_steps REAL,
+  scene_hash    TEXT
 );
 CREATE INDEX IF NOT EXISTS jobs_campaign ON jobs(campaign, case_idx, location);
 CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state, not_before);
 CREATE INDEX IF NOT EXISTS jobs_campaign_state ON jobs(campaign, state);
+CREATE INDEX IF NOT EXISTS jobs_scene_hash ON jobs(scene_hash, state);
 CREATE TABLE IF NOT EXISTS results (
   job     TEXT PRIMARY KEY REFERENCES jobs(id),
   metrics TEXT NOT NULL,
@@ -79,6 +88,14 @@ CREATE TABLE IF NOT EXISTS attempts (
   message  TEXT
 );
 CREATE INDEX IF NOT EXISTS attempts_job ON attempts(job);
+-- The runs of a study (a campaigns row of kind 'study'): each distinct scene of its variants and
+-- the job that runs or ran it, its own or a done job of another campaign or study.
+CREATE TABLE IF NOT EXISTS study_runs (
+  study      TEXT NOT NULL REFERENCES campaigns(id),
+  scene_hash TEXT NOT NULL,
+  job        TEXT NOT NULL REFERENCES jobs(id),
+  PRIMARY KEY (study, scene_hash)
+);
 CREATE TABLE IF NOT EXISTS samples (
   key          TEXT PRIMARY KEY,
   dimension    INTEGER NOT NULL,
@@ -97,6 +114,8 @@ std::string build_ddl() {
   std::string out = kTemplate;
   const std::string mark = "@JOB_STATES@";
   out.replace(out.find(mark), mark.size(), states);
+  const std::string kind = "@CAMPAIGN_KIND@";
+  out.replace(out.find(kind), kind.size(), std::string("'") + kKindCampaign + "'");
   return out;
 }
 
@@ -107,17 +126,44 @@ const std::string& ddl() {
   return text;
 }
 
+namespace {
+
+// Version 1 -> 2: campaigns get their kind (every version-1 row is a campaign), jobs the content
+// hash of their scene (computed here from the stored scene), and study_runs is created by the DDL.
+void migrate_from_1(sql::Connection& db) {
+  db.exec(std::string("ALTER TABLE campaigns ADD COLUMN kind TEXT NOT NULL DEFAULT '") + kKindCampaign + "'");
+  db.exec("ALTER TABLE jobs ADD COLUMN scene_hash TEXT");
+  std::vector<std::pair<std::string, std::string>> hashes;
+  {
+    auto q = db.prepare("SELECT id, scene FROM jobs");
+    while (q.step()) hashes.emplace_back(q.text(0), common::scene_hash(nlohmann::json::parse(q.text(1))));
+  }
+  auto u = db.prepare("UPDATE jobs SET scene_hash = ? WHERE id = ?");
+  for (const auto& [job, hash] : hashes) {
+    u.bind_all(hash, job).run();
+    u.reset();
+  }
+}
+
+}  // namespace
+
 void install(sql::Connection& db, const std::string& path) {
   sql::Transaction t(db);
-  db.exec(ddl());
-  auto q = db.prepare("SELECT value FROM meta WHERE key = 'schema_version'");
-  if (q.step()) {
-    if (std::stoi(q.text(0)) != kVersion)
-      throw std::runtime_error(path + ": store schema version " + q.text(0) + ", this talusd knows " +
-                               std::to_string(kVersion));
-  } else {
-    db.prepare("INSERT INTO meta(key, value) VALUES ('schema_version', ?)").bind_all(std::to_string(kVersion)).run();
+  db.exec("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)");
+  std::optional<int> found;
+  {
+    auto q = db.prepare("SELECT value FROM meta WHERE key = 'schema_version'");
+    if (q.step()) found = std::stoi(q.text(0));
   }
+  if (found && *found == 1) migrate_from_1(db);
+  else if (found && *found != kVersion)
+    throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
+                             std::to_string(kVersion) + " (and migrates version 1)");
+  db.exec(ddl());
+  db.prepare("INSERT INTO meta(key, value) VALUES ('schema_version', ?) "
+             "ON CONFLICT(key) DO UPDATE SET value = excluded.value")
+      .bind_all(std::to_string(kVersion))
+      .run();
   t.commit();
 }
 

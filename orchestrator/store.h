@@ -44,6 +44,9 @@ class Store {
 
   // --- writes: the queue (queue.h says what each guarantees) ---
   Submitted submit(const std::string& verbatim, const Plan& plan) { return queue_.submit(verbatim, plan); }
+  Submitted submit_study(const std::string& verbatim, const common::StudyPlan& plan) {
+    return queue_.submit_study(verbatim, plan);
+  }
   std::optional<std::vector<std::string>> cancel(const std::string& campaign) { return queue_.cancel(campaign); }
   int recover() { return queue_.recover(); }
   std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
@@ -64,7 +67,8 @@ class Store {
 
   // --- reads (reads.h) ---
   std::optional<CampaignRow> campaign(const std::string& id) { return reads_.campaign(id); }
-  std::vector<CampaignRow> campaigns() { return reads_.campaigns(); }
+  std::vector<CampaignRow> campaigns(const char* kind = kKindCampaign) { return reads_.campaigns(kind); }
+  std::vector<StudyRun> study_runs(const std::string& study) { return reads_.study_runs(study); }
   std::vector<JobRow> jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics) {
     return reads_.jobs(campaign, case_index, with_metrics);
   }

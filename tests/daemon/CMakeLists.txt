@@ -6,6 +6,7 @@ add_executable(daemon_unit_tests
   test_stats.cpp
   test_campaign.cpp
   test_store.cpp
+  test_store_study.cpp
   test_retry_policy.cpp
   test_worker_process.cpp
   test_worker_pool.cpp
