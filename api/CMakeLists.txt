@@ -25,6 +25,8 @@ add_library(talus_api STATIC
   router.cpp            # route table, 405 / 401, error envelope, request log
   server.cpp            # the Api: which handler answers which route
   service_routes.cpp    # dashboard, assets, healthz, metrics, openapi, workers
+  study_chart.cpp       # the cost-error chart of a fidelity study
+  study_routes.cpp      # a fidelity study: submit, list, get, variants, chart, cancel
   svg.cpp               # the SVG diagram
   views.cpp             # JSON rows of campaigns, jobs, cases, locations, workers
 )

@@ -16,18 +16,6 @@ namespace {
 // Done jobs the store's recent pace is measured on, for the ETA of a campaign none of whose jobs
 // is done yet.
 constexpr int kRecentJobs = 50;
-// Longest violation text in a 422 message (the details list every violation anyway).
-constexpr std::size_t kViolationMessageChars = 2000;
-
-// The body of a submit as JSON (400 when it is not).
-json parse_spec(const httplib::Request& req) {
-  if (req.body.empty()) throw ApiError{400, "invalid_json", "the request body is empty: send a campaign spec"};
-  try {
-    return json::parse(req.body);
-  } catch (const json::parse_error& e) {
-    throw ApiError{400, "invalid_json", std::string("the body is not JSON: ") + e.what(), {{"byte", e.byte}}};
-  }
-}
 
 }  // namespace
 
@@ -38,18 +26,10 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
 }
 
 void Api::submit(const httplib::Request& req, httplib::Response& res) {
-  if (!is_json_content(req))
-    throw ApiError{415, "unsupported_media_type",
-                   "a campaign is JSON: send it with Content-Type: application/json (got '" +
-                       shown(req.get_header_value("Content-Type")) + "')"};
   check_params(req, {});
-  const json spec = parse_spec(req);
+  const json spec = json_body(req, "campaign");
   const std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);
-  if (!violations.empty()) {
-    std::string msg = "invalid campaign: " + common::violations_text(violations);
-    if (msg.size() > kViolationMessageChars) msg = msg.substr(0, kViolationMessageChars) + "...";
-    throw ApiError{422, "invalid_campaign", msg, {{"violations", common::violations_json(violations)}}};
-  }
+  if (!violations.empty()) throw invalid_spec("invalid_campaign", "campaign", violations);
   const orch::Plan plan = orch::plan_campaign(spec, options_.limits);
   const orch::Submitted s = store_.submit(req.body, plan);
   if (s.created) {

@@ -21,6 +21,8 @@ namespace {
 constexpr std::size_t kShownChars = 60;
 // Most digits of a case or location index (keeps it an int).
 constexpr std::size_t kIndexDigits = 9;
+// Longest violation text in a 422 message (the details list every violation anyway).
+constexpr std::size_t kViolationMessageChars = 2000;
 // Most digits after the `c` of a campaign id (keeps it an int64).
 constexpr std::size_t kCampaignDigits = 18;
 
@@ -65,9 +67,14 @@ bool valid_campaign_id(const std::string& s) {
   return all_digits(s.substr(1));
 }
 
+bool valid_study_id(const std::string& s) {
+  if (s.size() < 3 || s.size() > 2 + kCampaignDigits || s.rfind("st", 0) != 0 || s[2] == '0') return false;
+  return all_digits(s.substr(2));
+}
+
 bool valid_job_id(const std::string& s) {
   const auto a = s.find('-');
-  if (a == std::string::npos || !valid_campaign_id(s.substr(0, a))) return false;
+  if (a == std::string::npos || !(valid_campaign_id(s.substr(0, a)) || valid_study_id(s.substr(0, a)))) return false;
   const auto b = s.find('-', a + 1);
   if (b == std::string::npos) return false;
   auto index = [](const std::string& t) { return !t.empty() && t.size() <= kIndexDigits && all_digits(t); };
@@ -78,6 +85,14 @@ std::string campaign_param(const httplib::Request& req) {
   const std::string id = req.matches[1].str();
   if (!valid_campaign_id(id))
     throw ApiError{400, "invalid_id", "campaign id '" + shown(id) + "' is malformed: campaign ids look like c12",
+                   {{"parameter", "id"}}};
+  return id;
+}
+
+std::string study_param(const httplib::Request& req) {
+  const std::string id = req.matches[1].str();
+  if (!valid_study_id(id))
+    throw ApiError{400, "invalid_id", "study id '" + shown(id) + "' is malformed: study ids look like st4",
                    {{"parameter", "id"}}};
   return id;
 }
@@ -99,7 +114,9 @@ int case_param(const httplib::Request& req, const orch::CampaignRow& c) {
 std::string job_param(const httplib::Request& req) {
   const std::string id = req.matches[1].str();
   if (!valid_job_id(id))
-    throw ApiError{400, "invalid_id", "job id '" + shown(id) + "' is malformed: job ids look like c12-3-0 (campaign-case-location)",
+    throw ApiError{400, "invalid_id", "job id '" + shown(id) +
+                       "' is malformed: job ids look like c12-3-0 (campaign-case-location) or st4-7-0 "
+                       "(study-run-location)",
                    {{"parameter", "id"}}};
   return id;
 }
@@ -209,6 +226,26 @@ bool is_json_content(const httplib::Request& req) {
   std::string base = t.substr(0, t.find(';'));
   base.erase(std::remove(base.begin(), base.end(), ' '), base.end());
   return base == "application/json";
+}
+
+
+json json_body(const httplib::Request& req, const std::string& what) {
+  if (!is_json_content(req))
+    throw ApiError{415, "unsupported_media_type",
+                   "a " + what + " is JSON: send it with Content-Type: application/json (got '" +
+                       shown(req.get_header_value("Content-Type")) + "')"};
+  if (req.body.empty()) throw ApiError{400, "invalid_json", "the request body is empty: send a " + what + " spec"};
+  try {
+    return json::parse(req.body);
+  } catch (const json::parse_error& e) {
+    throw ApiError{400, "invalid_json", std::string("the body is not JSON: ") + e.what(), {{"byte", e.byte}}};
+  }
+}
+
+ApiError invalid_spec(const std::string& code, const std::string& what, const std::vector<common::Violation>& v) {
+  std::string msg = "invalid " + what + ": " + common::violations_text(v);
+  if (msg.size() > kViolationMessageChars) msg = msg.substr(0, kViolationMessageChars) + "...";
+  return {422, code, msg, {{"violations", common::violations_json(v)}}};
 }
 
 }  // namespace talus::api

@@ -10,6 +10,8 @@
 #include <vector>
 
 #include "aggregate.h"  // Criteria, and the store's rows
+#include "common/json_schema.h"
+#include "router.h"
 
 namespace httplib {
 struct Request;
@@ -21,12 +23,15 @@ namespace talus::api {
 std::string shown(const std::string& s);
 
 bool valid_campaign_id(const std::string& s);  // c<n>, n >= 1
-bool valid_job_id(const std::string& s);       // c<campaign>-<case>-<location>
+bool valid_study_id(const std::string& s);     // st<n>, n >= 1
+bool valid_job_id(const std::string& s);       // c<campaign>-<case>-<location>, st<study>-<run>-<location>
 
 // The campaign id of /v1/campaigns/{id}/...
 std::string campaign_param(const httplib::Request& req);
 // The case of .../cases/{case}/..., one of c's.
 int case_param(const httplib::Request& req, const orch::CampaignRow& c);
+// The study id of /v1/studies/{id}/...
+std::string study_param(const httplib::Request& req);
 // The job id of /v1/jobs/{id}...
 std::string job_param(const httplib::Request& req);
 
@@ -63,5 +68,11 @@ std::optional<CaseRef> reference_param(const httplib::Request& req, const std::s
 
 // Content-Type is application/json (any parameters, any case).
 bool is_json_content(const httplib::Request& req);
+
+// The body of a submit (a campaign or a study spec, named by `what`) as JSON: 415 when it is not
+// sent as JSON, 400 when it is empty or does not parse.
+json json_body(const httplib::Request& req, const std::string& what);
+// 422 `code` for a spec's violations: every one in the details, their text (cut) in the message.
+ApiError invalid_spec(const std::string& code, const std::string& what, const std::vector<common::Violation>& v);
 
 }  // namespace talus::api

@@ -35,6 +35,12 @@ Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
   router_.add("GET", "/v1/campaigns/{id}/cases/{case}/locations", kReading, h(&Api::locations));
   router_.add("GET", "/v1/campaigns/{id}/cases/{case}/stats", kReading, h(&Api::stats));
   router_.add("GET", "/v1/campaigns/{id}/jobs", kReading, h(&Api::campaign_jobs));
+  router_.add("GET", "/v1/studies", kReading, h(&Api::list_studies));
+  router_.add("POST", "/v1/studies", kMutating, h(&Api::submit_study));
+  router_.add("GET", "/v1/studies/{id}", kReading, h(&Api::get_study));
+  router_.add("POST", "/v1/studies/{id}/cancel", kMutating, h(&Api::cancel_study));
+  router_.add("GET", "/v1/studies/{id}/variants", kReading, h(&Api::study_variants));
+  router_.add("GET", "/v1/studies/{id}/chart", kReading, h(&Api::study_chart));
   router_.add("GET", "/v1/jobs/{id}", kReading, h(&Api::get_job));
   router_.add("GET", "/v1/jobs/{id}/series", kReading, h(&Api::series));
   router_.add("GET", "/v1/workers", kReading, h(&Api::workers));
@@ -42,7 +48,7 @@ Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
 
 orch::CampaignRow Api::require_campaign(const std::string& id) {
   auto c = store_.campaign(id);
-  if (!c) throw ApiError{404, "not_found", "no campaign " + id, {{"parameter", "id"}}};
+  if (!c || c->kind != orch::kKindCampaign) throw ApiError{404, "not_found", "no campaign " + id, {{"parameter", "id"}}};
   return *c;
 }
 

@@ -2,15 +2,23 @@
 // What every request goes through (405, token, error envelope, request log) is router.h; the
 // reading of parameters params.h; the JSON rows views.h; CSV csv.h; SVG svg.h; /metrics
 // prometheus.h. The handlers live by subject: campaign_routes.cpp (submit, list, get, cancel),
+// study_routes.cpp (a fidelity study: submit, list, get, variants, chart, cancel),
 // result_routes.cpp (diagram, cases, locations, stats), job_routes.cpp (a campaign's jobs, a job,
 // its series), service_routes.cpp (dashboard, assets, health, metrics, OpenAPI, workers).
 #pragma once
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "campaign.h"  // Limits
 #include "records.h"   // CampaignRow
 #include "router.h"
+
+namespace talus::common {
+struct StudyPlan;
+}  // namespace talus::common
 
 namespace talus::orch {
 class Store;
@@ -63,13 +71,30 @@ class Api {
   void cases(const httplib::Request&, httplib::Response&);
   void locations(const httplib::Request&, httplib::Response&);
   void stats(const httplib::Request&, httplib::Response&);
+  // study_routes.cpp
+  void submit_study(const httplib::Request&, httplib::Response&);
+  void list_studies(const httplib::Request&, httplib::Response&);
+  void get_study(const httplib::Request&, httplib::Response&);
+  void study_variants(const httplib::Request&, httplib::Response&);
+  void study_chart(const httplib::Request&, httplib::Response&);
+  void cancel_study(const httplib::Request&, httplib::Response&);
   // job_routes.cpp
   void campaign_jobs(const httplib::Request&, httplib::Response&);
   void get_job(const httplib::Request&, httplib::Response&);
   void series(const httplib::Request&, httplib::Response&);
 
-  // The campaign, or 404.
+  // The campaign (of kind campaign), or 404.
   orch::CampaignRow require_campaign(const std::string& id);
+  // The study, or 404.
+  orch::CampaignRow require_study(const std::string& id);
+  // The study's plan, expanded once from its stored spec and kept (by content hash).
+  std::shared_ptr<const common::StudyPlan> study_plan(const orch::CampaignRow& study);
+  // common::study_report of the stored runs, each variant with the jobs of its scenes, and the
+  // study's id, state and run progress.
+  json study_report(const orch::CampaignRow& study);
+  // id, name, state, variants, run progress; `full` adds the design, reference, Pareto front,
+  // stability boundaries, specs and links.
+  json study_json(const orch::CampaignRow& study, bool full);
   // views.h campaign_json with the backend's live progress and the store's recent pace.
   json campaign_json(const orch::CampaignRow& c, bool full);
 
@@ -77,6 +102,8 @@ class Api {
   orch::Backend* backend_;
   ApiOptions options_;
   Router router_;
+  std::mutex plans_mutex_;
+  std::map<std::string, std::shared_ptr<const common::StudyPlan>> plans_;
 };
 
 }  // namespace talus::api

@@ -37,8 +37,14 @@ components:
       name: id
       in: path
       required: true
-      description: Job id, <campaign>-<case>-<location>, e.g. c12-3-0.
-      schema: { type: string, pattern: "^c[1-9][0-9]*-[0-9]+-[0-9]+$" }
+      description: Job id, <campaign>-<case>-<location> (e.g. c12-3-0) or, for a study's run, <study>-<run>-<location> (e.g. st4-7-0).
+      schema: { type: string, pattern: "^(c|st)[1-9][0-9]*-[0-9]+-[0-9]+$" }
+    StudyId:
+      name: id
+      in: path
+      required: true
+      description: Study id, e.g. st4 (studies and campaigns share one numbering).
+      schema: { type: string, pattern: "^st[1-9][0-9]*$" }
     AlphaCri:
       name: alpha_cri
       in: query
@@ -64,7 +70,7 @@ components:
           type: object
           required: [code, message, details]
           properties:
-            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_id, invalid_parameter, not_found, no_result, method_not_allowed, unauthorized, payload_too_large, unsupported_media_type, store_unavailable, internal." }
+            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, no_result, method_not_allowed, unauthorized, payload_too_large, unsupported_media_type, store_unavailable, internal." }
             message: { type: string, description: "What is wrong, naming the field, parameter or id." }
             details: { type: object, description: "violations [{pointer, message}] for 422; parameter; allowed." }
     Progress:
@@ -124,6 +130,36 @@ components:
     CampaignSpec:
       type: object
       description: schemas/campaign.schema.json (only `grid` is required).
+    StudySpec:
+      type: object
+      description: "schemas/study.schema.json: a base case (one campaign case), axes of fidelity knobs (time_step_factor, domain, early_stop, series_interval, dimension, mean_radius, rolling_resistance, locations), an optional reference, design one_at_a_time (default) or grid, max_variants, analysis {metric, cost}. Examples: schemas/examples/studies/."
+    StudyRuns:
+      type: object
+      description: "The study's distinct runs (variants share identical scenes) by the state of the job that runs them; reused: runs answered by a done job already stored (same scene content), never run again."
+      properties:
+        total: { type: integer }
+        done: { type: integer }
+        running: { type: integer }
+        queued: { type: integer }
+        failed: { type: integer }
+        cancelled: { type: integer }
+        reused: { type: integer }
+        fraction: { type: number }
+    Study:
+      type: object
+      properties:
+        id: { type: string }
+        name: { type: string }
+        state: { type: string, enum: [queued, running, completed, cancelled] }
+        created: { type: number }
+        updated: { type: number }
+        hash: { type: string, description: "Content hash of the normalized spec; an identical spec returns the existing live study." }
+        variants: { type: integer }
+        runs: { $ref: "#/components/schemas/StudyRuns" }
+        design: { type: string, description: "GET one study." }
+        reference: { type: object, description: "The reference's knob settings (GET one study)." }
+        pareto: { type: object, description: "{metric, cost, error, front: [variant ids]} of the study's own analysis metric (GET one study)." }
+        boundaries: { type: object, description: "Per numeric axis: largest_passing, smallest_failing, monotonic (GET one study)." }
 paths:
   /:
     get:
@@ -285,6 +321,93 @@ paths:
           schema: { type: string, enum: [queued, running, done, failed, cancelled] }
       responses:
         "200": { description: Jobs, content: { application/json: {} } }
+        "400": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/studies:
+    get:
+      summary: List fidelity studies with state and run progress.
+      parameters:
+        - name: state
+          in: query
+          schema: { type: string, enum: [queued, running, completed, cancelled] }
+      responses:
+        "200":
+          description: Studies in submission order.
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  studies: { type: array, items: { $ref: "#/components/schemas/Study" } }
+        "400": { $ref: "#/components/responses/Error" }
+    post:
+      summary: Submit a fidelity study.
+      description: "Validated against schemas/study.schema.json and the semantic checks (unknown knob, empty axis, value out of range, an axis that changes nothing, more variants than max_variants, more distinct runs than --max-jobs, the engine's scene checks), each violation with its JSON pointer (422 invalid_study). Each distinct scene becomes one ordinary job (id <study>-<run>-<location>), unless a done job of any campaign or study has the same scene content: that result is reused. 201 with the new study; 200 with the existing one when a live study has the same normalized content."
+      security: [{ bearer: [] }]
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: { $ref: "#/components/schemas/StudySpec" }
+      responses:
+        "201": { description: Created, content: { application/json: { schema: { $ref: "#/components/schemas/Study" } } } }
+        "200": { description: An identical study exists, content: { application/json: { schema: { $ref: "#/components/schemas/Study" } } } }
+        "400": { $ref: "#/components/responses/Error" }
+        "401": { $ref: "#/components/responses/Error" }
+        "413": { $ref: "#/components/responses/Error" }
+        "415": { $ref: "#/components/responses/Error" }
+        "422": { $ref: "#/components/responses/Error" }
+  /v1/studies/{id}:
+    get:
+      summary: A study - spec, normalized spec, state, run progress, reference, Pareto front, stability boundaries.
+      parameters:
+        - $ref: "#/components/parameters/StudyId"
+      responses:
+        "200": { description: The study, content: { application/json: { schema: { $ref: "#/components/schemas/Study" } } } }
+        "400": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/studies/{id}/cancel:
+    post:
+      summary: "Cancel: the study's queued runs are cancelled, running ones get a cancel; reused results stay."
+      security: [{ bearer: [] }]
+      parameters:
+        - $ref: "#/components/parameters/StudyId"
+      responses:
+        "200": { description: The study, with `stopping` (ids of the running jobs told to stop), content: { application/json: {} } }
+        "401": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/studies/{id}/variants:
+    get:
+      summary: Every variant against the reference, from the stored results.
+      description: "Per variant: id, axis, value, status (done, failed, pending), cost (wall, core_seconds, particle_steps, steps, grains, simulated, runs), energy_drift {mean, worst}, errors per metric {mean, worst, of_mean, compared, reason} (max_f_boul, t_max_f_boul, impact_duration, max_penetration, final_penetration, rebound_velocity, amplification, r_n, r_v, r_e), verdicts (local and case agreement over alpha_cri in [0, 0.2], at the study's alpha_cri and p_cri), failure {code, message, location}, pareto, scenes and their jobs. CSV: one row per variant."
+      parameters:
+        - $ref: "#/components/parameters/StudyId"
+        - name: format
+          in: query
+          schema: { type: string, enum: [json, csv], default: json }
+      responses:
+        "200": { description: The variants, content: { application/json: {}, text/csv: {} } }
+        "400": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/studies/{id}/chart:
+    get:
+      summary: Cost against error, one point per variant, the Pareto front, failures apart, the stability boundary marked.
+      description: "x: the variant's cost (log), y: its mean relative error in `metric` against the reference (log; 0 drawn at a floor one decade below the smallest error), or for metric energy_drift the worst energy drift of its runs. The Pareto front is computed for the metric and cost asked. Failed variants are drawn in a band at the top with their failure code; per numeric axis the largest passing and smallest failing values are marked."
+      parameters:
+        - $ref: "#/components/parameters/StudyId"
+        - name: metric
+          in: query
+          description: "A compared metric or energy_drift; default the study's analysis.metric."
+          schema: { type: string, enum: [max_f_boul, t_max_f_boul, impact_duration, max_penetration, final_penetration, rebound_velocity, amplification, r_n, r_v, r_e, energy_drift] }
+        - name: cost
+          in: query
+          description: "Default the study's analysis.cost."
+          schema: { type: string, enum: [particle_steps, core_seconds, wall, steps, grains, simulated] }
+        - name: format
+          in: query
+          schema: { type: string, enum: [svg, json, csv], default: svg }
+      responses:
+        "200": { description: The chart, content: { image/svg+xml: {}, application/json: {}, text/csv: {} } }
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
   /v1/jobs/{id}:

@@ -48,5 +48,6 @@ add_test(NAME Dashboard.EndToEndInChromium
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/e2e/dashboard.sh $<TARGET_FILE:talusd>
                  $<TARGET_FILE:talus-engine>
                  ${PROJECT_SOURCE_DIR}/schemas/examples/campaigns/campaign-2d-tiny.json
+                 ${PROJECT_SOURCE_DIR}/schemas/examples/studies/study-2d-small.json
                  ${CMAKE_BINARY_DIR}/artifacts)
 set_tests_properties(Dashboard.EndToEndInChromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -12,6 +12,7 @@ add_executable(daemon_unit_tests
   test_worker_pool.cpp
   test_aggregate.cpp
   test_api.cpp
+  test_study_chart.cpp
 )
 target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator GTest::gtest_main)
 target_compile_definitions(daemon_unit_tests PRIVATE
@@ -23,6 +24,7 @@ add_executable(daemon_integration_tests
   test_daemon_campaign.cpp
   test_daemon_recovery.cpp
   test_daemon_requests.cpp
+  test_daemon_study.cpp
 )
 target_link_libraries(daemon_integration_tests PRIVATE talus_common PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)

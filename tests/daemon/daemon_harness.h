@@ -177,13 +177,22 @@ class Daemon {
 
   // Polls until the campaign has no queued or running job.
   json wait_completed(const std::string& id, double seconds = kCompleteDeadline) const {
+    return wait_finished("/v1/campaigns/" + id, seconds);
+  }
+  // Polls until the study has no queued or running run.
+  json wait_study(const std::string& id, double seconds = kCompleteDeadline) const {
+    return wait_finished("/v1/studies/" + id, seconds);
+  }
+
+  // Polls `path` (a campaign or a study) until its state is neither queued nor running.
+  json wait_finished(const std::string& path, double seconds) const {
     const auto t0 = Clock::now();
     json c;
     for (;;) {
-      c = campaign(id);
+      c = get(path).doc();
       if (c.is_object() && c["state"] != "queued" && c["state"] != "running") return c;
       if (Clock::now() - t0 > std::chrono::duration<double>(seconds)) {
-        ADD_FAILURE() << "campaign " << id << " did not complete: " << c.dump() << "\n" << log_tail();
+        ADD_FAILURE() << path << " did not complete: " << c.dump() << "\n" << log_tail();
         return c;
       }
       std::this_thread::sleep_for(100ms);

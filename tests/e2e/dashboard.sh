@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # End to end, as a person would: talusd runs a tiny campaign to completion through the README's
 # client (deploy/main_job.py), then headless Chromium loads the dashboard; the rendered DOM must
-# show the campaign, its progress, the diagram and the case table, with no script error.
+# show the campaign, its progress, the diagram and the case table, with no script error. Then a
+# fidelity study (STUDY.json) runs to completion and its view must show the chart and the
+# variants, the failed one named.
 #
-#   tests/e2e/dashboard.sh TALUSD ENGINE CAMPAIGN.json [ARTIFACT_DIR]
+#   tests/e2e/dashboard.sh TALUSD ENGINE CAMPAIGN.json STUDY.json [ARTIFACT_DIR]
 set -euo pipefail
-TALUSD=$1 ENGINE=$2 CAMPAIGN=$3 ART=${4:-${TMPDIR:-/tmp}/talus-e2e}
+TALUSD=$1 ENGINE=$2 CAMPAIGN=$3 STUDY=$4 ART=${5:-${TMPDIR:-/tmp}/talus-e2e}
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 CHROME=$(command -v chromium || command -v chromium-browser || true)
 if [ -z "$CHROME" ]; then echo "FAIL: chromium is not installed (deploy/setup.sh installs it)"; exit 1; fi
@@ -40,6 +42,26 @@ check "campaign finished" 'all finished'
 check "diagram rendered (server SVG)" '<svg'
 check "case table filled" 'data-case="0"'
 check "verdicts shown" 'class="bounce"\|class="no_bounce"'
+
+# The study: submitted, waited for (a condition, polled), then its view.
+curl -sf -X POST -H 'Content-Type: application/json' --data @"$STUDY" "$URL/v1/studies" > "$data/study.json"
+sid=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["id"])' "$data/study.json")
+for _ in $(seq 1200); do
+  st=$(curl -sf "$URL/v1/studies/$sid" | python3 -c 'import json,sys; print(json.load(sys.stdin)["state"])')
+  [ "$st" = completed ] && break
+  sleep 0.25
+done
+[ "$st" = completed ] || { echo "FAIL: study $sid did not complete ($st)"; fail=1; }
+"$CHROME" "${flags[@]}" --enable-logging=stderr --v=0 --dump-dom "$URL/#study=$sid" > "$data/study-dom.html" 2>> "$data/chrome.log" || true
+"$CHROME" "${flags[@]}" --screenshot="$ART/study.png" "$URL/#study=$sid" > /dev/null 2>&1 || true
+cp "$data/study-dom.html" "$ART/study-dom.html"
+echo "study screenshot: $ART/study.png"
+scheck() { if grep -q -- "$2" "$data/study-dom.html"; then echo "ok: $1"; else echo "FAIL: $1 (no '$2' in the study DOM)"; fail=1; fi; }
+sname=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["name"])' "$STUDY")
+scheck "study listed by name" ">$sname<"
+scheck "cost-error chart rendered (server SVG)" 'class="front"'
+scheck "variant table filled" '>reference<'
+scheck "failed variant named" '>unstable<'
 if grep -E "Uncaught|CONSOLE.*(Error|error)" "$data/chrome.log" > "$data/console-errors"; then
   echo "FAIL: console errors:"; cat "$data/console-errors"; fail=1
 else
