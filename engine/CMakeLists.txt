@@ -7,6 +7,7 @@ add_library(talus_engine STATIC
   src/contact/stiffness.cpp
   src/energy.cpp
   src/scenes/auto_domain.cpp
+  src/scenes/bed_quality.cpp
   src/scenes/deposition.cpp
   src/scenes/early_stop.cpp
   src/scenes/impact.cpp

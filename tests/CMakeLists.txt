@@ -3,6 +3,7 @@ add_executable(engine_tests
   engine/test_impact.cpp
   engine/test_impact_metrics.cpp
   engine/test_sample.cpp
+  engine/test_bed_quality.cpp
   engine/test_contact_law.cpp
   engine/test_energy.cpp
   engine/test_neighbours.cpp

@@ -37,12 +37,32 @@ json metrics_json(const ImpactMetrics& m) {
           {"validity", common::validity_json(m.validity)}};
 }
 
+json quality_json(const BedQuality& q) {
+  json profile = json::array();
+  for (const BedSlice& s : q.profile)
+    profile.push_back({{"z_lo", s.z_lo}, {"z_hi", s.z_hi}, {"porosity", s.porosity},
+                       {"coordination", s.coordination}, {"grains", s.grains}});
+  const BedSurface& f = q.surface;
+  return {{"slice", q.slice},
+          {"profile", profile},
+          {"top_porosity", q.top_porosity},
+          {"top_layer", {q.top_lo, q.top_hi}},
+          {"interior_porosity", q.interior_porosity},
+          {"surface",
+           {{"area", {f.x0, f.x1, f.y0, f.y1}}, {"columns", f.columns}, {"mean", f.mean}, {"min", f.min},
+            {"max", f.max}, {"roughness", f.roughness}}},
+          {"contacts", q.contacts},
+          {"floating", q.floating},
+          {"floating_fraction", q.floating_fraction}};
+}
+
 json sample_json(const Sample& s, bool reused) {
-  json j = {{"target", s.target},         {"height", s.height},
-            {"porosity", s.porosity},     {"bulk_density", s.bulk_density},
-            {"coordination", s.coordination}, {"settle_time", s.settle_time},
-            {"steps", s.steps},           {"criterion", s.criterion},
-            {"reused", reused}};
+  json j = {{"method", method_name(s.method)},  {"target", s.target},
+            {"height", s.height},               {"height_deviation", s.height - s.target},
+            {"porosity", s.porosity},           {"bulk_density", s.bulk_density},
+            {"coordination", s.coordination},   {"settle_time", s.settle_time},
+            {"steps", s.steps},                 {"criterion", s.criterion},
+            {"reused", reused},                 {"quality", quality_json(s.quality)}};
   if (s.size() > 0) j["grains"] = s.size();  // positions may have been dropped
   return j;
 }

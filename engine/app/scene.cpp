@@ -62,6 +62,9 @@ Scene map_scene(const Fields& f) {
   d.damping = f.get<double>("/deposition/damping", d.damping);
   d.settle_ratio = f.get<double>("/deposition/settle_ratio", d.settle_ratio);
   d.max_time = f.get<double>("/deposition/max_time", d.max_time);
+  // The schema allows "cut" and "count" only.
+  if (f.get<std::string>("/deposition/method", method_name(d.method)) == method_name(DepositionMethod::count))
+    d.method = DepositionMethod::count;
   // d.time_step_factor keeps the deposition's own default: a sample is shared by impacts of
   // any fidelity.
 

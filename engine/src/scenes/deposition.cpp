@@ -104,50 +104,6 @@ void settle(World& w, const DepositionOptions& o, const char* phase) {
 
 }  // namespace
 
-double interior_porosity(const Medium& m, double height, const std::vector<Vec3>& x,
-                         const std::vector<double>& r) {
-  // Void fraction of a box 2 r_max away from the walls, the bottom and the free surface, measured
-  // on a regular grid of points (spacing R_m / 4; in 2D, the plane y = 0 cuts the spheres into
-  // disks of their radius): exact up to the grid's resolution, whatever the box size.
-  double margin = 2 * m.max_radius();
-  if (height < 3 * margin) margin = height / 3;
-  const bool planar = m.dimension == 2;
-  const Vec3 lo(margin, planar ? 0.0 : margin, margin);
-  const Vec3 hi(m.length - margin, planar ? 0.0 : m.width - margin, height - margin);
-  const double cell = 2 * m.max_radius();
-  const int nx = std::max(1, int(m.length / cell) + 1), ny = planar ? 1 : std::max(1, int(m.width / cell) + 1);
-  const int nz = std::max(1, int((height + cell) / cell) + 1);
-  std::vector<std::vector<std::uint32_t>> bins(std::size_t(nx) * ny * nz);
-  auto index = [&](int ix, int iy, int iz) { return (std::size_t(iz) * ny + iy) * nx + ix; };
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const int ix = std::clamp(int(x[i].x() / cell), 0, nx - 1);
-    const int iy = planar ? 0 : std::clamp(int(x[i].y() / cell), 0, ny - 1);
-    const int iz = std::clamp(int(x[i].z() / cell), 0, nz - 1);
-    bins[index(ix, iy, iz)].push_back(std::uint32_t(i));
-  }
-  const double h = m.mean_radius / 4;
-  std::size_t points = 0, solid = 0;
-  for (double pz = lo.z(); pz <= hi.z(); pz += h)
-    for (double py = lo.y(); py <= hi.y() + 1e-12; py += h)
-      for (double px = lo.x(); px <= hi.x(); px += h) {
-        ++points;
-        const Vec3 p(px, py, pz);
-        const int cx = std::clamp(int(px / cell), 0, nx - 1), cy = planar ? 0 : std::clamp(int(py / cell), 0, ny - 1),
-                  cz = std::clamp(int(pz / cell), 0, nz - 1);
-        bool inside = false;
-        for (int iz = std::max(cz - 1, 0); iz <= std::min(cz + 1, nz - 1) && !inside; ++iz)
-          for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, ny - 1) && !inside; ++iy)
-            for (int ix = std::max(cx - 1, 0); ix <= std::min(cx + 1, nx - 1) && !inside; ++ix)
-              for (std::uint32_t g : bins[index(ix, iy, iz)])
-                if ((x[g] - p).squaredNorm() < r[g] * r[g]) {
-                  inside = true;
-                  break;
-                }
-        solid += inside;
-      }
-  return points ? 1 - double(solid) / double(points) : 0.0;
-}
-
 double surface_height(const Medium& m, const std::vector<Vec3>& x, const std::vector<double>& r) {
   const double col = 2 * m.mean_radius;
   const int nx = std::max(1, int(m.length / col));
@@ -199,31 +155,19 @@ void add_sample(World& world, const Sample& s, std::uint16_t material) {
   world.add_box(s.medium.length, s.medium.width, material);
 }
 
-Sample deposit(const Medium& m, const DepositionOptions& o) {
-  if (o.thickness < 2 * m.max_radius())
-    throw std::invalid_argument("thickness: smaller than one grain diameter");
-  Sample s;
-  s.medium = m;
-  s.target = o.thickness;
-  // Deposit a little more than needed, then cut.
-  RadiusLaw radius(m);
+namespace {
+
+// The grains `count` deposits: those of a layer of height H at the expected solid fraction.
+std::size_t counted_grains(const Medium& m, double h) {
+  return std::size_t(std::llround(common::estimated_grains(m.dimension, m.length, m.width, h, m.mean_radius,
+                                                           m.radius_spread)));
+}
+
+// `cut`: top the settled layer up until it stands above H, cut it at the level that leaves its
+// free surface at H, and let the rest settle again.
+void cut_to_thickness(World& w, const Medium& m, const DepositionOptions& o, RadiusLaw& radius) {
   std::vector<Vec3> x;
   std::vector<double> r;
-  cloud(m, grains_for(m, kOverfill * o.thickness + kExtraDiameters * 2 * m.mean_radius), 0.0, radius, x, r);
-
-  Settings settings;
-  settings.dimension = m.dimension;
-  settings.newton_damping = o.damping;
-  settings.time_step_factor = o.time_step_factor;
-  settings.threads = o.threads;
-  World w(settings);
-  Material mat = Material::deposition();
-  mat.density = m.density;
-  w.add_material(mat);
-  for (std::size_t i = 0; i < x.size(); ++i) w.add_grain(x[i], r[i]);
-  w.add_box(m.length, m.width);
-  settle(w, o, "settling");
-
   // Top up while the layer is too thin: a further cloud above it, settled in turn. Thin means
   // the surface is not half a grain (R_m) above H: the cut needs grains to take away.
   const double need = o.thickness + m.mean_radius;
@@ -266,7 +210,40 @@ Sample deposit(const Medium& m, const DepositionOptions& o) {
   }
   w.remove_grains(keep(0.5 * (lo + hi)));
   settle(w, o, "cut");
+}
 
+}  // namespace
+
+const char* method_name(DepositionMethod m) { return m == DepositionMethod::count ? "count" : "cut"; }
+
+Sample deposit(const Medium& m, const DepositionOptions& o) {
+  if (o.thickness < 2 * m.max_radius())
+    throw std::invalid_argument("thickness: smaller than one grain diameter");
+  Sample s;
+  s.medium = m;
+  s.method = o.method;
+  s.target = o.thickness;
+  const bool cut = o.method == DepositionMethod::cut;
+  // cut: deposit a little more than needed, then cut; count: exactly the grains of H.
+  RadiusLaw radius(m);
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  cloud(m, cut ? grains_for(m, kOverfill * o.thickness + kExtraDiameters * 2 * m.mean_radius) : counted_grains(m, o.thickness),
+        0.0, radius, x, r);
+
+  Settings settings;
+  settings.dimension = m.dimension;
+  settings.newton_damping = o.damping;
+  settings.time_step_factor = o.time_step_factor;
+  settings.threads = o.threads;
+  World w(settings);
+  Material mat = Material::deposition();
+  mat.density = m.density;
+  w.add_material(mat);
+  for (std::size_t i = 0; i < x.size(); ++i) w.add_grain(x[i], r[i]);
+  w.add_box(m.length, m.width);
+  settle(w, o, "settling");
+  if (cut) cut_to_thickness(w, m, o, radius);
   s.x = w.bodies().x;
   s.r = w.bodies().r;
   // Rest exactly: the stored sample is at rest at the positions it settled in.
@@ -279,6 +256,7 @@ Sample deposit(const Medium& m, const DepositionOptions& o) {
   std::ostringstream c;
   c << "unbalanced force < " << o.settle_ratio << " of the mean grain weight, then velocities zeroed";
   s.criterion = c.str();
+  s.quality = bed_quality(m, s.height, s.x, s.r);
   return s;
 }
 

@@ -1,16 +1,20 @@
 // Sample preparation (MODEL.md 5.1): a loose random cloud of non-overlapping grains settles
-// under gravity with phi = 10 deg and no rolling resistance (Newton damping speeds it up), is cut
-// to the requested thickness H and settles again.
+// under gravity with phi = 10 deg and no rolling resistance (Newton damping speeds it up). Then,
+// by `method`: `cut` deposits more than H, cuts the layer at the level that puts its free
+// surface at H and settles again; `count` deposits exactly the grains that fill H at the
+// expected solid fraction (common/grain_count.h) and stops there (the H obtained is reported).
 //
 // Settled means: the grains' mean out-of-balance force |F_contact + m g| has fallen below
 // settle_ratio (default 0.02) of their mean weight, checked every 0.01 s of simulated time and
 // after at least 0.05 s in each phase; then the residual velocities are zeroed. (Kinetic energy
 // is no criterion here: without rolling resistance surface grains may roll for ever.)
 #pragma once
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "scenes/bed_quality.h"
 #include "scenes/medium.h"
 #include "vec.h"
 
@@ -18,8 +22,13 @@ namespace talus {
 
 class World;
 
+// How the layer is brought to H (schemas/scene.schema.json deposition.method).
+enum class DepositionMethod : std::uint8_t { cut, count };
+const char* method_name(DepositionMethod m);
+
 struct DepositionOptions {
   double thickness = 3;             // target H, the height of the free surface [m]
+  DepositionMethod method = DepositionMethod::cut;
   // The defaults are those of schemas/scene.schema.json ("deposition"):
   // Newton damping lambda while settling: it takes energy from every accelerating grain and so
   // shortens settling; the sample is at rest when stored, so it leaves no trace in an impact.
@@ -36,6 +45,7 @@ struct DepositionOptions {
 
 struct Sample {
   Medium medium;
+  DepositionMethod method = DepositionMethod::cut;
   double target = 0;      // requested H
   double height = 0;      // measured free-surface height
   std::vector<Vec3> x;
@@ -44,6 +54,7 @@ struct Sample {
   double settle_time = 0;     // simulated time of both phases [s]
   std::uint64_t steps = 0;
   std::string criterion;      // how "settled" was decided
+  BedQuality quality;         // of x, r (bed_quality.h): computed when prepared and when loaded
 
   std::size_t size() const { return x.size(); }
 };
@@ -52,11 +63,6 @@ Sample deposit(const Medium& medium, const DepositionOptions& options);
 
 // The grains of a sample, plus the walls of its box, into a world (grains first).
 void add_sample(World& world, const Sample& sample, std::uint16_t material);
-
-// Porosity of the interior (2 r_max away from walls, bottom and surface), on a grid of points;
-// 2D: the void fraction of the plane y = 0.
-double interior_porosity(const Medium& medium, double height, const std::vector<Vec3>& x,
-                         const std::vector<double>& r);
 
 // Height of the free surface: the mean over columns of width 2 R_m of the highest grain top.
 double surface_height(const Medium& medium, const std::vector<Vec3>& x, const std::vector<double>& r);

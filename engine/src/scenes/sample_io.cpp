@@ -74,6 +74,7 @@ std::string sample_key(const Medium& m, const DepositionOptions& o) {
   Writer w;
   put_medium(w, m);
   w.put(o.thickness); w.put(o.damping); w.put(o.settle_ratio); w.put(o.time_step_factor);
+  w.put(o.method);
   w.put(kSampleFormat);
   std::ostringstream s;
   s << (m.dimension == 2 ? "2d-" : "3d-") << std::hex << fnv1a(w.buf.data(), w.buf.size());
@@ -85,6 +86,7 @@ bool save_sample(const std::string& path, const Sample& s) {
   w.buf.assign(std::begin(kMagic), std::end(kMagic));
   w.put(kSampleFormat);
   put_medium(w, s.medium);
+  w.put(s.method);
   w.put(s.target); w.put(s.height); w.put(s.porosity); w.put(s.bulk_density);
   w.put(s.coordination); w.put(s.settle_time); w.put(s.steps);
   w.put_string(s.criterion);
@@ -118,7 +120,8 @@ std::optional<Sample> load_sample(const std::string& path) {
   std::uint32_t version;
   Sample s;
   std::uint64_t n;
-  if (!r.get(version) || version != kSampleFormat || !get_medium(r, s.medium) || !r.get(s.target) ||
+  if (!r.get(version) || version != kSampleFormat || !get_medium(r, s.medium) || !r.get(s.method) ||
+      !(s.method == DepositionMethod::cut || s.method == DepositionMethod::count) || !r.get(s.target) ||
       !r.get(s.height) || !r.get(s.porosity) || !r.get(s.bulk_density) || !r.get(s.coordination) ||
       !r.get(s.settle_time) || !r.get(s.steps) || !r.get_string(s.criterion) || !r.get(n))
     return std::nullopt;
@@ -128,6 +131,7 @@ std::optional<Sample> load_sample(const std::string& path) {
     if (!r.get(s.x[i].x()) || !r.get(s.x[i].y()) || !r.get(s.x[i].z()) || !r.get(s.r[i]))
       return std::nullopt;
   if (!r.done()) return std::nullopt;
+  s.quality = bed_quality(s.medium, s.height, s.x, s.r);
   return s;
 }
 

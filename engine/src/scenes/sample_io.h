@@ -12,7 +12,8 @@
 namespace talus {
 
 // Bump when the file layout or the physics that prepares a sample changes.
-constexpr std::uint32_t kSampleFormat = 2;
+// 3: the deposition method (in the key and the file).
+constexpr std::uint32_t kSampleFormat = 3;
 
 // Hash of the medium, the deposition options that shape the sample, and the format version.
 std::string sample_key(const Medium& medium, const DepositionOptions& options);
