@@ -23,6 +23,7 @@ add_library(talus_api STATIC
   prometheus.cpp        # GET /metrics
   result_routes.cpp     # diagram, cases, locations, stats
   router.cpp            # route table, 405 / 401, error envelope, request log
+  sample_routes.cpp     # the samples and the engine's report of each preparation
   server.cpp            # the Api: which handler answers which route
   service_routes.cpp    # dashboard, assets, healthz, metrics, openapi, workers
   study_chart.cpp       # the cost-error chart of a fidelity study

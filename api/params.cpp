@@ -25,6 +25,8 @@ constexpr std::size_t kIndexDigits = 9;
 constexpr std::size_t kViolationMessageChars = 2000;
 // Most digits after the `c` of a campaign id (keeps it an int64).
 constexpr std::size_t kCampaignDigits = 18;
+// Hex digits after the `s` of a sample key (common/hash.h hex16).
+constexpr std::size_t kSampleKeyDigits = 16;
 
 // The campaign states CampaignRow::state() returns (orchestrator/records.h).
 const std::vector<std::string> kCampaignStates(std::begin(orch::kCampaignStates), std::end(orch::kCampaignStates));
@@ -81,6 +83,11 @@ bool valid_job_id(const std::string& s) {
   return index(s.substr(a + 1, b - a - 1)) && index(s.substr(b + 1));
 }
 
+bool valid_sample_key(const std::string& s) {
+  if (s.size() != 1 + kSampleKeyDigits || s[0] != 's') return false;
+  return std::all_of(s.begin() + 1, s.end(), [](char c) { return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'); });
+}
+
 std::string campaign_param(const httplib::Request& req) {
   const std::string id = req.matches[1].str();
   if (!valid_campaign_id(id))
@@ -119,6 +126,16 @@ std::string job_param(const httplib::Request& req) {
                        "(study-run-location)",
                    {{"parameter", "id"}}};
   return id;
+}
+
+std::string sample_param(const httplib::Request& req) {
+  const std::string key = req.matches[1].str();
+  if (!valid_sample_key(key))
+    throw ApiError{400, "invalid_id",
+                   "sample key '" + shown(key) + "' is malformed: sample keys look like s0123456789abcdef (s and " +
+                       std::to_string(kSampleKeyDigits) + " lower-case hex digits)",
+                   {{"parameter", "key"}}};
+  return key;
 }
 
 void check_params(const httplib::Request& req, std::initializer_list<const char*> allowed) {

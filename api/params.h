@@ -1,4 +1,4 @@
-// What a request says, read and checked: path ids (campaign, case, job), query parameters
+// What a request says, read and checked: path ids (campaign, case, job, sample), query parameters
 // (unknown ones refused by name, each given at most once, numbers within their range, enums,
 // states, criteria, a stats reference) and the content type. Each check throws the exact
 // ApiError the API answers: 400 invalid_id / invalid_parameter, 404 for a case beyond the
@@ -25,6 +25,7 @@ std::string shown(const std::string& s);
 bool valid_campaign_id(const std::string& s);  // c<n>, n >= 1
 bool valid_study_id(const std::string& s);     // st<n>, n >= 1
 bool valid_job_id(const std::string& s);       // c<campaign>-<case>-<location>, st<study>-<run>-<location>
+bool valid_sample_key(const std::string& s);   // s + 16 lower-case hex digits (orchestrator/campaign.h)
 
 // The campaign id of /v1/campaigns/{id}/...
 std::string campaign_param(const httplib::Request& req);
@@ -34,6 +35,8 @@ int case_param(const httplib::Request& req, const orch::CampaignRow& c);
 std::string study_param(const httplib::Request& req);
 // The job id of /v1/jobs/{id}...
 std::string job_param(const httplib::Request& req);
+// The sample key of /v1/samples/{key}.
+std::string sample_param(const httplib::Request& req);
 
 // Refuses query parameters not in `allowed`.
 void check_params(const httplib::Request& req, std::initializer_list<const char*> allowed);

@@ -4,7 +4,8 @@
 // prometheus.h. The handlers live by subject: campaign_routes.cpp (submit, list, get, cancel),
 // study_routes.cpp (a fidelity study: submit, list, get, variants, chart, cancel),
 // result_routes.cpp (diagram, cases, locations, stats), job_routes.cpp (a campaign's jobs, a job,
-// its series), service_routes.cpp (dashboard, assets, health, metrics, OpenAPI, workers).
+// its series), sample_routes.cpp (the samples and the engine's report of each preparation),
+// service_routes.cpp (dashboard, assets, health, metrics, OpenAPI, workers).
 #pragma once
 #include <map>
 #include <memory>
@@ -82,6 +83,9 @@ class Api {
   void campaign_jobs(const httplib::Request&, httplib::Response&);
   void get_job(const httplib::Request&, httplib::Response&);
   void series(const httplib::Request&, httplib::Response&);
+  // sample_routes.cpp
+  void list_samples(const httplib::Request&, httplib::Response&);
+  void get_sample(const httplib::Request&, httplib::Response&);
 
   // The campaign (of kind campaign), or 404.
   orch::CampaignRow require_campaign(const std::string& id);

@@ -106,6 +106,7 @@ json job_json(const orch::JobRow& j) {
           {"location", j.location},
           {"x", j.x},
           {"y", j.y},
+          {"sample", j.sample},
           {"state", orch::state_name(j.state)},
           {"attempts", j.attempts},
           {"worker", j.worker ? json(*j.worker) : json(nullptr)},

@@ -33,7 +33,8 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& activity,
 
 // {code, message} of a failed job, else null.
 json job_error_json(const orch::JobRow& j);
-// id, campaign, case, location, x, y, state, attempts, worker, times, wall, error.
+// id, campaign, case, location, x, y, sample (its key, /v1/samples/{key}), state, attempts,
+// worker, times, wall, error.
 json job_json(const orch::JobRow& j);
 // Where a job stands against the model's validity (common/validity.h): for a done job
 // {ok, flags} from its metrics; for a job failed outside_validity {ok: false, flags: [{name:

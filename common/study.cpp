@@ -116,7 +116,11 @@ void add_scenes(StudyPlan& plan, StudyVariant& v) {
 StudyPlan expand(const json& normalized, std::vector<Sources>* sources) {
   StudyPlan p;
   p.normalized = normalized;
-  p.hash = hash_text(normalized.dump());
+  // The content hash leaves an empty base.deposition out: a spec hashes as it did before studies
+  // had deposition options, and an identical resubmission still finds its live study.
+  json hashed = normalized;
+  if (hashed["base"].contains("deposition") && hashed["base"]["deposition"].empty()) hashed["base"].erase("deposition");
+  p.hash = hash_text(hashed.dump());
   for (Draft& d : drafts(normalized)) {
     add_scenes(p, d.variant);
     p.variants.push_back(std::move(d.variant));
@@ -174,6 +178,8 @@ std::string study_pointer(const std::string& sp, const StudyVariant& v, const So
   if (sp == "/run/series_interval") return from("series_interval", "/base" + sp);
   if (sp == "/dimension") return from("dimension", "/base/dimension");
   if (sp == "/medium/mean_radius") return from("mean_radius", "/base" + sp);
+  if (sp == "/medium/seed") return from("seed", "/base" + sp);
+  if (sp == "/deposition/method") return from("deposition_method", "/base" + sp);
   if (sp == "/medium/thickness_rm") return from("mean_radius", "/base/thickness_rm");
   if (sp == "/boulder/radius_rm") return from("mean_radius", "/base/boulder_radius_rm");
   if (sp == "/medium/length" || sp == "/medium/width") return box_knob ? box : "/base" + sp;

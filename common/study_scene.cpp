@@ -118,19 +118,25 @@ json variant_scene(const json& base, const json& s, const StudyLocation& locatio
     contact["rolling_stiffness"] = 0.0;
     contact["rolling_limit"] = 0.0;
   }
+  // The sample: the base's deposition options, the method and the medium's seed from the knobs.
+  json deposition = base.contains("deposition") ? base["deposition"] : json::object();
+  if (s.contains("deposition_method")) deposition["method"] = s["deposition_method"];
+  if (s.contains("seed")) medium["seed"] = s["seed"];
   json boulder = base["boulder"];
   boulder["radius_rm"] = radius_rm;
   boulder["x"] = medium["length"].get<double>() / 2 + location.dx;
   if (dimension == 3) boulder["y"] = medium["width"].get<double>() / 2 + location.dy;
   if (dimension == 2) medium.erase("width");
-  return {{"kind", "impact"},
-          {"dimension", dimension},
-          {"medium", medium},
-          {"contact", contact},
-          {"boulder", boulder},
-          {"run", run},
-          {"criteria", {{"alpha_cri", base["criteria"]["alpha_cri"]}, {"window", base["criteria"]["window"]}}},
-          {"fidelity", fidelity}};
+  json scene = {{"kind", "impact"},
+                {"dimension", dimension},
+                {"medium", medium},
+                {"contact", contact},
+                {"boulder", boulder},
+                {"run", run},
+                {"criteria", {{"alpha_cri", base["criteria"]["alpha_cri"]}, {"window", base["criteria"]["window"]}}},
+                {"fidelity", fidelity}};
+  if (!deposition.empty()) scene["deposition"] = deposition;  // none: the scenes of before
+  return scene;
 }
 
 }  // namespace talus::common

@@ -38,7 +38,9 @@ int settings_dimension(const nlohmann::json& base, const nlohmann::json& setting
 std::vector<StudyLocation> variant_locations(const nlohmann::json& base, const nlohmann::json& settings);
 
 // The impact scene of one location of a variant. No name: identical physics gives identical
-// scenes, whichever variant asks for them (their content hash is what is shared).
+// scenes, whichever variant asks for them (their content hash is what is shared). Its
+// `deposition` is the base's with the deposition_method knob's method (left out when empty);
+// the seed knob sets medium.seed.
 nlohmann::json variant_scene(const nlohmann::json& base, const nlohmann::json& settings,
                              const StudyLocation& location);
 

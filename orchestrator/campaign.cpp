@@ -26,7 +26,11 @@ Plan expand(const json& spec) {
   Plan p;
   p.normalized = with_defaults(spec, campaign_schema().document());
   const json& n = p.normalized;
-  p.hash = hash_text(n.dump());
+  // The content hash leaves an empty deposition out: a spec hashes as it did before campaigns had
+  // deposition options, and an identical resubmission still finds its live campaign.
+  json hashed = n;
+  if (hashed["deposition"].empty()) hashed.erase("deposition");
+  p.hash = hash_text(hashed.dump());
   p.dimension = n["dimension"].get<int>();
   const json& m = n["medium"];
   const double L = m["length"].get<double>(), W = m["width"].get<double>();
@@ -42,8 +46,9 @@ Plan expand(const json& spec) {
       for (int ix = 0; ix < a; ++ix)
         p.locations.push_back({iy * a + ix, coordinate(L / 2, ix), coordinate(W / 2, iy)});
   }
-  // A sample is determined by the dimension, the medium (box, law, seed) and the thickness;
-  // deposition options are the engine's defaults for every campaign.
+  // A sample is determined by the dimension, the medium (box, law, seed), the thickness and the
+  // deposition options (one set for the whole campaign).
+  const json& deposition = n["deposition"];
   int index = 0;
   for (const json& rb : n["grid"]["boulder_radius_rm"])
     for (const json& h : n["grid"]["thickness_rm"]) {
@@ -51,7 +56,7 @@ Plan expand(const json& spec) {
       c.index = index++;
       c.radius_rm = rb.get<double>();
       c.thickness_rm = h.get<double>();
-      c.sample = sample_key(p.dimension, m, c.thickness_rm);
+      c.sample = sample_key(p.dimension, m, c.thickness_rm, deposition);
       p.cases.push_back(std::move(c));
     }
   return p;
@@ -71,7 +76,9 @@ std::string campaign_pointer(const std::string& scene_pointer, const json& spec,
     return "/grid/boulder_radius_rm/" + index_of("boulder_radius_rm", c.radius_rm);
   if (scene_pointer == "/boulder/x" || scene_pointer == "/boulder/y") return "/locations/area";
   if (scene_pointer == "/kind" || scene_pointer == "/name") return "";
-  return scene_pointer;  // /medium/..., /contact/..., /run/..., /criteria/..., /fidelity/...
+  // /medium/..., /contact/..., /run/..., /criteria/..., /fidelity/..., /deposition/... (the
+  // campaign's deposition is the scenes' verbatim: the scene schema's violations keep their pointer)
+  return scene_pointer;
 }
 
 }  // namespace
@@ -128,11 +135,15 @@ Plan plan_campaign(const json& spec, const Limits& limits) {
   return expand(spec);
 }
 
-std::string sample_key(int dimension, const json& medium, double thickness_rm) {
+std::string sample_key(int dimension, const json& medium, double thickness_rm, const json& deposition) {
   json m = medium;
   m.erase("thickness_rm");
   if (dimension == 2) m.erase("width");
-  return "s" + hash_text(json{{"dimension", dimension}, {"medium", m}, {"thickness_rm", thickness_rm}}.dump());
+  json keyed = {{"dimension", dimension}, {"medium", m}, {"thickness_rm", thickness_rm}};
+  const json& schema = common::scene_schema().document()["properties"]["deposition"];
+  const json options = with_defaults(deposition.is_object() ? deposition : json::object(), schema);
+  if (options != with_defaults(json::object(), schema)) keyed["deposition"] = options;
+  return "s" + hash_text(keyed.dump());
 }
 
 json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
@@ -143,16 +154,19 @@ json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
   boulder["radius_rm"] = c.radius_rm;
   boulder["x"] = l.x;
   if (p.dimension == 3) boulder["y"] = l.y;
-  return {{"name", n["name"].get<std::string>() + " case " + std::to_string(c.index) + " location " +
-                       std::to_string(l.index)},
-          {"kind", "impact"},
-          {"dimension", p.dimension},
-          {"medium", medium},
-          {"contact", n["contact"]},
-          {"boulder", boulder},
-          {"run", n["run"]},
-          {"criteria", {{"alpha_cri", n["criteria"]["alpha_cri"]}, {"window", n["criteria"]["window"]}}},
-          {"fidelity", n["fidelity"]}};
+  json scene = {{"name", n["name"].get<std::string>() + " case " + std::to_string(c.index) + " location " +
+                             std::to_string(l.index)},
+                {"kind", "impact"},
+                {"dimension", p.dimension},
+                {"medium", medium},
+                {"contact", n["contact"]},
+                {"boulder", boulder},
+                {"run", n["run"]},
+                {"criteria", {{"alpha_cri", n["criteria"]["alpha_cri"]}, {"window", n["criteria"]["window"]}}},
+                {"fidelity", n["fidelity"]}};
+  const auto deposition = n.find("deposition");
+  if (deposition != n.end() && !deposition->empty()) scene["deposition"] = *deposition;
+  return scene;
 }
 
 }  // namespace talus::orch

@@ -53,12 +53,16 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
 // Validates (throws InvalidCampaign) and expands.
 Plan plan_campaign(const json& spec, const Limits& limits);
 
-// The impact scene of one job (schemas/scene.schema.json).
+// The impact scene of one job (schemas/scene.schema.json); the campaign's `deposition` is passed
+// on when not empty.
 json job_scene(const Plan& plan, const CaseSpec& c, const LocationSpec& l);
 
 // The key of the sample a scene runs on: "s" + the hash of its dimension, medium (box, law, seed;
-// its thickness_rm, and its width in 2D, left out) and thickness. Jobs on one key share a sample,
-// which the workers keep between jobs.
-std::string sample_key(int dimension, const json& medium, double thickness_rm);
+// its thickness_rm, and its width in 2D, left out), thickness and deposition options (the scene's
+// `deposition`). The deposition enters the hash only when, with the scene schema's defaults
+// filled in, it differs from the defaults: {} and {"method": "cut"} are one sample, and the keys
+// of campaigns without deposition options are those they always had. Jobs on one key share a
+// sample, which the workers keep between jobs.
+std::string sample_key(int dimension, const json& medium, double thickness_rm, const json& deposition);
 
 }  // namespace talus::orch

@@ -145,7 +145,7 @@ std::int64_t insert_study(sql::Connection& db, const std::string& id, std::int64
       const int dimension = scene.at("dimension").get<int>();
       const json& medium = scene.at("medium");
       const double thickness = medium.at("thickness_rm").get<double>();
-      const std::string sample = sample_key(dimension, medium, thickness);
+      const std::string sample = sample_key(dimension, medium, thickness, scene.value("deposition", json::object()));
       json sample_medium = medium;
       sample_medium.erase("thickness_rm");
       ins_sample.bind_all(sample, dimension, thickness, sample_medium.dump()).run();

@@ -102,6 +102,24 @@ void add_counts(sql::Connection& db, std::vector<CampaignRow>& rows, const std::
   }
 }
 
+const char* const kSampleColumns =
+    "s.key, s.dimension, s.thickness_rm, s.medium, s.info, s.first_used, s.last_used, s.runs, "
+    "(SELECT count(*) FROM jobs j WHERE j.sample = s.key)";
+
+SampleRow read_sample(const Statement& s) {
+  SampleRow r;
+  r.key = s.text(0);
+  r.dimension = int(s.integer(1));
+  r.thickness_rm = s.real(2);
+  r.medium = json::parse(s.text(3));
+  r.info = s.is_null(4) ? json(nullptr) : json::parse(s.text(4));
+  r.first_used = s.real(5);
+  r.last_used = s.real(6);
+  r.runs = s.integer(7);
+  r.jobs = s.integer(8);
+  return r;
+}
+
 }  // namespace
 
 std::optional<CampaignRow> Reads::campaign(const std::string& id) {
@@ -209,6 +227,22 @@ std::vector<CaseSpec> Reads::cases(const std::string& campaign) {
   q.bind_all(campaign);
   std::vector<CaseSpec> out;
   while (q.step()) out.push_back({int(q.integer(0)), q.real(1), q.real(2), q.text(3)});
+  return out;
+}
+
+std::optional<SampleRow> Reads::sample(const std::string& key) {
+  auto db = db_.read();
+  auto q = db->prepare(std::string("SELECT ") + kSampleColumns + " FROM samples s WHERE s.key = ?");
+  q.bind_all(key);
+  if (!q.step()) return std::nullopt;
+  return read_sample(q);
+}
+
+std::vector<SampleRow> Reads::samples() {
+  auto db = db_.read();
+  auto q = db->prepare(std::string("SELECT ") + kSampleColumns + " FROM samples s ORDER BY s.rowid");
+  std::vector<SampleRow> out;
+  while (q.step()) out.push_back(read_sample(q));
   return out;
 }
 

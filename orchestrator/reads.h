@@ -1,5 +1,5 @@
 // The store's queries: campaigns with their job counts, jobs, one job with its scene and result,
-// attempt histories, series, cases and the totals of /metrics. Each runs on a read-only
+// attempt histories, series, cases, samples and the totals of /metrics. Each runs on a read-only
 // connection of the pool (database.h); a query that gathers several tables does it inside one
 // read transaction, so its counts come from one snapshot and never mix two states of a job.
 // Nothing here writes. Proved by tests/daemon/test_store.cpp (every Store test reads back what
@@ -32,6 +32,9 @@ class Reads {
   // The stored series ({"columns", "rows"}) of a done job.
   std::optional<json> series(const std::string& job);
   std::vector<CaseSpec> cases(const std::string& campaign);
+  // One sample with the count of its jobs; every sample in the order they were first asked for.
+  std::optional<SampleRow> sample(const std::string& key);
+  std::vector<SampleRow> samples();
   StoreStats stats();
   // Mean wall time of the last `n` done jobs [s] (NaN when none).
   double recent_mean_wall(int n);

@@ -1,5 +1,6 @@
-// What the store hands out: the rows of campaigns, jobs and attempts as callers see them, the
-// answers of the queue operations (Submitted, Claim), and the clock every stored timestamp uses.
+// What the store hands out: the rows of campaigns, jobs, attempts and samples as callers see
+// them, the answers of the queue operations (Submitted, Claim), and the clock every stored
+// timestamp uses.
 // Plain data; the queue (queue.h) and the reads (reads.h) fill them.
 #pragma once
 #include <cstdint>
@@ -62,6 +63,18 @@ struct Attempt {
   int attempt = 0;
   double started = 0, finished = 0;
   std::string worker, outcome, code, message;  // outcome: outcome_name() of job_state.h
+};
+
+// A sample (campaign.h sample_key): what determines it, and what the engine reported of it.
+struct SampleRow {
+  std::string key;          // "s" + 16 hex digits
+  int dimension = 3;
+  double thickness_rm = 0;  // H / R_m
+  json medium;              // the medium, its thickness left out
+  json info;                // the engine's run.sample of the last run that reported one; null until then
+  double first_used = 0, last_used = 0;  // of a done job on it; NaN when none yet
+  std::int64_t runs = 0;    // done jobs that ran on it
+  std::int64_t jobs = 0;    // jobs on it, in any state, of every campaign and study
 };
 
 struct Submitted {

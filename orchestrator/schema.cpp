@@ -70,6 +70,8 @@ CREATE INDEX IF NOT EXISTS jobs_campaign ON jobs(campaign, case_idx, location);
 CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state, not_before);
 CREATE INDEX IF NOT EXISTS jobs_campaign_state ON jobs(campaign, state);
 CREATE INDEX IF NOT EXISTS jobs_scene_hash ON jobs(scene_hash, state);
+-- The jobs on a sample (GET /v1/samples counts them).
+CREATE INDEX IF NOT EXISTS jobs_sample ON jobs(sample);
 CREATE TABLE IF NOT EXISTS results (
   job     TEXT PRIMARY KEY REFERENCES jobs(id),
   metrics TEXT NOT NULL,

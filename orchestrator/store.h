@@ -76,6 +76,8 @@ class Store {
   std::vector<Attempt> attempts(const std::string& job) { return reads_.attempts(job); }
   std::optional<json> series(const std::string& job) { return reads_.series(job); }
   std::vector<CaseSpec> cases(const std::string& campaign) { return reads_.cases(campaign); }
+  std::optional<SampleRow> sample(const std::string& key) { return reads_.sample(key); }
+  std::vector<SampleRow> samples() { return reads_.samples(); }
   StoreStats stats() { return reads_.stats(); }
   double recent_mean_wall(int n) { return reads_.recent_mean_wall(n); }
   double next_ready() { return reads_.next_ready(); }

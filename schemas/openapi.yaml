@@ -45,6 +45,12 @@ components:
       required: true
       description: Study id, e.g. st4 (studies and campaigns share one numbering).
       schema: { type: string, pattern: "^st[1-9][0-9]*$" }
+    SampleKey:
+      name: key
+      in: path
+      required: true
+      description: Sample key, s and 16 lower-case hex digits (e.g. s0123456789abcdef); each job names its own (`sample`).
+      schema: { type: string, pattern: "^s[0-9a-f]{16}$" }
     AlphaCri:
       name: alpha_cri
       in: query
@@ -132,7 +138,24 @@ components:
       description: schemas/campaign.schema.json (only `grid` is required).
     StudySpec:
       type: object
-      description: "schemas/study.schema.json: a base case (one campaign case), axes of fidelity knobs (time_step_factor, domain, early_stop, series_interval, dimension, mean_radius, rolling_resistance, locations), an optional reference, design one_at_a_time (default) or grid, max_variants, analysis {metric, cost}. Examples: schemas/examples/studies/."
+      description: "schemas/study.schema.json: a base case (one campaign case, its deposition options included), axes of knobs (the fidelities time_step_factor, domain, early_stop, series_interval, dimension, mean_radius, rolling_resistance; the preparation deposition_method and seed; locations), an optional reference, design one_at_a_time (default) or grid, max_variants, analysis {metric, cost}. Examples: schemas/examples/studies/."
+    Sample:
+      type: object
+      description: "A sample: one prepared granular layer, keyed by what determines it (dimension, medium, thickness, deposition options) and shared by every job on that key."
+      properties:
+        key: { type: string, description: "s and 16 hex digits." }
+        dimension: { type: integer, enum: [2, 3] }
+        thickness_rm: { type: number, description: "H / R_m, the target thickness." }
+        medium: { type: object, description: "The medium (box, radius law, density, seed), its thickness left out." }
+        runs: { type: integer, description: "Done jobs that ran on it." }
+        jobs: { type: integer, description: "Jobs on it in any state, of every campaign and study." }
+        first_used: { type: number, nullable: true, description: "Unix time [s] of the first done job on it; null before." }
+        last_used: { type: number, nullable: true }
+        prepared: { type: boolean, description: "A run has reported the sample (`sample` is not null)." }
+        sample:
+          type: object
+          nullable: true
+          description: "The engine's report of the preparation (a result's run.sample, verbatim; null until a run reported it): method (cut or count), target H and height h obtained [m], height_deviation h - H, porosity (interior), bulk_density, coordination, settle_time, steps, criterion, reused, grains, and quality {slice R_m, profile [{z_lo, z_hi, porosity, coordination, grains}] from the bottom up, top_porosity, top_layer [z_lo, z_hi], interior_porosity, surface {area, columns, mean, min, max, roughness}, floating_fraction, floating, contacts}. GET /v1/samples leaves quality.profile out."
     StudyRuns:
       type: object
       description: "The study's distinct runs (variants share identical scenes) by the state of the job that runs them; reused: runs answered by a done job already stored (same scene content), never run again."
@@ -412,7 +435,7 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/jobs/{id}:
     get:
-      summary: One run - state, attempts and their history, error, metrics (incl. t_prime, window_forces, weight, undefined, validity), validity (schema Validity), run info (incl. early_stop_rule, the one rule that stopped it), scene, live progress.
+      summary: One run - state, sample key (GET /v1/samples/{key}), attempts and their history, error, metrics (incl. t_prime, window_forces, weight, undefined, validity), validity (schema Validity), run info (incl. early_stop_rule, the one rule that stopped it), scene, live progress.
       parameters:
         - $ref: "#/components/parameters/JobId"
       responses:
@@ -429,6 +452,21 @@ paths:
           schema: { type: string, enum: [json, csv], default: json }
       responses:
         "200": { description: Series, content: { application/json: {}, text/csv: {} } }
+        "400": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/samples:
+    get:
+      summary: Every sample, in the order first asked for - what determines it, its runs and jobs, and the engine's report of its preparation without the depth profile (schema Sample).
+      responses:
+        "200": { description: "{samples: [Sample]}", content: { application/json: {} } }
+        "400": { $ref: "#/components/responses/Error" }
+  /v1/samples/{key}:
+    get:
+      summary: One sample (schema Sample) with the engine's full report of its preparation - method, H obtained against the target, porosity and coordination by depth slice, surface roughness, floating grains; sample null (prepared false) until a run on it reported one.
+      parameters:
+        - $ref: "#/components/parameters/SampleKey"
+      responses:
+        "200": { description: The sample, content: { application/json: { schema: { $ref: "#/components/schemas/Sample" } } } }
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
   /v1/workers:

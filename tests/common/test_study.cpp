@@ -13,7 +13,9 @@
 #include "common/axis_boundary.h"
 #include "common/pareto.h"
 #include "common/study.h"
+#include "common/schemas.h"
 #include "common/study_errors.h"
+#include "common/study_knobs.h"
 #include "common/study_report.h"
 
 using nlohmann::json;
@@ -245,4 +247,103 @@ TEST(StudyExamples, Validate) {
     ++n;
   }
   EXPECT_GE(n, 2);
+}
+
+namespace {
+
+json read_example(const std::string& name) {
+  std::ifstream f(std::filesystem::path(TALUS_SCHEMA_DIR) / "examples" / "studies" / name);
+  return json::parse(f);
+}
+
+}  // namespace
+
+// The bundled preparation study: a grid over deposition_method x seed on the 2D diagram's bed.
+// Neither knob is a fidelity: the reference is the first listed value of each (cut, seed 1),
+// every combination is a variant of its own, and the knobs reach the scenes.
+TEST(StudyPlan, PreparationGridOverMethodAndSeed) {
+  const json spec = read_example("study-2d-preparation.json");
+  EXPECT_TRUE(study_violations(spec).empty()) << violations_text(study_violations(spec));
+  const StudyPlan p = plan_study(spec);
+  ASSERT_EQ(p.variants.size(), 1u + 2 * 3);  // the reference and the six combinations
+  EXPECT_EQ(p.reference().settings, json::parse(R"({"deposition_method": "cut", "seed": 1})"));
+  EXPECT_EQ(p.runs.size(), 18u);  // 6 combinations x 3 locations, the reference's among them
+  EXPECT_EQ(shared_with_reference(p), 1u);
+  EXPECT_EQ(p.variants[1].id, "deposition_method=cut seed=1");
+  EXPECT_TRUE(p.variants[1].same_as_reference);
+  EXPECT_EQ(p.variants[6].id, "deposition_method=count seed=3");
+  std::set<std::pair<std::string, long long>> seen;  // (method, seed) of the distinct scenes
+  for (std::size_t k = 1; k < p.variants.size(); ++k) {
+    const StudyVariant& v = p.variants[k];
+    SCOPED_TRACE(v.id);
+    ASSERT_EQ(v.scenes.size(), 3u);
+    for (const std::string& h : v.scenes) {
+      const json& scene = p.scenes.at(h);
+      EXPECT_EQ(scene["deposition"]["method"], v.settings["deposition_method"]);
+      EXPECT_EQ(scene["medium"]["seed"], v.settings["seed"]);
+      EXPECT_EQ(scene["dimension"], 2);
+      EXPECT_EQ(scene["medium"]["thickness_rm"], 20);
+      EXPECT_EQ(scene["boulder"]["radius_rm"], 3);
+      EXPECT_EQ(scene["fidelity"]["early_stop"], false);
+      seen.insert({scene["deposition"]["method"].get<std::string>(), scene["medium"]["seed"].get<long long>()});
+    }
+  }
+  EXPECT_EQ(seen.size(), 6u);
+  // Seeds read as integers; a method has no place along an axis, a seed has one.
+  EXPECT_EQ(knob_value_text("seed", json(9007199254740991ull)), "9007199254740991");
+  EXPECT_FALSE(knob_number("deposition_method", json("count")).has_value());
+  EXPECT_EQ(knob_number("seed", json(2)), 2.0);
+  // The first listed is the reference, whatever the order.
+  EXPECT_EQ(finest_value("deposition_method", json::parse(R"(["count", "cut"])"), 1.5), "count");
+  EXPECT_EQ(finest_value("seed", json::parse("[7, 2, 3]"), 1.5), 7);
+}
+
+// base.deposition reaches every scene; the knob replaces its method and nothing else.
+TEST(StudyPlan, BaseDepositionReachesTheScenes) {
+  json s = small_study();
+  s["base"]["deposition"] = {{"settle_ratio", 0.01}};
+  s["axes"] = json::parse(R"({"deposition_method": ["count", "cut"]})");
+  const StudyPlan p = plan_study(s);
+  ASSERT_EQ(p.variants.size(), 3u);
+  EXPECT_EQ(p.reference().settings["deposition_method"], "count");
+  const json& ref = p.scenes.at(p.reference().scenes[0]);
+  EXPECT_EQ(ref["deposition"], json({{"settle_ratio", 0.01}, {"method", "count"}}));
+  EXPECT_EQ(p.scenes.at(p.variants[2].scenes[0])["deposition"]["method"], "cut");
+  EXPECT_EQ(p.runs.size(), 6u);
+  // Without options and knobs, the scenes carry no deposition (the scenes of before).
+  const StudyPlan plain = plan_study(small_study());
+  EXPECT_FALSE(plain.scenes.at(plain.runs[0]).contains("deposition"));
+  // A bad option is the scene schema's, at the base's pointer.
+  s["base"]["deposition"] = {{"settle_ratio", -1}};
+  EXPECT_TRUE(pointers(study_violations(s)).count("/base/deposition/settle_ratio"));
+}
+
+// The idle-axis check holds for the preparation knobs: an axis of one value is the reference
+// itself (it takes that value), two distinct values always give other scenes.
+TEST(StudyViolations, IdlePreparationAxes) {
+  auto with_axes = [](const char* axes) {
+    json s = small_study();
+    s["base"]["medium"]["seed"] = 4;
+    s["axes"] = json::parse(axes);
+    return pointers(study_violations(s));
+  };
+  EXPECT_EQ(with_axes(R"({"seed": [4]})"), std::set<std::string>{"/axes/seed"});
+  EXPECT_EQ(with_axes(R"({"seed": [5]})"), std::set<std::string>{"/axes/seed"});
+  EXPECT_EQ(with_axes(R"({"deposition_method": ["count"]})"), std::set<std::string>{"/axes/deposition_method"});
+  EXPECT_EQ(with_axes(R"({"seed": [5], "time_step_factor": [0.1, 0.2]})"), std::set<std::string>{"/axes/seed"});
+  EXPECT_TRUE(with_axes(R"({"seed": [4, 5]})").empty());
+  EXPECT_TRUE(with_axes(R"({"deposition_method": ["cut", "count"]})").empty());
+  // Values the schema refuses, by their pointer.
+  EXPECT_TRUE(with_axes(R"({"seed": [1, -1]})").count("/axes/seed/1"));
+  EXPECT_TRUE(with_axes(R"({"seed": [1.5]})").count("/axes/seed/0"));
+  EXPECT_TRUE(with_axes(R"({"deposition_method": ["pile"]})").count("/axes/deposition_method/0"));
+  EXPECT_TRUE(with_axes(R"({"seed": [1, 1]})").count("/axes/seed"));  // duplicates
+}
+
+// The knob's methods are the scene schema's (their one home is schemas/scene.schema.json).
+TEST(StudySchema, DepositionMethodsAreTheScenes) {
+  const json& knob = study_schema().document()["definitions"]["deposition_method"];
+  const json& scene = scene_schema().document()["properties"]["deposition"]["properties"]["method"];
+  EXPECT_EQ(knob["enum"], scene["enum"]);
+  EXPECT_EQ(scene["enum"][0], scene["default"]);  // a `cut` knob value is the scenes' default
 }

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "campaign.h"
+#include "common/hash.h"
 #include "common/scene_rules.h"
 #include "common/schemas.h"
 
@@ -216,6 +217,9 @@ TEST(CampaignSpec, ViolationsNameTheirPointer) {
       {"layer thinner than a grain", [](json& s) { s["grid"]["thickness_rm"] = {1, 10}; }, "/grid/thickness_rm/0", "grain diameter"},
       {"series interval beyond the duration", [](json& s) { s["run"]["series_interval"] = 1.0; }, "/run/series_interval", "duration"},
       {"unknown domain", [](json& s) { s["fidelity"]["domain"] = "adaptive"; }, "/fidelity/domain", "one of"},
+      {"unknown deposition method", [](json& s) { s["deposition"]["method"] = "pile"; }, "/deposition/method", "one of"},
+      {"unknown deposition option", [](json& s) { s["deposition"]["speed"] = 1; }, "/deposition/speed", "unknown property"},
+      {"deposition not an object", [](json& s) { s["deposition"] = "count"; }, "/deposition", "object"},
       {"coincident locations", [](json& s) { s["locations"]["area"] = 0; }, "/locations/area", "coincide"},
       {"not an object", [](json& s) { s = json::array({1, 2}); }, "", "object"},
   };
@@ -251,4 +255,40 @@ TEST(CampaignSpec, JobLimitIsConfigurable) {
   ASSERT_EQ(v.size(), 1u);
   EXPECT_EQ(v[0].pointer, "/grid");
   EXPECT_NE(v[0].message.find("16 jobs"), std::string::npos) << v[0].message;
+}
+
+// The campaign's deposition options reach every scene, and the sample key follows them: two
+// campaigns that differ only by the method never share a sample, and a campaign without options
+// (or with the default ones) keeps the key it always had.
+TEST(CampaignSpec, DepositionReachesTheScenesAndTheSampleKey) {
+  const Plan plain = plan_campaign(tiny(), {});
+  json count_spec = tiny(), cut_spec = tiny(), empty_spec = tiny();
+  count_spec["deposition"] = {{"method", "count"}};
+  cut_spec["deposition"] = {{"method", "cut"}};
+  empty_spec["deposition"] = json::object();
+  const Plan count = plan_campaign(count_spec, {}), cut = plan_campaign(cut_spec, {}),
+             empty = plan_campaign(empty_spec, {});
+
+  // Scenes: the options as given; none without them (the scenes are those of before).
+  EXPECT_EQ(job_scene(count, count.cases[1], count.locations[0])["deposition"], json({{"method", "count"}}));
+  EXPECT_FALSE(job_scene(plain, plain.cases[1], plain.locations[0]).contains("deposition"));
+  EXPECT_TRUE(talus::common::scene_violations(job_scene(count, count.cases[1], count.locations[0])).empty());
+
+  // Keys: today's formula without options (dimension, medium without its width in 2D, thickness).
+  json medium = plain.normalized["medium"];
+  medium.erase("width");
+  const std::string today =
+      "s" + talus::common::hash_text(json{{"dimension", 2}, {"medium", medium}, {"thickness_rm", 8.0}}.dump());
+  EXPECT_EQ(plain.cases[0].sample, today);
+  for (std::size_t i = 0; i < plain.cases.size(); ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(empty.cases[i].sample, plain.cases[i].sample);
+    EXPECT_EQ(cut.cases[i].sample, plain.cases[i].sample);  // the default method is no option
+    EXPECT_NE(count.cases[i].sample, cut.cases[i].sample);
+  }
+  EXPECT_EQ(count.cases[0].sample, count.cases[2].sample);  // still one sample per thickness
+  EXPECT_NE(count.cases[0].sample, count.cases[1].sample);
+  // The content hash of a spec without options is unchanged by the (empty) default.
+  EXPECT_EQ(empty.hash, plain.hash);
+  EXPECT_NE(count.hash, plain.hash);
 }

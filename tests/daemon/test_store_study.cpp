@@ -7,6 +7,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "common/study.h"
@@ -177,4 +179,44 @@ TEST(StoreStudy, VersionOneStoreIsMigrated) {
   EXPECT_EQ(s.campaign("c1")->state(), "completed");
   const Submitted st = s.submit_study("{}", common::plan_study(small_study()));
   EXPECT_EQ(st.id, "st2");
+}
+
+// A study's jobs are keyed by the sample their scene asks for, its deposition included: the
+// preparation study (deposition_method x seed) has one sample per combination, shared by its
+// three locations, and its cut / seed 1 sample is the 2D diagram campaign's at the same H (a
+// campaign without deposition options keeps its key; the default method is no option).
+TEST(StoreStudy, SampleKeysFollowTheDeposition) {
+  Store s(fresh_db("samples"));
+  const common::StudyPlan plan =
+      common::plan_study(read_json(kSource / "schemas" / "examples" / "studies" / "study-2d-preparation.json"));
+  const Submitted sub = s.submit_study("{}", plan);
+  const Submitted diagram =
+      s.submit("{}", plan_campaign(read_json(kSource / "schemas" / "examples" / "campaigns" / "campaign-2d-diagram.json"), {}));
+  std::map<std::pair<std::string, long long>, std::set<std::string>> keys;  // (method, seed) -> sample keys
+  const std::vector<JobRow> jobs = s.jobs(sub.id, std::nullopt, false);
+  ASSERT_EQ(jobs.size(), 18u);
+  for (const JobRow& j : jobs) {
+    const json scene = s.job(j.id)->scene;
+    const std::string method = scene.contains("deposition") ? scene["deposition"].value("method", "cut") : "cut";
+    keys[{method, scene["medium"]["seed"].get<long long>()}].insert(j.sample);
+    EXPECT_TRUE(s.sample(j.sample)) << j.sample;  // every key has its samples row
+  }
+  ASSERT_EQ(keys.size(), 6u);
+  std::set<std::string> all;
+  for (const auto& [combination, k] : keys) {
+    EXPECT_EQ(k.size(), 1u) << combination.first << " seed " << combination.second;
+    all.insert(k.begin(), k.end());
+  }
+  EXPECT_EQ(all.size(), 6u);
+  std::string diagram_h20;
+  for (const CaseSpec& c : s.cases(diagram.id))
+    if (c.thickness_rm == 20) diagram_h20 = c.sample;
+  auto key_of = [&](const std::string& method, long long seed) { return *keys[std::make_pair(method, seed)].begin(); };
+  EXPECT_EQ(key_of("cut", 1), diagram_h20);
+  EXPECT_NE(key_of("count", 1), diagram_h20);
+  const auto row = s.sample(diagram_h20);
+  ASSERT_TRUE(row);
+  EXPECT_EQ(row->jobs, 3 + 11 * 7);  // the study's three locations and the campaign's 11 radii x 7 locations
+  EXPECT_TRUE(row->info.is_null());
+  EXPECT_EQ(row->runs, 0);
 }
