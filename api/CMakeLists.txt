@@ -17,6 +17,8 @@ endif()
 add_library(talus_api STATIC
   assets.cpp            # the dashboard page and Chart.js
   campaign_routes.cpp   # submit, list, get, cancel
+  chart_axes.cpp        # the study chart's log axes: ranges, decade ticks, the pixel mapping
+  chart_marks.cpp       # the study chart's marks: points, labels, the Pareto front, the failed band
   csv.cpp               # the CSV table writer and the CSV answers
   job_routes.cpp        # a campaign's jobs, a job, its series
   params.cpp            # path ids and query parameters, with their 400s
@@ -26,7 +28,9 @@ add_library(talus_api STATIC
   sample_routes.cpp     # the samples and the engine's report of each preparation
   server.cpp            # the Api: which handler answers which route
   service_routes.cpp    # dashboard, assets, healthz, metrics, openapi, workers
-  study_chart.cpp       # the cost-error chart of a fidelity study
+  study_chart.cpp       # the cost-error chart of a fidelity study: its data
+  study_chart_csv.cpp   # the chart as CSV
+  study_chart_svg.cpp   # the chart as SVG: the page (layout, title, legend, boundary box, lists)
   study_routes.cpp      # a fidelity study: submit, list, get, variants, chart, cancel
   svg.cpp               # the SVG diagram
   views.cpp             # JSON rows of campaigns, jobs, cases, locations, workers

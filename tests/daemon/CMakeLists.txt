@@ -12,7 +12,9 @@ add_executable(daemon_unit_tests
   test_worker_pool.cpp
   test_aggregate.cpp
   test_api.cpp
+  test_samples.cpp
   test_study_chart.cpp
+  test_study_chart_svg.cpp
 )
 target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator GTest::gtest_main)
 target_compile_definitions(daemon_unit_tests PRIVATE

@@ -1,0 +1,59 @@
+// The unit tests' talusd API in process (test_api.cpp, test_samples.cpp): a fresh Store in a
+// temporary directory, the Api over it without a worker pool, served on an ephemeral port.
+#pragma once
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+
+#include <httplib.h>
+
+#include "server.h"
+#include "store.h"
+
+namespace talus::test {
+
+using nlohmann::json;
+
+// An empty directory of its own for each name (and process).
+inline std::string fresh_dir(const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-api-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+// The Api over a fresh Store, served on 127.0.0.1 until destroyed.
+class InProcess {
+ public:
+  explicit InProcess(const std::string& name, api::ApiOptions o = {})
+      : store_(fresh_dir(name) + "/talus.db"), api_(store_, nullptr, o) {
+    api_.install(server_);
+    port_ = server_.bind_to_any_port("127.0.0.1");
+    thread_ = std::thread([this] { server_.listen_after_bind(); });
+    while (!server_.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ~InProcess() {
+    server_.stop();
+    thread_.join();
+  }
+  httplib::Client client() const { return httplib::Client("127.0.0.1", port_); }
+  orch::Store& store() { return store_; }
+  api::Api& api() { return api_; }
+
+ private:
+  orch::Store store_;
+  api::Api api_;
+  httplib::Server server_;
+  int port_ = 0;
+  std::thread thread_;
+};
+
+inline json body(const httplib::Result& r) { return json::parse(r->body); }
+
+}  // namespace talus::test
