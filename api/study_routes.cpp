@@ -14,6 +14,7 @@
 #include "server.h"
 #include "store.h"
 #include "study_chart.h"
+#include "views.h"
 
 namespace talus::api {
 
@@ -112,13 +113,7 @@ json Api::study_json(const orch::CampaignRow& c, bool full) {
     j["reference"] = report["study"]["reference"];
     j["pareto"] = report["pareto"];
     j["boundaries"] = report["boundaries"];
-    json verbatim;
-    try {
-      verbatim = json::parse(c.spec);
-    } catch (const json::exception&) {
-      verbatim = c.spec;
-    }
-    j["spec"] = verbatim;
+    j["spec"] = verbatim_spec(c);
     j["normalized"] = c.normalized;
     j["links"] = {{"variants", "/v1/studies/" + c.id + "/variants"},
                   {"chart", "/v1/studies/" + c.id + "/chart?format=svg"},

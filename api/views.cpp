@@ -53,6 +53,14 @@ CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backe
   return a;
 }
 
+json verbatim_spec(const orch::CampaignRow& c) {
+  try {
+    return json::parse(c.spec);
+  } catch (const json::exception&) {
+    return c.spec;  // stored as received: show it as text
+  }
+}
+
 json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool full) {
   const orch::Counts& n = c.counts;
   const std::int64_t total = n.total();
@@ -79,13 +87,7 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
               {"mean_job_wall", json_number(a.mean_job_wall)}}},
             {"eta_seconds", eta_seconds(c, a)}};
   if (full) {
-    json verbatim;
-    try {
-      verbatim = json::parse(c.spec);
-    } catch (const json::exception&) {
-      verbatim = c.spec;  // stored as received: show it as text
-    }
-    j["spec"] = verbatim;
+    j["spec"] = verbatim_spec(c);
     j["normalized"] = c.normalized;
     j["links"] = {{"diagram", "/v1/campaigns/" + c.id + "/diagram"},
                   {"cases", "/v1/campaigns/" + c.id + "/cases"},

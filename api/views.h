@@ -27,6 +27,9 @@ struct CampaignActivity {
 };
 CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend);
 
+// The submitted spec of a campaign or study as JSON (as text when it does not parse).
+json verbatim_spec(const orch::CampaignRow& c);
+
 // id, name, state, counts, progress, rate, eta_seconds; `full` adds the verbatim and normalized
 // specs and the links.
 json campaign_json(const orch::CampaignRow& c, const CampaignActivity& activity, bool full);

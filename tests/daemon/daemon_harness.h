@@ -250,6 +250,13 @@ inline json slow_campaign(const std::string& name, int per_side, double duration
           {"fidelity", {{"early_stop", false}}}};
 }
 
+// How many attempts of a job's history (GET /v1/jobs/{id}) ended with `outcome`.
+inline int outcomes(const json& job, const char* outcome) {
+  int n = 0;
+  for (const json& h : job["history"]) n += h["outcome"] == outcome;
+  return n;
+}
+
 inline std::string submit(const Daemon& d, const json& spec) {
   const Reply r = d.post("/v1/campaigns", spec.dump());
   EXPECT_EQ(r.status, 201) << r.body;

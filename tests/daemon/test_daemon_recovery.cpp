@@ -44,12 +44,8 @@ TEST(Daemon, KilledDaemonResumesWithOneResultPerJob) {
     const json full = d->get("/v1/jobs/" + j["id"].get<std::string>()).doc();
     EXPECT_EQ(full["state"], "done");
     EXPECT_TRUE(full["metrics"].is_object());
-    int done_attempts = 0;
-    for (const json& h : full["history"]) {
-      done_attempts += h["outcome"] == "done";
-      interrupted += h["outcome"] == "interrupted";
-    }
-    EXPECT_EQ(done_attempts, 1) << full["history"].dump();
+    interrupted += outcomes(full, "interrupted");
+    EXPECT_EQ(outcomes(full, "done"), 1) << full["history"].dump();
   }
   EXPECT_GE(interrupted, 1);
   // Nothing is running after a restart, so nothing requeues.

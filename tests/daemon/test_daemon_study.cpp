@@ -173,12 +173,8 @@ TEST(DaemonStudy, KilledDaemonResumesAStudyWithOneResultPerRun) {
   int interrupted = 0;
   for (const std::string& job : jobs) {
     const json full = d->get("/v1/jobs/" + job).doc();
-    int done_attempts = 0;
-    for (const json& h : full["history"]) {
-      done_attempts += h["outcome"] == "done";
-      interrupted += h["outcome"] == "interrupted";
-    }
-    EXPECT_EQ(done_attempts, 1) << full["history"].dump();
+    interrupted += outcomes(full, "interrupted");
+    EXPECT_EQ(outcomes(full, "done"), 1) << full["history"].dump();
   }
   EXPECT_GE(interrupted, 1);
   const std::string prom = d->get("/metrics").body;

@@ -9,6 +9,15 @@
 
 namespace talus::test {
 
+// A small bed for deposition tests: 6 m long in 2D, 3 m x 3 m in 3D, the default grains.
+inline Medium small_medium(int dimension) {
+  Medium m;
+  m.dimension = dimension;
+  m.length = dimension == 2 ? 6.0 : 3.0;
+  m.width = 3.0;
+  return m;
+}
+
 inline double sphere_mass(double r, double rho = 2700) {
   return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
 }

@@ -9,11 +9,13 @@
 #include <numbers>
 
 #include "common/grain_count.h"
+#include "helpers.h"
 #include "scenes/bed_quality.h"
 #include "scenes/deposition.h"
 #include "scenes/sample_io.h"
 
 using namespace talus;
+using talus::test::small_medium;
 
 namespace {
 
@@ -109,20 +111,10 @@ TEST(BedQuality, FloatingGrainsAndARoughSurfaceAreSeen) {
   EXPECT_NEAR(q.surface.roughness, 4 * R * std::sqrt(N - 1) / N, 1e-9);
 }
 
-namespace {
-Medium bed(int dimension) {
-  Medium m;
-  m.dimension = dimension;
-  m.length = dimension == 2 ? 6.0 : 3.0;
-  m.width = 3.0;
-  return m;
-}
-}  // namespace
-
 class Preparation : public ::testing::TestWithParam<int> {};
 
 TEST_P(Preparation, CountReachesTheThicknessWithinOneGrainDiameter) {
-  const Medium m = bed(GetParam());
+  const Medium m = small_medium(GetParam());
   DepositionOptions o;
   o.thickness = 1.6;  // 8 R_m
   o.method = DepositionMethod::count;
@@ -144,7 +136,7 @@ INSTANTIATE_TEST_SUITE_P(Dimensions, Preparation, ::testing::Values(2, 3));
 TEST(Preparation, MethodIsPartOfTheKeyAndBedsSurviveTheCache) {
   const std::string dir = ::testing::TempDir() + "/talus-bed-cache-test";
   std::filesystem::remove_all(dir);
-  const Medium m = bed(2);
+  const Medium m = small_medium(2);
   DepositionOptions cut, count;
   cut.thickness = count.thickness = 1.0;
   count.method = DepositionMethod::count;

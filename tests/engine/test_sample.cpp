@@ -9,16 +9,7 @@
 #include "scenes/sample_io.h"
 
 using namespace talus;
-
-namespace {
-Medium small_medium(int dimension) {
-  Medium m;
-  m.dimension = dimension;
-  m.length = dimension == 2 ? 6.0 : 3.0;
-  m.width = 3.0;
-  return m;
-}
-}  // namespace
+using talus::test::small_medium;
 
 class Deposition : public ::testing::TestWithParam<int> {};
 
