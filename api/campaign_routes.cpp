@@ -26,6 +26,7 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
 }
 
 void Api::submit(const httplib::Request& req, httplib::Response& res) {
+  require_json_content(req, "campaign");
   check_params(req, {});
   const json spec = json_body(req, "campaign");
   const std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);

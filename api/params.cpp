@@ -246,11 +246,14 @@ bool is_json_content(const httplib::Request& req) {
 }
 
 
-json json_body(const httplib::Request& req, const std::string& what) {
+void require_json_content(const httplib::Request& req, const std::string& what) {
   if (!is_json_content(req))
     throw ApiError{415, "unsupported_media_type",
                    "a " + what + " is JSON: send it with Content-Type: application/json (got '" +
                        shown(req.get_header_value("Content-Type")) + "')"};
+}
+
+json json_body(const httplib::Request& req, const std::string& what) {
   if (req.body.empty()) throw ApiError{400, "invalid_json", "the request body is empty: send a " + what + " spec"};
   try {
     return json::parse(req.body);

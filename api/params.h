@@ -72,8 +72,10 @@ std::optional<CaseRef> reference_param(const httplib::Request& req, const std::s
 // Content-Type is application/json (any parameters, any case).
 bool is_json_content(const httplib::Request& req);
 
-// The body of a submit (a campaign or a study spec, named by `what`) as JSON: 415 when it is not
-// sent as JSON, 400 when it is empty or does not parse.
+// 415 unless the body of a submit (a campaign or a study spec, named by `what`) is sent as JSON;
+// checked first (a form body would otherwise read as query parameters).
+void require_json_content(const httplib::Request& req, const std::string& what);
+// The body of a submit as JSON: 400 when it is empty or does not parse.
 json json_body(const httplib::Request& req, const std::string& what);
 // 422 `code` for a spec's violations: every one in the details, their text (cut) in the message.
 ApiError invalid_spec(const std::string& code, const std::string& what, const std::vector<common::Violation>& v);

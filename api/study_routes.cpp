@@ -123,6 +123,7 @@ json Api::study_json(const orch::CampaignRow& c, bool full) {
 }
 
 void Api::submit_study(const httplib::Request& req, httplib::Response& res) {
+  require_json_content(req, "study");
   check_params(req, {});
   const json spec = json_body(req, "study");
   const std::vector<common::Violation> violations = common::study_violations(spec);

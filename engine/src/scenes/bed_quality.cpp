@@ -18,6 +18,10 @@ constexpr double kWallMargin = 2;
 constexpr double kTopLayerRadii = 4;
 // The central area of the surface map: the middle half of the box on each side.
 constexpr double kCentralFraction = 0.5;
+// The surface map's columns, in mean radii: two grain diameters, so that nearly every column
+// holds a grain centre of the top layer (with columns of one diameter, about half miss it and the
+// map's minimum reads the layers below: measured 1.5 m under a 3 m bed's surface).
+constexpr double kColumnRadii = 4;
 
 // Grains binned in cubic cells of one largest diameter: a point or a grain meets only grains of
 // its own and the neighbouring cells.
@@ -144,7 +148,7 @@ BedSurface surface_map(const Medium& m, const std::vector<Vec3>& x, const std::v
   s.x1 = m.length - fx;
   s.y0 = planar ? 0 : fy;
   s.y1 = planar ? 0 : m.width - fy;
-  const double col = 2 * m.mean_radius;
+  const double col = kColumnRadii * m.mean_radius;
   const int nx = std::max(1, int((s.x1 - s.x0) / col)), ny = planar ? 1 : std::max(1, int((s.y1 - s.y0) / col));
   std::vector<double> top(std::size_t(nx) * ny, -1);
   for (std::size_t i = 0; i < x.size(); ++i) {

@@ -29,7 +29,7 @@ struct BedSlice {
 
 struct BedSurface {
   double x0 = 0, x1 = 0, y0 = 0, y1 = 0;  // the central area: the middle half of the box (2D: y unused)
-  std::size_t columns = 0;                // columns of width 2 R_m with a grain in them
+  std::size_t columns = 0;                // columns of width 4 R_m with a grain in them
   double mean = 0, min = 0, max = 0;      // of the columns' highest grain top [m]
   double roughness = 0;                   // r.m.s. of the column heights about their mean [m]
 };
