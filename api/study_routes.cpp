@@ -51,15 +51,9 @@ json runs_json(const std::vector<orch::StudyRun>& runs) {
     ++n[r.state];
     reused += r.reused;
   }
-  const std::int64_t total = n.total();
-  return {{"total", total},
-          {"done", n.done},
-          {"running", n.running},
-          {"queued", n.queued},
-          {"failed", n.failed},
-          {"cancelled", n.cancelled},
-          {"reused", reused},
-          {"fraction", total > 0 ? double(n.done + n.failed + n.cancelled) / double(total) : 1.0}};
+  json j = progress_json(n);
+  j["reused"] = reused;
+  return j;
 }
 
 }  // namespace

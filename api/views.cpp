@@ -61,9 +61,19 @@ json verbatim_spec(const orch::CampaignRow& c) {
   }
 }
 
+json progress_json(const orch::Counts& n) {
+  const std::int64_t total = n.total();
+  return {{"total", total},
+          {"done", n.done},
+          {"running", n.running},
+          {"queued", n.queued},
+          {"failed", n.failed},
+          {"cancelled", n.cancelled},
+          {"fraction", total > 0 ? double(n.done + n.failed + n.cancelled) / double(total) : 1.0}};
+}
+
 json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool full) {
   const orch::Counts& n = c.counts;
-  const std::int64_t total = n.total();
   const double measured_rate = c.done_wall > 0 ? c.done_particle_steps / c.done_wall : kNaN;
   json j = {{"id", c.id},
             {"name", c.name},
@@ -73,14 +83,7 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
             {"hash", c.hash},
             {"cases", c.cases},
             {"locations", c.locations},
-            {"progress",
-             {{"total", total},
-              {"done", n.done},
-              {"running", n.running},
-              {"queued", n.queued},
-              {"failed", n.failed},
-              {"cancelled", n.cancelled},
-              {"fraction", total > 0 ? double(n.done + n.failed + n.cancelled) / double(total) : 1.0}}},
+            {"progress", progress_json(n)},
             {"rate",
              {{"particle_steps_per_s", json_number(a.live_jobs > 0 ? a.live_rate : measured_rate)},
               {"measured_particle_steps_per_s", json_number(measured_rate)},

@@ -27,6 +27,9 @@ struct CampaignActivity {
 };
 CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend);
 
+// Jobs (or a study's runs) by state: total, each state, and the finished fraction.
+json progress_json(const orch::Counts& counts);
+
 // The submitted spec of a campaign or study as JSON (as text when it does not parse).
 json verbatim_spec(const orch::CampaignRow& c);
 

@@ -18,6 +18,13 @@ namespace {
 const char* name(JobState s) { return state_name(s); }
 const char* name(Outcome o) { return outcome_name(o); }
 
+// The rows a submit inserts, campaign or study alike.
+constexpr const char* kInsertJob =
+    "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, scene_hash, state, "
+    "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)";
+constexpr const char* kInsertSample =
+    "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING";
+
 const std::string kCancelledCode = protocol::name(protocol::ErrorCode::cancelled);
 
 std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
@@ -79,11 +86,8 @@ void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t se
                 plan.normalized.dump(), plan.cases.size(), plan.locations.size())
       .run();
   auto ins_case = db.prepare("INSERT INTO cases(campaign, idx, radius_rm, thickness_rm, sample) VALUES (?,?,?,?,?)");
-  auto ins_job = db.prepare(
-      "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, scene_hash, state, "
-      "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-  auto ins_sample = db.prepare(
-      "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING");
+  auto ins_job = db.prepare(kInsertJob);
+  auto ins_sample = db.prepare(kInsertSample);
   for (const CaseSpec& c : plan.cases) {
     ins_case.bind_all(id, c.index, c.radius_rm, c.thickness_rm, c.sample).run();
     ins_case.reset();
@@ -129,11 +133,8 @@ std::int64_t insert_study(sql::Connection& db, const std::string& id, std::int64
   for (const common::StudyVariant& v : plan.variants)
     for (std::size_t i = 0; i < v.scenes.size(); ++i) location_of.emplace(v.scenes[i], v.locations[i].index);
   auto ins_run = db.prepare("INSERT INTO study_runs(study, scene_hash, job) VALUES (?,?,?)");
-  auto ins_job = db.prepare(
-      "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, scene_hash, state, "
-      "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-  auto ins_sample = db.prepare(
-      "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING");
+  auto ins_job = db.prepare(kInsertJob);
+  auto ins_sample = db.prepare(kInsertSample);
   std::int64_t reused = 0;
   for (std::size_t k = 0; k < plan.runs.size(); ++k) {
     const std::string& hash = plan.runs[k];

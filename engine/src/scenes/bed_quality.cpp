@@ -181,18 +181,13 @@ BedSurface surface_map(const Medium& m, const std::vector<Vec3>& x, const std::v
 
 }  // namespace
 
-double void_fraction(const Medium& m, const std::vector<Vec3>& x, const std::vector<double>& r, const Vec3& lo,
-                     const Vec3& hi, double spacing) {
-  return void_fraction(Cells(m, x), x, r, lo, hi, spacing, m.dimension == 2);
-}
-
 double interior_porosity(const Medium& m, double height, const std::vector<Vec3>& x, const std::vector<double>& r) {
   double margin = kWallMargin * m.max_radius();
   if (height < 3 * margin) margin = height / 3;
   const bool planar = m.dimension == 2;
   const Vec3 lo(margin, planar ? 0.0 : margin, margin);
   const Vec3 hi(m.length - margin, planar ? 0.0 : m.width - margin, height - margin);
-  return void_fraction(m, x, r, lo, hi, m.mean_radius / kPointsPerRadius);
+  return void_fraction(Cells(m, x), x, r, lo, hi, m.mean_radius / kPointsPerRadius, planar);
 }
 
 BedQuality bed_quality(const Medium& m, double height, const std::vector<Vec3>& x, const std::vector<double>& r) {

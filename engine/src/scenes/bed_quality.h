@@ -55,9 +55,4 @@ BedQuality bed_quality(const Medium& medium, double height, const std::vector<Ve
 double interior_porosity(const Medium& medium, double height, const std::vector<Vec3>& x,
                          const std::vector<double>& r);
 
-// Void fraction of the box [lo, hi] (2D: lo.y = hi.y = 0, the plane of the disks), sampled at one
-// jittered point per cell of side about `spacing`.
-double void_fraction(const Medium& medium, const std::vector<Vec3>& x, const std::vector<double>& r,
-                     const Vec3& lo, const Vec3& hi, double spacing);
-
 }  // namespace talus
