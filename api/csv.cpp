@@ -11,19 +11,12 @@ using nlohmann::json;
 
 namespace {
 
-std::string quoted_if_needed(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 std::string cell(const json& v) {
   if (v.is_null()) return "";
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
   if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
   if (v.is_number()) return common::csv_number(v.get<double>());
-  return quoted_if_needed(v.is_string() ? v.get<std::string>() : v.dump());
+  return common::csv_field(v.is_string() ? v.get<std::string>() : v.dump());
 }
 
 }  // namespace

@@ -13,20 +13,8 @@ using namespace chart_detail;
 
 namespace {
 
-// A text field, quoted when it holds a comma, quote or line break.
-std::string csv_text(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' || c == '\r' ? ' ' : c);
-  return q + "\"";
-}
-
-std::string csv_value(const json& v) {
-  if (v.is_number()) return common::csv_number(v.get<double>());
-  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-  if (v.is_string()) return csv_text(v.get<std::string>());
-  return "";
-}
+using common::csv_json;
+using common::csv_field;
 
 // The entries of a chart list by id.
 std::map<std::string, const json*> by_id(const json& chart, const char* key) {
@@ -43,8 +31,8 @@ std::string study_chart_csv(const json& chart) {
   const auto points = by_id(chart, "points"), failed = by_id(chart, "failed"), undefined = by_id(chart, "undefined");
   for (const json& v : list(chart, "variants")) {
     const std::string id = text(v, "id");
-    std::vector<std::string> row = {csv_text(id), csv_text(text(v, "axis")), csv_text(text(v, "value_text")),
-                                    csv_text(text(v, "status"))};
+    std::vector<std::string> row = {csv_field(id), csv_field(text(v, "axis")), csv_field(text(v, "value_text")),
+                                    csv_field(text(v, "status"))};
     json x, y, boundary, code, message;
     bool at_floor = false, pareto = false;
     if (const auto p = points.find(id); p != points.end()) {
@@ -57,10 +45,10 @@ std::string study_chart_csv(const json& chart) {
     } else if (const auto u = undefined.find(id); u != undefined.end()) {
       x = get_or_null(*u->second, "x"), message = get_or_null(*u->second, "reason");
     }
-    for (const json& f : {x, y}) row.push_back(csv_value(f));
+    for (const json& f : {x, y}) row.push_back(csv_json(f));
     row.push_back(at_floor ? "true" : "false");
     row.push_back(pareto ? "true" : "false");
-    for (const json& f : {boundary, code, message}) row.push_back(csv_value(f));
+    for (const json& f : {boundary, code, message}) row.push_back(csv_json(f));
     out += common::csv_line(row);
   }
   return out;

@@ -24,4 +24,18 @@ std::string csv_line(const std::vector<std::string>& fields) {
   return out;
 }
 
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string csv_json(const nlohmann::json& v) {
+  if (v.is_number()) return csv_number(v.get<double>());
+  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+  if (v.is_string()) return csv_field(v.get<std::string>());
+  return "";
+}
+
 }  // namespace talus::common

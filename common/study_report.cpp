@@ -79,20 +79,6 @@ json boundaries(const StudyPlan& p, const json& variants) {
   return out;
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
-  return q + "\"";
-}
-
-std::string csv_json(const json& v) {
-  if (v.is_number()) return csv_number(v.get<double>());
-  if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-  if (v.is_string()) return csv_field(v.get<std::string>());
-  return "";
-}
-
 const char* const kCostFields[] = {"wall", "core_seconds", "particle_steps", "steps", "grains", "simulated"};
 
 }  // namespace
