@@ -42,9 +42,12 @@ std::string diagram_csv(const orch::Diagram& d) {
     row["p_cri"] = d.criteria.p_cri;
     rows.push_back(row);
   }
-  std::vector<std::string> columns = {"case",     "radius_rm", "thickness_rm", "locations", "n",       "bounced",
-                                      "fraction", "verdict",   "complete",     "decided",   "failed",  "pending",
-                                      "outside_validity"};
+  std::vector<std::string> columns = {"case",     "radius_rm", "thickness_rm", "locations", "n", "bounced",
+                                      "fraction", "verdict",   "complete",     "decided"};
+  // How sure the verdict is, beside it.
+  const std::vector<std::string> confidence = {"level", "looks", "look_level", "low", "high"};
+  for (const std::string& name : confidence) columns.push_back("confidence_" + name);
+  columns.insert(columns.end(), {"significant", "failed", "pending", "outside_validity"});
   for (const std::string& limit : common::validity_limits()) columns.push_back("outside_validity_" + limit);
   columns.insert(columns.end(), {"alpha_cri", "p_cri"});
   for (json& row : rows) {
@@ -52,6 +55,8 @@ std::string diagram_csv(const orch::Diagram& d) {
     row["outside_validity"] = counts["jobs"];
     for (const std::string& limit : common::validity_limits())
       row["outside_validity_" + limit] = counts["by_limit"][limit];
+    for (const std::string& name : confidence) row["confidence_" + name] = row["confidence"][name];
+    row["significant"] = row["confidence"]["significant"];
   }
   return csv_table(columns, rows);
 }

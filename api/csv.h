@@ -18,9 +18,10 @@ inline constexpr const char* kCsvContentType = "text/csv; charset=utf-8";
 // break are quoted.
 std::string csv_table(const std::vector<std::string>& columns, const nlohmann::json& rows);
 
-// One line per case: the diagram's case row (its outside_validity counts as the columns
-// outside_validity and outside_validity_<limit> for each common::validity_limits()) and the
-// criteria.
+// One line per case: the diagram's case row (its confidence as the columns confidence_level,
+// _looks, _look_level, _low, _high and significant (empty when no location is done) after
+// decided; its outside_validity counts as the columns outside_validity and
+// outside_validity_<limit> for each common::validity_limits()) and the criteria.
 std::string diagram_csv(const orch::Diagram& d);
 // Rows of views.h case_row(): their fields, then mean and s of each kCaseMetrics.
 std::string cases_csv(const nlohmann::json& case_rows);

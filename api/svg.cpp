@@ -127,6 +127,49 @@ void write_boundary(std::ostringstream& s, const orch::Diagram& d, const Axis& x
 
 // The colour of everything that says "outside the model's validity".
 constexpr const char* kValidityColour = "#e66101";
+// The colours of the two verdicts.
+constexpr const char* kBounceColour = "#d7301f";
+constexpr const char* kNoBounceColour = "#2166ac";
+
+// Hatch patterns in the verdicts' colours: a verdict its interval does not carry past p_cri is
+// drawn hatched (common/verdict_confidence.h). Ids prefixed: the dashboard inlines the SVG.
+void write_hatches(std::ostringstream& s) {
+  s << "<defs>";
+  for (const auto& [id, colour] : {std::pair{"diagram-hatch-bounce", kBounceColour},
+                                   std::pair{"diagram-hatch-no-bounce", kNoBounceColour}})
+    s << "<pattern id=\"" << id << "\" width=\"4\" height=\"4\" patternUnits=\"userSpaceOnUse\" "
+      << "patternTransform=\"rotate(45)\"><rect width=\"4\" height=\"4\" fill=\"white\"/><line x1=\"0\" y1=\"0\" "
+      << "x2=\"0\" y2=\"4\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/></pattern>";
+  s << "</defs>\n";
+}
+
+// A verdict that is not significant: its mark hatched, with a "?" over it; at (x, y), size r
+// [px]; `role` its class (cells: "unsure", the legend: "legend-unsure").
+void write_unsure_mark(std::ostringstream& s, bool bounce, double x, double y, double r, const char* role) {
+  const char* colour = bounce ? kBounceColour : kNoBounceColour;
+  if (bounce)
+    s << "<circle class=\"" << role << "\" cx=\"" << px(x) << "\" cy=\"" << px(y) << "\" r=\"" << px(r)
+      << "\" fill=\"url(#diagram-hatch-bounce)\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/>";
+  else
+    s << "<rect class=\"" << role << "\" x=\"" << px(x - r) << "\" y=\"" << px(y - r) << "\" width=\"" << px(2 * r)
+      << "\" height=\"" << px(2 * r) << "\" fill=\"url(#diagram-hatch-no-bounce)\" stroke=\"" << colour
+      << "\" stroke-width=\"1.5\"/>";
+  const double size = std::max(9.0, 1.3 * r);
+  s << "<text x=\"" << px(x) << "\" y=\"" << px(y + 0.35 * size) << "\" text-anchor=\"middle\" font-size=\"" << px(size)
+    << "\" font-weight=\"bold\" fill=\"" << colour
+    << "\" stroke=\"white\" stroke-width=\"2.5\" paint-order=\"stroke\">?</text>";
+}
+
+// "; the 95 % interval of the bounce fraction [a, b] (each of K looks at L %): (not) significant
+// against p_cri", "" when no location is done.
+std::string confidence_tip(const orch::CaseResult& c, double p_cri) {
+  const common::VerdictConfidence& v = c.confidence;
+  if (!v.significant) return "";
+  return "; the " + num(100 * v.level) + " % interval of the bounce fraction [" + num(v.interval.low, "%.3g") + ", " +
+         num(v.interval.high, "%.3g") + "] (each of " + std::to_string(v.looks) + " looks at " +
+         num(100 * v.look_level, "%.4g") + " %): " + (*v.significant ? "significant" : "not significant") +
+         " against p_cri = " + num(p_cri);
+}
 
 // The outside-validity marker: a filled triangle with a "!" at (x, y), size r [px]; `role` its
 // class (cells: "outside-validity", the legend: "legend-outside-validity").
@@ -151,9 +194,9 @@ std::string validity_tip(const orch::CaseResult& c) {
   return tip + ")";
 }
 
-// One mark per case, sized to the grid (between 4 and 14 px), with its counts as a tooltip; a
-// case with a job outside the model's validity also carries the validity marker at its upper
-// right.
+// One mark per case, sized to the grid (between 4 and 14 px), with its counts and its interval
+// as a tooltip; a verdict that is not significant is drawn hatched with a "?"; a case with a job
+// outside the model's validity also carries the validity marker at its upper right.
 void write_marks(std::ostringstream& s, const orch::Diagram& d, const Axis& x, const Axis& y) {
   const double per_radius = (x.pixel_hi - x.pixel_lo) / (2.5 * double(std::max<std::size_t>(1, d.radii.size())));
   const double per_thickness = (y.pixel_lo - y.pixel_hi) / (2.5 * double(std::max<std::size_t>(1, d.thicknesses.size())));
@@ -165,36 +208,40 @@ void write_marks(std::ostringstream& s, const orch::Diagram& d, const Axis& x, c
                             ", H/R_m = " + num(c.spec.thickness_rm) + ", " + std::to_string(c.bounced) + "/" + done +
                             " locations bounce" +
                             (c.complete ? "" : " (" + done + " of " + std::to_string(c.locations) + " done)") +
-                            validity_tip(c);
+                            confidence_tip(c, d.criteria.p_cri) + validity_tip(c);
     s << "<g opacity=\"" << (c.complete ? "1" : "0.45") << "\"><title>" << xml_escape(tip) << "</title>";
     if (!c.bounce) {
       s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r * 0.8)
         << "\" fill=\"none\" stroke=\"#999\" stroke-dasharray=\"3 2\"/>";
       s << "<text x=\"" << px(cx) << "\" y=\"" << px(cy + 4) << "\" text-anchor=\"middle\" fill=\"#999\">?</text>";
+    } else if (!c.confidence.significant.value_or(false)) {
+      write_unsure_mark(s, *c.bounce, cx, cy, r, "unsure");
     } else if (*c.bounce) {
-      s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r) << "\" fill=\"#d7301f\"/>";
+      s << "<circle cx=\"" << px(cx) << "\" cy=\"" << px(cy) << "\" r=\"" << px(r) << "\" fill=\"" << kBounceColour
+        << "\"/>";
     } else {
       s << "<rect x=\"" << px(cx - r) << "\" y=\"" << px(cy - r) << "\" width=\"" << px(2 * r) << "\" height=\""
-        << px(2 * r) << "\" fill=\"none\" stroke=\"#2166ac\" stroke-width=\"2.5\"/>";
+        << px(2 * r) << "\" fill=\"none\" stroke=\"" << kNoBounceColour << "\" stroke-width=\"2.5\"/>";
     }
     if (c.outside_validity.any()) write_validity_marker(s, cx + r, cy - r, std::max(5.0, 0.7 * r), "outside-validity");
     s << "</g>\n";
   }
 }
 
-// The legend: the three marks, a partial case, the boundary line and the validity marker.
-void write_legend(std::ostringstream& s, const Layout& page) {
+// The legend: the three marks, a partial case, the boundary line, the validity marker and a
+// verdict that is not significant at the diagram's confidence.
+void write_legend(std::ostringstream& s, const orch::Diagram& d, const Layout& page) {
   const double lx = page.width - page.right + 24, ly = page.top + 10;
-  s << "<circle cx=\"" << lx << "\" cy=\"" << ly << "\" r=\"7\" fill=\"#d7301f\"/><text x=\"" << lx + 14 << "\" y=\""
-    << ly + 4 << "\">bounce</text>\n";
-  s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 18 << "\" width=\"14\" height=\"14\" fill=\"none\" stroke=\"#2166ac\" "
-       "stroke-width=\"2.5\"/><text x=\""
-    << lx + 14 << "\" y=\"" << ly + 29 << "\">no bounce</text>\n";
+  s << "<circle cx=\"" << lx << "\" cy=\"" << ly << "\" r=\"7\" fill=\"" << kBounceColour << "\"/><text x=\""
+    << lx + 14 << "\" y=\"" << ly + 4 << "\">bounce</text>\n";
+  s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 18 << "\" width=\"14\" height=\"14\" fill=\"none\" stroke=\""
+    << kNoBounceColour << "\" stroke-width=\"2.5\"/><text x=\"" << lx + 14 << "\" y=\"" << ly + 29
+    << "\">no bounce</text>\n";
   s << "<circle cx=\"" << lx << "\" cy=\"" << ly + 50 << "\" r=\"6\" fill=\"none\" stroke=\"#999\" "
        "stroke-dasharray=\"3 2\"/><text x=\""
     << lx + 14 << "\" y=\"" << ly + 54 << "\">no result yet</text>\n";
-  s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 68 << "\" width=\"14\" height=\"14\" fill=\"#d7301f\" "
-       "opacity=\"0.45\"/><text x=\""
+  s << "<rect x=\"" << lx - 7 << "\" y=\"" << ly + 68 << "\" width=\"14\" height=\"14\" fill=\"" << kBounceColour
+    << "\" opacity=\"0.45\"/><text x=\""
     << lx + 14 << "\" y=\"" << ly + 79 << "\">partial case</text>\n";
   s << "<line x1=\"" << lx - 8 << "\" y1=\"" << ly + 100 << "\" x2=\"" << lx + 8 << "\" y2=\"" << ly + 100
     << "\" stroke=\"#222\" stroke-width=\"2.5\" stroke-dasharray=\"8 4\"/><text x=\"" << lx + 14 << "\" y=\""
@@ -205,6 +252,12 @@ void write_legend(std::ostringstream& s, const Layout& page) {
     << "jobs past the model's limits:</text>\n";
   s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 152 << "\" font-size=\"10\" fill=\"#555\">"
     << "overlap, lateral walls felt</text>\n";
+  write_unsure_mark(s, true, lx, ly + 174, 7, "legend-unsure");
+  s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 178 << "\">not significant</text>\n";
+  s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 192 << "\" font-size=\"10\" fill=\"#555\">"
+    << "its " << num(100 * d.confidence) << " % interval of n/N</text>\n";
+  s << "<text x=\"" << lx + 14 << "\" y=\"" << ly + 204 << "\" font-size=\"10\" fill=\"#555\">"
+    << "reaches across p_cri</text>\n";
 }
 
 }  // namespace
@@ -217,11 +270,12 @@ std::string diagram_svg(const orch::Diagram& d, const std::string& id, const std
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << page.width << "\" height=\"" << page.height
     << "\" viewBox=\"0 0 " << page.width << " " << page.height << "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   s << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  write_hatches(s);
   write_header(s, d, id, name, page);
   write_axes(s, d, x, y, page);
   write_boundary(s, d, x, y);
   write_marks(s, d, x, y);
-  write_legend(s, page);
+  write_legend(s, d, page);
   s << "</svg>\n";
   return s.str();
 }

@@ -1,7 +1,8 @@
 # talus_common: what both sides of the worker protocol share, and nothing of the engine (no Eigen,
 # no OpenMP): JSON Schema validation and the compiled-in schemas, the protocol (version, message
 # types, error codes), the result vocabulary (series row, metric names, undefined values, the
-# local bouncing rule), the scene checks on plain JSON, hashing and number formatting.
+# local bouncing rule, how sure a case's verdict is), the scene checks on plain JSON, hashing and
+# number formatting.
 # talus-engine and talusd both link it; talusd links nothing else of the engine.
 
 set(_schemas ${PROJECT_SOURCE_DIR}/schemas)
@@ -19,6 +20,11 @@ foreach(file IN LISTS _message_files)
 endforeach()
 talus_embed_texts(message_schemas.h talus::common::schemas::messages ${_messages})
 
+# Boost.Math (header-only) for the verdict's binomial intervals. GLOBAL: the top-level
+# find_package(Boost) comes after this directory, and the engine, which links talus_common,
+# must see the same target.
+find_package(Boost 1.74 REQUIRED GLOBAL)
+
 add_library(talus_common STATIC
   bouncing.cpp
   grain_count.cpp
@@ -33,8 +39,9 @@ add_library(talus_common STATIC
   schemas.cpp
   series.cpp
   validity.cpp
+  verdict_confidence.cpp
   study.cpp study_errors.cpp study_knobs.cpp study_report.cpp study_scene.cpp pareto.cpp axis_boundary.cpp
 )
 target_include_directories(talus_common PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(talus_common PUBLIC nlohmann_json::nlohmann_json PRIVATE valijson)
+target_link_libraries(talus_common PUBLIC nlohmann_json::nlohmann_json PRIVATE valijson Boost::headers)

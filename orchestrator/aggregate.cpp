@@ -22,12 +22,16 @@ using common::json_number;
 using common::local_bounce;
 using common::metric_value;
 
-// The verdict of a case from its done locations, and whether the pending ones could change it.
-void decide(CaseResult& r, double p_cri) {
+// The verdict of a case from its done locations, how sure it is, and whether the pending ones
+// could change it.
+void decide(CaseResult& r, double p_cri, double confidence) {
   const std::int64_t done = r.counts.done;
   // Complete: every location has its final state (done, failed or cancelled); nothing more
   // will come, so a finished campaign with failed runs is not shown as still running.
   r.complete = r.counts.done + r.counts.failed + r.counts.cancelled == r.locations;
+  // Looks are counted over the planned locations: polls between results repeat a look, and
+  // failed locations only leave looks unused.
+  r.confidence = common::verdict_confidence(r.bounced, int(done), r.locations, p_cri, confidence);
   if (done == 0) {
     r.fraction = kNaN;
     return;
@@ -82,6 +86,17 @@ void count_breaks(const JobRow& j, ValidityCount& c) {
   for (const std::string& l : limits) ++c.by_limit[l];
 }
 
+// {level, looks, look_level, low, high, significant}: low and high bound the bounce fraction at
+// look_level, the level that keeps `level` over all the looks (common/verdict_confidence.h).
+json confidence_json(const common::VerdictConfidence& v) {
+  return {{"level", v.level},
+          {"looks", v.looks},
+          {"look_level", v.look_level},
+          {"low", v.interval.low},
+          {"high", v.interval.high},
+          {"significant", v.significant ? json(*v.significant) : json(nullptr)}};
+}
+
 }  // namespace
 
 std::vector<std::string> broken_limits(const JobRow& j) {
@@ -97,9 +112,10 @@ std::vector<std::string> broken_limits(const JobRow& j) {
 }
 
 Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::vector<JobRow>& jobs,
-                const Criteria& criteria) {
+                const Criteria& criteria, double confidence) {
   Diagram d;
   d.criteria = criteria;
+  d.confidence = confidence;
   std::set<double> radii, thicknesses;
   for (const CaseSpec& c : cases) {
     radii.insert(c.radius_rm);
@@ -120,7 +136,7 @@ Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::ve
     count_breaks(j, r.outside_validity);
   }
   for (CaseResult& r : d.cases) {
-    decide(r, criteria.p_cri);
+    decide(r, criteria.p_cri, confidence);
     if (!r.complete) d.incomplete.push_back(r.spec.index);
     if (r.outside_validity.any()) d.outside_validity.push_back(r.spec.index);
   }
@@ -136,6 +152,7 @@ json case_json(const CaseResult& r) {
           {"bounced", r.bounced},
           {"fraction", json_number(r.fraction)},
           {"verdict", r.bounce ? json(*r.bounce ? "bounce" : "no_bounce") : json(nullptr)},
+          {"confidence", confidence_json(r.confidence)},
           {"complete", r.complete},
           {"failed", r.counts.failed},
           {"pending", r.counts.pending()},

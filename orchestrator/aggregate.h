@@ -1,7 +1,8 @@
 // Aggregation of stored per-job results (no rerun): global bouncing (MODEL.md 5.3) for any
-// criteria from the local rule of common/bouncing.h, the occurrence diagram with its regime
-// boundary and its JSON, the per-case row every answer about cases shares, and the per-case
-// values and statistics of a metric (MODEL.md 5.4). Renderings (CSV, SVG) are talusd's (api/).
+// criteria from the local rule of common/bouncing.h and how sure each verdict is
+// (common/verdict_confidence.h), the occurrence diagram with its regime boundary and its JSON,
+// the per-case row every answer about cases shares, and the per-case values and statistics of a
+// metric (MODEL.md 5.4). Renderings (CSV, SVG) are talusd's (api/).
 #pragma once
 #include <map>
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/verdict_confidence.h"
 #include "records.h"  // the store's rows (CaseSpec, JobRow): aggregation needs no store
 #include "stats.h"
 
@@ -40,6 +42,7 @@ struct CaseResult {
   std::optional<bool> bounce;       // verdict from the done locations (empty when none)
   bool complete = false;            // no location pending (each done, failed or cancelled)
   bool decided = false;             // the verdict can no longer change, whatever the rest gives
+  common::VerdictConfidence confidence;  // the bounce fraction's interval; significant: it clears p_cri
   ValidityCount outside_validity;   // its jobs outside the model's validity, by limit
 };
 
@@ -54,6 +57,7 @@ struct BoundaryPoint {
 
 struct Diagram {
   Criteria criteria;
+  double confidence = common::kVerdictConfidence;  // family-wise, of each case's verdict
   std::vector<double> radii, thicknesses;  // ascending
   std::vector<CaseResult> cases;           // in case order
   std::vector<BoundaryPoint> boundary;     // one per radius, ascending
@@ -62,10 +66,11 @@ struct Diagram {
 };
 
 Diagram diagram(const std::vector<CaseSpec>& cases, int locations, const std::vector<JobRow>& jobs,
-                const Criteria& criteria);
+                const Criteria& criteria, double confidence = common::kVerdictConfidence);
 // The row of one case every answer about cases shares: case, radius_rm, thickness_rm,
-// locations, bounced, fraction, verdict ("bounce", "no_bounce", null), complete, failed,
-// pending (queued + running), outside_validity {jobs, by_limit: {overlap, lateral_walls}}.
+// locations, bounced, fraction, verdict ("bounce", "no_bounce", null), confidence {level, looks,
+// look_level, low, high, significant (null when none is done)}, complete, failed, pending
+// (queued + running), outside_validity {jobs, by_limit: {overlap, lateral_walls}}.
 json case_json(const CaseResult& r);
 // criteria, radii_rm, thicknesses_rm, boundary, complete, incomplete_cases,
 // outside_validity_cases, and cases: case_json plus n (the done locations), decided and

@@ -6,6 +6,7 @@ add_executable(common_tests
   test_numbers.cpp
   test_protocol_codes.cpp
   test_study.cpp
+  test_verdict_confidence.cpp
 )
 target_link_libraries(common_tests PRIVATE talus_common GTest::gtest_main)
 target_compile_definitions(common_tests PRIVATE TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")

@@ -115,13 +115,85 @@ TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
   EXPECT_NE(svg.find("R_b / R_m"), std::string::npos);
   EXPECT_NE(svg.find("H / R_m"), std::string::npos);
   EXPECT_NE(svg.find("<polyline"), std::string::npos);
-  // Marks: 4 bounce circles (+1 legend), 2 no-bounce squares (+1 legend and the frame and the
-  // partial-case legend swatch).
-  EXPECT_EQ(count(svg, "fill=\"#d7301f\"/>"), 4u + 1u);
-  EXPECT_EQ(count(svg, "stroke=\"#2166ac\" stroke-width=\"2.5\"/>"), 2u + 1u);
+  // Marks: with 4 locations no verdict is significant (4 of 4 gives [0.281, 1] at 1 - 0.05/4),
+  // so every case is hatched: 4 bounce circles (+1 legend), 2 no-bounce squares; the solid marks
+  // are left to the legend.
+  EXPECT_EQ(count(svg, "class=\"unsure\""), 6u);
+  EXPECT_EQ(count(svg, "fill=\"url(#diagram-hatch-bounce)\""), 4u + 1u);
+  EXPECT_EQ(count(svg, "fill=\"url(#diagram-hatch-no-bounce)\""), 2u);
+  EXPECT_EQ(count(svg, "fill=\"#d7301f\"/>"), 1u);
+  EXPECT_EQ(count(svg, "stroke=\"#2166ac\" stroke-width=\"2.5\"/>"), 1u);
   // Tags balance (a cheap well-formedness check).
   EXPECT_EQ(count(svg, "<g "), count(svg, "</g>"));
   EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
+}
+
+// How sure each verdict is (common/verdict_confidence.h), 7 locations a case (2D), p_cri 0.6:
+// Bonferroni over 7 looks puts each interval at 1 - 0.05/7, and with r = (0.05/14)^(1/7) =
+// 0.447 the interval of 7 of 7 is [r, 1] (not significant: 7 locations cannot establish a
+// bounce, even one look at 95 % starts at 0.025^(1/7) = 0.590), of 0 of 7 [0, 1 - r = 0.553]
+// (significant). 4 of 7 (0.571, just below p_cri) is not; a case with nothing done has no
+// significance at all.
+TEST(Confidence, SevenLocationsRuleABounceOutNeverIn) {
+  std::vector<CaseSpec> cases = {{0, 1, 10, "s"}, {1, 2, 10, "s"}, {2, 3, 10, "s"}, {3, 4, 10, "s"}};
+  std::vector<JobRow> jobs;
+  const int bounces[] = {7, 4, 0};
+  for (int c = 0; c < 3; ++c)
+    for (int l = 0; l < 7; ++l)
+      jobs.push_back(job(c, l, JobState::done, l < bounces[c] ? metrics(0.01, {10}) : metrics(0.01, {90})));
+  for (int l = 0; l < 7; ++l) jobs.push_back(job(3, l, JobState::queued));
+  const Diagram d = diagram(cases, 7, jobs, {0.2, 0.6});
+  const double r = std::pow(0.05 / 14, 1.0 / 7);
+  EXPECT_TRUE(*d.cases[0].bounce);
+  EXPECT_EQ(d.cases[0].confidence.significant, false);
+  EXPECT_FALSE(*d.cases[1].bounce);
+  EXPECT_EQ(d.cases[1].confidence.significant, false);
+  EXPECT_FALSE(*d.cases[2].bounce);
+  EXPECT_EQ(d.cases[2].confidence.significant, true);
+  EXPECT_FALSE(d.cases[3].confidence.significant.has_value());
+
+  const json j = diagram_json(d);
+  const json& all = j["cases"][0]["confidence"];
+  EXPECT_EQ(all["level"], 0.95);
+  EXPECT_EQ(all["looks"], 7);
+  EXPECT_NEAR(all["look_level"].get<double>(), 1 - 0.05 / 7, 1e-15);
+  EXPECT_NEAR(all["low"].get<double>(), r, 1e-12);
+  EXPECT_EQ(all["high"], 1.0);
+  EXPECT_EQ(all["significant"], false);
+  EXPECT_NEAR(j["cases"][2]["confidence"]["high"].get<double>(), 1 - r, 1e-12);
+  EXPECT_EQ(j["cases"][2]["confidence"]["significant"], true);
+  EXPECT_TRUE(j["cases"][3]["confidence"]["significant"].is_null());
+  EXPECT_EQ(case_json(d.cases[2])["confidence"], j["cases"][2]["confidence"]);  // the cases view alike
+
+  const std::string csv = talus::api::diagram_csv(d);
+  EXPECT_NE(csv.find("\n0,1,10,7,7,7,1,bounce,true,true,0.95,7,0.9928571429,0.4471013647,1,false,0,0,"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find(",no_bounce,true,true,0.95,7,0.9928571429,0,0.5528986353,true,0,0,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",false,false,0.95,7,0.9928571429,0,1,,0,7,"), std::string::npos) << csv;
+
+  // The SVG hatches cases 0 and 1 with a "?", draws case 2 as a plain no-bounce square, says why.
+  const std::string svg = talus::api::diagram_svg(d, "c1", "confidence");
+  EXPECT_EQ(count(svg, "class=\"unsure\""), 2u);
+  EXPECT_EQ(count(svg, "class=\"legend-unsure\""), 1u);
+  EXPECT_EQ(count(svg, "stroke=\"#2166ac\" stroke-width=\"2.5\"/>"), 1u + 1u);
+  EXPECT_NE(svg.find("the 95 % interval of the bounce fraction [0.447, 1] (each of 7 looks at 99.29 %): not "
+                     "significant against p_cri = 0.6"),
+            std::string::npos)
+      << svg;
+  EXPECT_NE(svg.find("[0, 0.553] (each of 7 looks at 99.29 %): significant"), std::string::npos);
+  EXPECT_NE(svg.find(">not significant</text>"), std::string::npos);
+  EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
+
+  // 49 locations (3D), all bouncing: [(0.05/98)^(1/49) = 0.857, 1] clears 0.6, a plain circle.
+  std::vector<JobRow> many;
+  for (int l = 0; l < 49; ++l) many.push_back(job(0, l, JobState::done, metrics(0.01, {10})));
+  const Diagram big = diagram({cases[0]}, 49, many, {0.2, 0.6});
+  EXPECT_EQ(big.cases[0].confidence.significant, true);
+  EXPECT_NEAR(big.cases[0].confidence.interval.low, std::pow(0.05 / 98, 1.0 / 49), 1e-12);
+  const std::string solid = talus::api::diagram_svg(big, "c2", "49");
+  EXPECT_EQ(count(solid, "class=\"unsure\""), 0u);
+  EXPECT_EQ(count(solid, "fill=\"#d7301f\"/>"), 1u + 1u);
 }
 
 TEST(Csv, TableFollowsTheNumbersConvention) {
@@ -223,11 +295,16 @@ TEST(Validity, DiagramCountsMarksAndColumns) {
 
   const std::string csv = talus::api::diagram_csv(d);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "case,radius_rm,thickness_rm,locations,n,bounced,fraction,verdict,complete,decided,failed,pending,"
+            "case,radius_rm,thickness_rm,locations,n,bounced,fraction,verdict,complete,decided,confidence_level,"
+            "confidence_looks,confidence_look_level,confidence_low,confidence_high,significant,failed,pending,"
             "outside_validity,outside_validity_overlap,outside_validity_lateral_walls,alpha_cri,p_cri");
-  EXPECT_NE(csv.find("\n0,1,10,3,3,3,1,bounce,true,true,0,0,0,0,0,0.2,0.6\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n1,2,10,3,2,1,0.5,no_bounce,true,true,1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("\n2,3,10,3,2,1,0.5,no_bounce,true,true,1,0,1,0,1,0.2,0.6\n"), std::string::npos) << csv;
+  // (the confidence values are checked by Confidence.SevenLocationsRuleABounceOutNeverIn)
+  EXPECT_NE(csv.find("\n0,1,10,3,3,3,1,bounce,true,true,0.95,3,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",false,0,0,0,0,0,0.2,0.6\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,2,10,3,2,1,0.5,no_bounce,true,true,0.95,3,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",false,1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n2,3,10,3,2,1,0.5,no_bounce,true,true,0.95,3,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",false,1,0,1,0,1,0.2,0.6\n"), std::string::npos) << csv;
 
   const std::string svg = talus::api::diagram_svg(d, "c1", "validity");
   // One marker per case outside validity, and one in the legend.

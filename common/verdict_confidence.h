@@ -1,0 +1,57 @@
+// How sure the global bouncing verdict of a case is (MODEL.md 5.3: the case bounces if n/N >=
+// P_cri). The n bouncing locations of N done are read as a binomial sample of the case's bounce
+// probability p; the verdict is `significant` when the exact (Clopper-Pearson) confidence
+// interval of p lies wholly on one side of P_cri: low >= P_cri (bounces) or high < P_cri (does
+// not). Such an interval always holds n/N, so a significant verdict is the verdict shown.
+//
+// Repeated looks. The diagram is polled while locations come in, and a caller may stop adding
+// locations once a case is significant: the case is then judged once per done count, at most at
+// every n from first_look to N_max (the locations planned), K = N_max - first_look + 1 looks.
+// Each look uses the interval at level 1 - alpha / K (Bonferroni, alpha = 1 - confidence), so the
+// probability that any look's interval misses p is at most K (alpha / K) = alpha, whatever the
+// stopping rule: over all its looks a case shows a wrong significant verdict with probability
+// <= alpha (<= alpha / 2 in fact, as only the tail on the wrong side of P_cri can mislead).
+// Bonferroni ignores how much consecutive looks share, so the true error is far below alpha;
+// it is the price of a bound that needs no simulation. Each (alpha_cri, P_cri) asked is its own
+// question: sweeping the criteria is not corrected for.
+#pragma once
+#include <optional>
+
+namespace talus::common {
+
+// The family-wise confidence of a case's verdicts over all its looks (1 - alpha).
+inline constexpr double kVerdictConfidence = 0.95;
+// The done count from which a case is judged: its first location, as the diagram shows every
+// case from its first result on.
+inline constexpr int kFirstLook = 1;
+
+struct ProportionInterval {
+  double low = 0, high = 1;
+};
+
+// The exact two-sided interval of a binomial proportion from `successes` of `trials` at
+// `confidence` (each tail (1 - confidence) / 2): [0, 1] for no trial. Throws
+// std::invalid_argument unless 0 <= successes <= trials and 0 < confidence < 1.
+ProportionInterval clopper_pearson(int successes, int trials, double confidence);
+
+// The looks at a case of at most `max_trials` locations judged after each from `first_look` on:
+// max(1, max_trials - first_look + 1).
+int look_count(int max_trials, int first_look = kFirstLook);
+// The level of one look so that `looks` of them keep `confidence` together (Bonferroni):
+// 1 - (1 - confidence) / looks.
+double look_confidence(double confidence, int looks);
+
+struct VerdictConfidence {
+  double level = kVerdictConfidence;       // family-wise, over all looks
+  int looks = 1;                           // K
+  double look_level = kVerdictConfidence;  // the level of `interval`: 1 - (1 - level) / K
+  ProportionInterval interval;             // of the bounce probability, at look_level
+  std::optional<bool> significant;         // empty when no location is done; false before first_look
+};
+
+// The confidence of the verdict of `bounced` of `done` locations, for a case of `locations`
+// planned (the most looks it can have).
+VerdictConfidence verdict_confidence(int bounced, int done, int locations, double p_cri,
+                                     double confidence = kVerdictConfidence, int first_look = kFirstLook);
+
+}  // namespace talus::common

@@ -1,0 +1,239 @@
+// How sure a case's verdict is (common/verdict_confidence.h) against facts found without the code
+// under test: published Clopper-Pearson values, the closed forms of its ends, its definition by
+// binomial tails summed here, its coverage, and the family-wise error of the sequential looks
+// computed exactly over every path of outcomes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <vector>
+
+#include "common/verdict_confidence.h"
+
+using namespace talus::common;
+
+namespace {
+
+// The binomial probability of k successes in n trials, by logs (no Boost: an independent sum).
+double pmf(int k, int n, double p) {
+  return std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) + k * std::log(p) +
+                  (n - k) * std::log1p(-p));
+}
+
+double at_least(int x, int n, double p) {
+  double s = 0;
+  for (int k = x; k <= n; ++k) s += pmf(k, n, p);
+  return s;
+}
+
+double at_most(int x, int n, double p) {
+  double s = 0;
+  for (int k = 0; k <= x; ++k) s += pmf(k, n, p);
+  return s;
+}
+
+// A judgement of x bounces of n: +1 significant bounce, -1 significant no bounce, 0 undecided.
+using Judge = std::function<int(int x, int n)>;
+
+// The exact probability that a case of true bounce probability p shows, at any look from 1 to
+// max_n, a significant verdict on the wrong side of p_cri: the outcomes of its locations as a
+// walk, each path stopped (and counted) at its first wrong significant look.
+double family_error(int max_n, double p, double p_cri, const Judge& judge) {
+  std::vector<double> alive = {1.0};  // by successes so far, paths not yet wrong
+  double wrong = 0;
+  for (int n = 1; n <= max_n; ++n) {
+    std::vector<double> next(std::size_t(n) + 1, 0.0);
+    for (int x = 0; x < n; ++x) {
+      next[std::size_t(x) + 1] += alive[std::size_t(x)] * p;
+      next[std::size_t(x)] += alive[std::size_t(x)] * (1 - p);
+    }
+    for (int x = 0; x <= n; ++x) {
+      const int j = judge(x, n);
+      if ((j > 0 && p < p_cri) || (j < 0 && p >= p_cri)) {
+        wrong += next[std::size_t(x)];
+        next[std::size_t(x)] = 0;
+      }
+    }
+    alive = std::move(next);
+  }
+  return wrong;
+}
+
+// The judgement of the code under test, tabulated once per (x, n).
+Judge tabulated(int max_n, double p_cri, const std::function<VerdictConfidence(int, int)>& of) {
+  std::vector<std::vector<int>> table(std::size_t(max_n) + 1);
+  for (int n = 1; n <= max_n; ++n)
+    for (int x = 0; x <= n; ++x) {
+      const VerdictConfidence v = of(x, n);
+      table[std::size_t(n)].push_back(v.significant.value_or(false) ? (v.interval.low >= p_cri ? 1 : -1) : 0);
+    }
+  return [table](int x, int n) { return table[std::size_t(n)][std::size_t(x)]; };
+}
+
+}  // namespace
+
+// Textbook 95 % values (e.g. Agresti & Coull 1998, Brown, Cai & DasGupta 2001; 4 decimals).
+TEST(ClopperPearson, PublishedValues) {
+  struct Row {
+    int x, n;
+    double low, high;
+  };
+  for (const Row& r : {Row{7, 20, 0.1539, 0.5922}, Row{5, 10, 0.1871, 0.8129}, Row{1, 10, 0.0025, 0.4450},
+                       Row{0, 10, 0.0, 0.3085}, Row{10, 10, 0.6915, 1.0}}) {
+    const ProportionInterval i = clopper_pearson(r.x, r.n, 0.95);
+    EXPECT_NEAR(i.low, r.low, 5e-5) << r.x << "/" << r.n;
+    EXPECT_NEAR(i.high, r.high, 5e-5) << r.x << "/" << r.n;
+  }
+}
+
+// No success: [0, 1 - (alpha/2)^(1/n)]; all successes: [(alpha/2)^(1/n), 1].
+TEST(ClopperPearson, ClosedFormsAtTheEnds) {
+  for (double c : {0.8, 0.95, 0.99, 1 - 0.05 / 49})
+    for (int n = 1; n <= 60; ++n) {
+      const double root = std::pow((1 - c) / 2, 1.0 / n);
+      const ProportionInterval none = clopper_pearson(0, n, c), all = clopper_pearson(n, n, c);
+      EXPECT_EQ(none.low, 0.0);
+      EXPECT_NEAR(none.high, 1 - root, 1e-12) << n << " " << c;
+      EXPECT_NEAR(all.low, root, 1e-12) << n << " " << c;
+      EXPECT_EQ(all.high, 1.0);
+    }
+  const ProportionInterval nothing = clopper_pearson(0, 0, 0.95);
+  EXPECT_EQ(nothing.low, 0.0);
+  EXPECT_EQ(nothing.high, 1.0);
+}
+
+// The definition: the lower end is the p at which x or more successes have probability alpha/2,
+// the upper end the p at which x or fewer have alpha/2.
+TEST(ClopperPearson, EndsAreWhereTheBinomialTailsAreHalfAlpha) {
+  for (double c : {0.9, 0.95, 0.999})
+    for (int n : {3, 7, 20, 49})
+      for (int x = 1; x < n; ++x) {
+        const ProportionInterval i = clopper_pearson(x, n, c);
+        EXPECT_NEAR(at_least(x, n, i.low), (1 - c) / 2, 1e-9 * (1 - c)) << x << "/" << n;
+        EXPECT_NEAR(at_most(x, n, i.high), (1 - c) / 2, 1e-9 * (1 - c)) << x << "/" << n;
+      }
+}
+
+// Exact means conservative: for every p the interval holds p with probability >= confidence.
+TEST(ClopperPearson, CoverageIsAtLeastTheConfidence) {
+  for (double c : {0.9, 0.95})
+    for (int n : {1, 2, 5, 7, 10, 20, 49}) {
+      std::vector<ProportionInterval> by_x;
+      for (int x = 0; x <= n; ++x) by_x.push_back(clopper_pearson(x, n, c));
+      for (int k = 1; k < 400; ++k) {
+        const double p = k / 400.0;
+        double covered = 0;
+        for (int x = 0; x <= n; ++x)
+          if (by_x[std::size_t(x)].low <= p && p <= by_x[std::size_t(x)].high) covered += pmf(x, n, p);
+        EXPECT_GE(covered, c - 1e-12) << "n " << n << " p " << p;
+      }
+    }
+}
+
+TEST(ClopperPearson, OrderSymmetryAndNesting) {
+  for (int n : {1, 4, 7, 20, 49})
+    for (int x = 0; x <= n; ++x) {
+      const ProportionInterval i = clopper_pearson(x, n, 0.95);
+      EXPECT_LE(i.low, double(x) / n);  // the interval holds the observed fraction
+      EXPECT_GE(i.high, double(x) / n);
+      // x bounces of n mirror n - x non-bounces
+      const ProportionInterval mirror = clopper_pearson(n - x, n, 0.95);
+      EXPECT_NEAR(i.low, 1 - mirror.high, 1e-12);
+      if (x > 0) {  // both ends rise with x
+        const ProportionInterval before = clopper_pearson(x - 1, n, 0.95);
+        EXPECT_LT(before.low, i.low);
+        EXPECT_LT(before.high, i.high);
+      }
+      // a higher confidence widens the interval around the lower one
+      const ProportionInterval wide = clopper_pearson(x, n, 0.99);
+      EXPECT_LE(wide.low, i.low);
+      EXPECT_GE(wide.high, i.high);
+    }
+  // the same fraction from more trials narrows it
+  double width = 1;
+  for (int n = 2; n <= 64; n *= 2) {
+    const ProportionInterval i = clopper_pearson(n / 2, n, 0.95);
+    EXPECT_LT(i.high - i.low, width) << n;
+    width = i.high - i.low;
+  }
+}
+
+TEST(ClopperPearson, RefusesImpossibleInputs) {
+  EXPECT_THROW(clopper_pearson(3, 2, 0.95), std::invalid_argument);
+  EXPECT_THROW(clopper_pearson(-1, 2, 0.95), std::invalid_argument);
+  EXPECT_THROW(clopper_pearson(1, 2, 1.0), std::invalid_argument);
+  EXPECT_THROW(clopper_pearson(1, 2, 0.0), std::invalid_argument);
+}
+
+// The stated correction: K = N - first_look + 1 looks, each at 1 - alpha / K.
+TEST(VerdictConfidence, BonferroniLevelIsTheStatedOne) {
+  EXPECT_EQ(look_count(49), 49);
+  EXPECT_EQ(look_count(49, 10), 40);
+  EXPECT_EQ(look_count(3, 10), 1);
+  EXPECT_DOUBLE_EQ(look_confidence(0.95, 49), 1 - 0.05 / 49);
+  EXPECT_DOUBLE_EQ(look_confidence(0.95, 1), 0.95);
+  const VerdictConfidence v = verdict_confidence(30, 40, 49, 0.6);
+  EXPECT_EQ(v.level, kVerdictConfidence);
+  EXPECT_EQ(v.looks, 49);
+  EXPECT_NEAR(double(v.looks) * (1 - v.look_level), 1 - v.level, 1e-15);  // alpha spent in full
+  const ProportionInterval i = clopper_pearson(30, 40, 1 - 0.05 / 49);
+  EXPECT_EQ(v.interval.low, i.low);
+  EXPECT_EQ(v.interval.high, i.high);
+}
+
+// Over every path of outcomes, the corrected looks show a wrong significant verdict with
+// probability <= alpha, whatever p; looking as often at the uncorrected level does not.
+TEST(VerdictConfidence, FamilyWiseErrorOverAllLooksIsAtMostAlpha) {
+  for (int max_n : {7, 20, 49})
+    for (double p_cri : {0.5, 0.6, 0.8}) {
+      const Judge corrected =
+          tabulated(max_n, p_cri, [&](int x, int n) { return verdict_confidence(x, n, max_n, p_cri); });
+      for (double p : {0.05, 0.3, 0.45, p_cri - 0.05, p_cri - 0.01, p_cri - 1e-6, p_cri, p_cri + 0.02, 0.9, 0.97})
+        EXPECT_LE(family_error(max_n, p, p_cri, corrected), 0.05) << max_n << " " << p_cri << " " << p;
+    }
+  // 49 looks each at 95 %, p = p_cri = 0.6: about 8.5 % of the paths go wrong at some look.
+  const Judge naive = [](int x, int n) {
+    const ProportionInterval i = clopper_pearson(x, n, 0.95);
+    return i.low >= 0.6 ? 1 : (i.high < 0.6 ? -1 : 0);
+  };
+  EXPECT_GT(family_error(49, 0.6, 0.6, naive), 0.05);
+}
+
+TEST(VerdictConfidence, SignificantOnlyWhenTheIntervalClearsPcri) {
+  // 7 locations (2D), p_cri 0.6, 7 looks at 1 - 0.05/7: the interval of 0/7 ends at
+  // 1 - (0.05/14)^(1/7) = 0.553 < 0.6, that of 7/7 starts at (0.05/14)^(1/7) = 0.447 < 0.6
+  // (even one look at 95 % starts it at 0.025^(1/7) = 0.590): 7 locations can rule a bounce
+  // out, never in.
+  const double root = std::pow(0.05 / 14, 1.0 / 7);
+  const VerdictConfidence none = verdict_confidence(0, 7, 7, 0.6);
+  EXPECT_NEAR(none.interval.high, 1 - root, 1e-12);
+  EXPECT_EQ(none.significant, true);
+  const VerdictConfidence all = verdict_confidence(7, 7, 7, 0.6);
+  EXPECT_NEAR(all.interval.low, root, 1e-12);
+  EXPECT_EQ(all.significant, false);
+  EXPECT_EQ(verdict_confidence(4, 7, 7, 0.6).significant, false);
+  // 49 locations (3D), 49 of 49: the interval starts at (0.05/98)^(1/49) = 0.857 >= 0.6.
+  const VerdictConfidence many = verdict_confidence(49, 49, 49, 0.6);
+  EXPECT_NEAR(many.interval.low, std::pow(0.05 / 98, 1.0 / 49), 1e-12);
+  EXPECT_EQ(many.significant, true);
+  // No location done: no verdict to judge, the whole [0, 1].
+  const VerdictConfidence empty = verdict_confidence(0, 0, 49, 0.6);
+  EXPECT_FALSE(empty.significant.has_value());
+  EXPECT_EQ(empty.interval.low, 0.0);
+  EXPECT_EQ(empty.interval.high, 1.0);
+  // Before the first look nothing is significant, however clear.
+  EXPECT_EQ(verdict_confidence(0, 9, 49, 0.6, 0.95, 10).significant, false);
+  EXPECT_EQ(verdict_confidence(0, 10, 49, 0.6, 0.95, 10).significant, true);
+}
+
+// A significant verdict is the verdict shown (n/N >= p_cri), never its opposite.
+TEST(VerdictConfidence, SignificantAgreesWithTheFraction) {
+  for (int n = 1; n <= 49; ++n)
+    for (int x = 0; x <= n; ++x)
+      for (double p_cri : {0.0, 0.5, 0.6, 0.8, 1.0}) {
+        const VerdictConfidence v = verdict_confidence(x, n, 49, p_cri);
+        if (!*v.significant) continue;
+        EXPECT_EQ(v.interval.low >= p_cri, double(x) / n >= p_cri) << x << "/" << n << " " << p_cri;
+      }
+}
