@@ -62,11 +62,13 @@ Scene map_scene(const Fields& f) {
   d.damping = f.get<double>("/deposition/damping", d.damping);
   d.settle_ratio = f.get<double>("/deposition/settle_ratio", d.settle_ratio);
   d.max_time = f.get<double>("/deposition/max_time", d.max_time);
+  d.friction_deg = f.get<double>("/deposition/friction_deg", d.friction_deg);
   // The schema allows "cut" and "count" only.
   if (f.get<std::string>("/deposition/method", method_name(d.method)) == method_name(DepositionMethod::count))
     d.method = DepositionMethod::count;
-  // d.time_step_factor keeps the deposition's own default: a sample is shared by impacts of
+  // The deposition's own step, not fidelity.time_step_factor: a sample is shared by impacts of
   // any fidelity.
+  d.time_step_factor = f.get<double>("/deposition/time_step_factor", d.time_step_factor);
 
   Material& c = s.contact;
   c.density = m.density;

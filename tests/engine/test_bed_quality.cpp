@@ -141,6 +141,12 @@ TEST(Preparation, MethodIsPartOfTheKeyAndBedsSurviveTheCache) {
   cut.thickness = count.thickness = 1.0;
   count.method = DepositionMethod::count;
   EXPECT_NE(sample_key(m, cut), sample_key(m, count));
+  // So are the settling's step and friction: a bed prepared otherwise is another bed.
+  DepositionOptions faster = cut, compacted = cut;
+  faster.time_step_factor = 2 * cut.time_step_factor;
+  compacted.friction_deg = 0;
+  EXPECT_NE(sample_key(m, cut), sample_key(m, faster));
+  EXPECT_NE(sample_key(m, cut), sample_key(m, compacted));
   for (const DepositionOptions& o : {cut, count}) {
     SampleStore first(dir), second(dir);
     bool reused = true;
@@ -160,5 +166,28 @@ TEST(Preparation, MethodIsPartOfTheKeyAndBedsSurviveTheCache) {
     ASSERT_EQ(a.quality.profile.size(), b.quality.profile.size());
     for (std::size_t k = 0; k < a.quality.profile.size(); ++k)
       EXPECT_EQ(a.quality.profile[k].porosity, b.quality.profile[k].porosity);
+  }
+}
+
+// The compaction option: grains that slide more easily while settling find a denser packing
+// (frictionless spheres jam near random close packing, porosity about 0.36; friction holds
+// looser arches). Measured on 8 m x 8 m x 3 m: porosity 0.365, 0.384, 0.405, 0.424 at phi = 2,
+// 5, 10, 20 deg. Here a smaller box, two seeds each: the ordering holds per seed, by more than
+// the seed-to-seed spread (about 0.003; measured here: 0.403, 0.406 at 10 deg, 0.388, 0.390 at 5).
+TEST(Preparation, LowerSettlingFrictionPacksDenser) {
+  for (std::uint64_t seed : {1u, 2u}) {
+    Medium m = small_medium(3);
+    m.length = m.width = 4;
+    m.seed = seed;
+    DepositionOptions loose, dense;
+    loose.thickness = dense.thickness = 2;
+    loose.time_step_factor = dense.time_step_factor = 0.4;
+    loose.threads = dense.threads = 2;
+    dense.friction_deg = 5;
+    const Sample a = deposit(m, loose), b = deposit(m, dense);
+    EXPECT_LT(b.porosity, a.porosity - 0.008) << "seed " << seed;
+    EXPECT_GT(b.coordination, a.coordination) << "seed " << seed;
+    std::printf("seed %llu: porosity %.4f at phi %.0f, %.4f at phi %.0f\n", (unsigned long long)seed, a.porosity,
+                loose.friction_deg, b.porosity, dense.friction_deg);
   }
 }

@@ -75,6 +75,8 @@ void expect_same(const ImpactSpec& a, const ImpactSpec& b) {
   EXPECT_EQ(a.deposition.settle_ratio, b.deposition.settle_ratio);
   EXPECT_EQ(a.deposition.max_time, b.deposition.max_time);
   EXPECT_EQ(a.deposition.time_step_factor, b.deposition.time_step_factor);
+  EXPECT_EQ(a.deposition.friction_deg, b.deposition.friction_deg);
+  EXPECT_EQ(a.deposition.method, b.deposition.method);
   EXPECT_EQ(a.contact.normal_modulus, b.contact.normal_modulus);
   EXPECT_EQ(a.contact.stiffness_ratio, b.contact.stiffness_ratio);
   EXPECT_EQ(a.contact.friction_deg, b.contact.friction_deg);

@@ -154,6 +154,24 @@ TEST(ImpactMetrics, NoReboundNoBounceInputs) {
   EXPECT_EQ(m.rebound_velocity, 0.0);  // never upward after the first contact
 }
 
+// The first rebound ends with the first window after t' clear of the medium (F_i <= 0): here
+// k 23-32 (t' at k = 13, t_w = 10 steps). A grain striking the boulder in flight later (V_boul
+// 2 m/s at k = 45) is not the layer's rebound; without a clear window the whole run counts.
+TEST(ImpactMetrics, FirstReboundEndsWithTheFirstClearWindow) {
+  Recording rec = hand_made();
+  rec.steps[45].v_boul = 2.0;
+  EXPECT_DOUBLE_EQ(first_rebound_end(rec.steps, rec.t_prime, 0.01, kDt), 0.032);
+  const ImpactMetrics m = impact_metrics(rec, hand_made_facts(3));
+  EXPECT_DOUBLE_EQ(m.rebound_velocity, 0.9);  // k = 15
+  EXPECT_DOUBLE_EQ(m.r_n, 0.9 / 2);
+
+  for (int k = 16; k < 40; ++k) rec.steps[std::size_t(k)].f_boul = 10;  // never clear
+  EXPECT_TRUE(std::isinf(first_rebound_end(rec.steps, rec.t_prime, 0.01, kDt)));
+  const ImpactMetrics whole = impact_metrics(rec, hand_made_facts(3));
+  EXPECT_DOUBLE_EQ(whole.rebound_velocity, 2.0);
+  EXPECT_DOUBLE_EQ(whole.r_n, 2.0 / 2);
+}
+
 // A last window short of whole by one step counts; by two, it does not.
 TEST(ImpactMetrics, LastWindowCountsWhenShortByOneStep) {
   Recording rec = hand_made();  // windows from k = 13; the fifth would be k 53-62

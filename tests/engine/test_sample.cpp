@@ -28,18 +28,20 @@ TEST_P(Deposition, LayerOfRequestedThicknessAndPlausiblePorosity) {
     EXPECT_LT(s.porosity, 0.25);
   }
   EXPECT_GT(s.coordination, 3.0);
-  // A flat free surface: probed on a grid of vertical lines 2 R_m apart away from the walls
-  // (the highest sphere point above each), every probe lies within a grain diameter of the
-  // measured height.
+  // A flat free surface: probed on a grid 2 R_m apart away from the walls by a ball of the
+  // smallest grain radius lowered until it touches a grain (a bare vertical line may slip down a
+  // gap between three grains of a loose packing: seen 0.8 m deep on this box), every probe lies
+  // within a grain diameter of the measured height.
   const double step = 2 * m.mean_radius, edge = 2 * m.max_radius();
   for (double px = edge; px <= m.length - edge; px += step)
     for (double py = (m.dimension == 2 ? 0.0 : edge); py <= (m.dimension == 2 ? 0.0 : m.width - edge);
          py += step) {
+      const double ball = m.min_radius();
       double h = 0;
       for (std::size_t i = 0; i < s.size(); ++i) {
-        const double dx = s.x[i].x() - px, dy = s.x[i].y() - py;
-        const double d2 = s.r[i] * s.r[i] - dx * dx - dy * dy;
-        if (d2 > 0) h = std::max(h, s.x[i].z() + std::sqrt(d2));
+        const double dx = s.x[i].x() - px, dy = s.x[i].y() - py, reach = s.r[i] + ball;
+        const double d2 = reach * reach - dx * dx - dy * dy;
+        if (d2 > 0) h = std::max(h, s.x[i].z() + std::sqrt(d2) - ball);  // the ball's lowest point
       }
       EXPECT_NEAR(h, s.height, 2 * m.max_radius()) << "probe at " << px << ", " << py;
       if (m.dimension == 2) break;

@@ -239,6 +239,7 @@ Sample deposit(const Medium& m, const DepositionOptions& o) {
   World w(settings);
   Material mat = Material::deposition();
   mat.density = m.density;
+  mat.friction_deg = o.friction_deg;
   w.add_material(mat);
   for (std::size_t i = 0; i < x.size(); ++i) w.add_grain(x[i], r[i]);
   w.add_box(m.length, m.width);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "material.h"
 #include "scenes/bed_quality.h"
 #include "scenes/medium.h"
 #include "vec.h"
@@ -33,12 +34,17 @@ struct DepositionOptions {
   // Newton damping lambda while settling: it takes energy from every accelerating grain and so
   // shortens settling; the sample is at rest when stored, so it leaves no trace in an impact.
   double damping = 0.3;
+  // Local friction angle phi while settling (MODEL.md 5.1: 10 deg). Lower is the compaction
+  // option: grains that slide more easily pack denser (README "The bed": the porosity it gives).
+  double friction_deg = Material::deposition().friction_deg;
   // Settled below this mean out-of-balance force per mean weight (README "Settled").
   double settle_ratio = 0.02;
   // Per phase [s] of simulated time; beyond: error. Phases take seconds (README "Performance":
   // 7.95 s simulated for the whole reference bed): 20 s is ample room.
   double max_time = 20;
-  double time_step_factor = 0.2;
+  // The settling's own step (README "The bed": 0.4 gives the bed 0.2 gave, within the seed-to-seed
+  // spread, in 0.45 of the steps).
+  double time_step_factor = 0.4;
   int threads = 0;
   std::function<void(const std::string& phase, double t)> progress;
 };

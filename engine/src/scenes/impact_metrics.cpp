@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "common/bouncing.h"
@@ -30,10 +31,11 @@ void peak_force(const Rows& rows, double t_first, ImpactMetrics& mt) {
     }
 }
 
-void penetration_and_rebound(const Steps& steps, double t_first, ImpactMetrics& mt) {
+void penetration_and_rebound(const Steps& steps, double t_first, double rebound_end, ImpactMetrics& mt) {
   for (const BoulderReading& s : steps) {
     mt.max_penetration = std::max(mt.max_penetration, s.z_boul);
-    if (t_first >= 0 && s.t > t_first) mt.rebound_velocity = std::max(mt.rebound_velocity, s.v_boul);
+    if (t_first >= 0 && s.t > t_first && s.t <= rebound_end)
+      mt.rebound_velocity = std::max(mt.rebound_velocity, s.v_boul);
   }
   if (!steps.empty()) mt.final_penetration = steps.back().z_boul;
 }
@@ -85,12 +87,13 @@ double impulse_error(const Recording& rec, const ImpactFacts& f) {
   return std::abs(impulse - f.mass * dv) / (f.mass * f.v0.norm());
 }
 
-// Restitution at the first rebound: the step of largest upward velocity from t' on.
-void restitution(const Steps& steps, double t_prime, const ImpactFacts& f, ImpactMetrics& mt) {
+// Restitution at the first rebound: the step of largest upward velocity from t' to its end.
+void restitution(const Steps& steps, double t_prime, double rebound_end, const ImpactFacts& f,
+                 ImpactMetrics& mt) {
   if (t_prime < 0 || steps.empty()) return;
   std::size_t ir = 0;
   for (std::size_t i = 0; i < steps.size(); ++i)
-    if (steps[i].t >= t_prime && steps[i].v_boul > steps[ir].v_boul) ir = i;
+    if (steps[i].t >= t_prime && steps[i].t <= rebound_end && steps[i].v_boul > steps[ir].v_boul) ir = i;
   const BoulderReading& r = steps[ir];
   const Vec3& v0 = f.v0;
   mt.r_n = -r.v_boul / v0.z();
@@ -101,25 +104,47 @@ void restitution(const Steps& steps, double t_prime, const ImpactFacts& f, Impac
 
 }  // namespace
 
-std::vector<double> window_averages(const Steps& steps, double t_prime, double tw, double dt) {
-  std::vector<double> out;
+namespace {
+
+// The windows of F_boul from t': the mean and the time of the last step of each.
+struct Window {
+  double mean = 0, last = 0;
+};
+
+std::vector<Window> windows(const Steps& steps, double t_prime, double tw, double dt) {
+  std::vector<Window> out;
   if (t_prime < 0) return out;
   const std::size_t whole = std::size_t(std::llround(tw / dt));
-  double sum = 0, start = t_prime;
+  double sum = 0, start = t_prime, last = 0;
   std::size_t n = 0;
   for (const BoulderReading& s : steps) {
     if (s.t < t_prime - 0.5 * dt) continue;
     if (past_window_end(s.t, start, tw, dt)) {
-      if (n) out.push_back(sum / double(n));
+      if (n) out.push_back({sum / double(n), last});
       sum = 0;
       n = 0;
       start += tw;
     }
     sum += s.f_boul;
+    last = s.t;
     ++n;
   }
-  if (n && (out.empty() || n + 1 >= whole)) out.push_back(sum / double(n));
+  if (n && (out.empty() || n + 1 >= whole)) out.push_back({sum / double(n), last});
   return out;
+}
+
+}  // namespace
+
+std::vector<double> window_averages(const Steps& steps, double t_prime, double tw, double dt) {
+  std::vector<double> out;
+  for (const Window& w : windows(steps, t_prime, tw, dt)) out.push_back(w.mean);
+  return out;
+}
+
+double first_rebound_end(const Steps& steps, double t_prime, double tw, double dt) {
+  for (const Window& w : windows(steps, t_prime, tw, dt))
+    if (w.mean <= 0) return w.last;
+  return std::numeric_limits<double>::infinity();
 }
 
 ImpactMetrics impact_metrics(const Recording& rec, const ImpactFacts& f) {
@@ -129,13 +154,14 @@ ImpactMetrics impact_metrics(const Recording& rec, const ImpactFacts& f) {
   mt.t_prime = rec.t_prime;
   mt.energy_drift = rec.energy_drift;
   peak_force(rec.rows, rec.t_first, mt);
-  penetration_and_rebound(rec.steps, rec.t_first, mt);
+  const double rebound_end = first_rebound_end(rec.steps, rec.t_prime, f.window, rec.dt);
+  penetration_and_rebound(rec.steps, rec.t_first, rebound_end, mt);
   bottom_wave(rec.rows, rec.t_first, f, mt);
   if (!mt.lateral_ok) mt.validity.push_back({common::kLateralWalls, lateral_reason(mt, f)});
   mt.impulse_error = impulse_error(rec, f);
   mt.window_forces = window_averages(rec.steps, rec.t_prime, f.window, rec.dt);
   mt.bounced = common::local_bounce(rec.t_prime, mt.window_forces, f.weight, f.alpha_cri);
-  restitution(rec.steps, rec.t_prime, f, mt);
+  restitution(rec.steps, rec.t_prime, rebound_end, f, mt);
   return mt;
 }
 

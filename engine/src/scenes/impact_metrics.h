@@ -5,7 +5,9 @@
 //  max F_boul, its time    the largest series row of F_boul (interval means)
 //  T_imp                   from t_first to the first row after the peak with F_boul <= 0
 //  penetration             max and final Z_boul over the steps
-//  rebound velocity        max V_boul over the steps after t_first
+//  rebound velocity        max V_boul over the steps after t_first, up to the end of the first
+//                          window after t' with F_i <= 0 (the boulder clear of the medium: the
+//                          first rebound is over), or to the end of the run without one
 //  max dF_bott, amplif.    largest row of F_bott - F_bott(0); its ratio to max F_boul
 //  t_a, wave speed         first row with dF_bott above kWaveArrivalFraction of its max, less
 //                          t_first; H / t_a
@@ -15,8 +17,12 @@
 //                          (common/validity.h)
 //  impulse error           |sum_rows (F_boul - W) n_row dt - M_b (V_end - V_0)| / (M_b |V_0|)
 //  window averages F_i     F_boul over whole windows t_w from t' (window_averages)
-//  restitution             at the step of largest V_boul from t': -V_z / V_0z, V_x / V_0x,
-//                          |V| / |V_0|, E_kb / E_kb0
+//  restitution             at the step of largest V_boul from t' to that same end: -V_z / V_0z,
+//                          V_x / V_0x, |V| / |V_0|, E_kb / E_kb0
+//  Why the first rebound ends there: a grain thrown up by the impact may strike the boulder in
+//  flight long after it left the layer (seen on a 2D bed: 0.35 s later, V_boul 6.36 -> 6.75
+//  m/s); that is not the layer's rebound, and a run stopped early at the clear window (the
+//  bounce-final rule, early_stop.h) reports the same first rebound as the full run.
 #pragma once
 #include <map>
 #include <optional>
@@ -32,7 +38,7 @@ namespace talus {
 struct ImpactMetrics {
   double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
   double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
-  double rebound_velocity = 0;              // max V_boul after the first impact [m/s]
+  double rebound_velocity = 0;              // max V_boul of the first rebound [m/s]
   double max_penetration = 0;
   std::optional<double> final_penetration = 0.0;  // empty when the run could not know it
   // Metrics the run could not know (common/metrics.h), by name, with the reason.
@@ -80,5 +86,9 @@ inline bool past_window_end(double t, double start, double tw, double dt) {
 // short of whole by at most one step; a partial one when none is whole); none without t'.
 std::vector<double> window_averages(const std::vector<BoulderReading>& steps, double t_prime,
                                     double tw, double dt);
+
+// The end of the first rebound: the time of the last step of the first of those windows with
+// F_i <= 0; +infinity when none has (the boulder never cleared the medium for a whole window).
+double first_rebound_end(const std::vector<BoulderReading>& steps, double t_prime, double tw, double dt);
 
 }  // namespace talus

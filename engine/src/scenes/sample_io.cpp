@@ -74,7 +74,7 @@ std::string sample_key(const Medium& m, const DepositionOptions& o) {
   Writer w;
   put_medium(w, m);
   w.put(o.thickness); w.put(o.damping); w.put(o.settle_ratio); w.put(o.time_step_factor);
-  w.put(o.method);
+  w.put(o.method); w.put(o.friction_deg);
   w.put(kSampleFormat);
   std::ostringstream s;
   s << (m.dimension == 2 ? "2d-" : "3d-") << std::hex << fnv1a(w.buf.data(), w.buf.size());
