@@ -9,6 +9,7 @@ add_library(talus_orchestrator STATIC
   compression.cpp
   database.cpp
   job_state.cpp
+  location_order.cpp
   queue.cpp
   reads.cpp
   records.cpp

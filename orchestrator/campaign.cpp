@@ -1,4 +1,5 @@
 #include "campaign.h"
+#include "location_order.h"
 
 #include <cmath>
 #include <cstdio>
@@ -45,6 +46,13 @@ Plan expand(const json& spec) {
     for (int iy = 0; iy < a; ++iy)
       for (int ix = 0; ix < a; ++ix)
         p.locations.push_back({iy * a + ix, coordinate(L / 2, ix), coordinate(W / 2, iy)});
+  }
+  for (LocationSpec& l : p.locations) l.rank = l.index;
+  if (n["locations"]["adaptive"].get<bool>()) {
+    std::vector<Point2> points;
+    for (const LocationSpec& l : p.locations) points.push_back({l.x, l.y});
+    const std::vector<int> ranks = space_filling_ranks(points);
+    for (std::size_t i = 0; i < ranks.size(); ++i) p.locations[i].rank = ranks[i];
   }
   // A sample is determined by the dimension, the medium (box, law, seed), the thickness and the
   // deposition options (one set for the whole campaign).

@@ -34,6 +34,7 @@ struct CaseSpec {
 struct LocationSpec {
   int index = 0;  // 3D: iy * a + ix
   double x = 0, y = 0;
+  int rank = 0;   // the order a case claims its locations in: index, or space-filling when adaptive
 };
 
 struct Plan {

@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <limits>
 #include <map>
+#include <sstream>
 
+#include "common/bouncing.h"
 #include "common/protocol.h"
 #include "common/scene_hash.h"
+#include "common/verdict_confidence.h"
 #include "compression.h"
 #include "database.h"
 
@@ -21,7 +24,7 @@ const char* name(Outcome o) { return outcome_name(o); }
 // The rows a submit inserts, campaign or study alike.
 constexpr const char* kInsertJob =
     "INSERT INTO jobs(id, campaign, campaign_seq, case_idx, location, x, y, sample, scene, scene_hash, state, "
-    "queued_at) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)";
+    "queued_at, rank) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)";
 constexpr const char* kInsertSample =
     "INSERT INTO samples(key, dimension, thickness_rm, medium) VALUES (?,?,?,?) ON CONFLICT(key) DO NOTHING";
 
@@ -52,6 +55,53 @@ void log_attempt(sql::Connection& db, const std::string& job, int attempt, doubl
   db.prepare("INSERT INTO attempts(job, attempt, started, finished, worker, outcome, code, message) "
              "VALUES (?,?,?,?,?,?,?,?)")
       .bind_all(job, attempt, started, now, worker, name(outcome), code, message)
+      .run();
+}
+
+// Adaptive locations (campaign spec locations.adaptive): once the verdict of the case of `job`,
+// at the campaign's own criteria, is significant (common/verdict_confidence.h: the exact
+// interval, corrected for one look per done location, wholly on one side of p_cri), its queued
+// locations would not change it: they end cancelled with kNotNeeded. Running ones finish.
+void stop_when_significant(sql::Connection& db, const std::string& campaign, const std::string& job, double now) {
+  json normalized;
+  std::int64_t locations = 0;
+  {
+    auto q = db.prepare("SELECT normalized, n_locations, kind FROM campaigns WHERE id = ?");
+    q.bind_all(campaign);
+    if (!q.step() || q.text(2) != kKindCampaign) return;
+    normalized = json::parse(q.text(0));
+    locations = q.integer(1);
+  }
+  if (!normalized["locations"].value("adaptive", false)) return;
+  const double alpha_cri = normalized["criteria"]["alpha_cri"].get<double>();
+  const double p_cri = normalized["criteria"]["p_cri"].get<double>();
+  std::int64_t case_idx = 0;
+  {
+    auto q = db.prepare("SELECT case_idx FROM jobs WHERE id = ?");
+    q.bind_all(job);
+    if (!q.step()) return;
+    case_idx = q.integer(0);
+  }
+  int done = 0, bounced = 0;
+  {
+    auto q = db.prepare("SELECT r.metrics FROM jobs j JOIN results r ON r.job = j.id "
+                        "WHERE j.campaign = ? AND j.case_idx = ? AND j.state = ?");
+    q.bind_all(campaign, case_idx, name(JobState::done));
+    while (q.step()) {
+      ++done;
+      if (common::local_bounce(json::parse(q.text(0)), alpha_cri)) ++bounced;
+    }
+  }
+  const common::VerdictConfidence v = common::verdict_confidence(bounced, done, int(locations), p_cri);
+  if (!v.significant.value_or(false)) return;
+  std::ostringstream why;
+  why << "not run: the case's verdict (" << (double(bounced) / done >= p_cri ? "bounce" : "no bounce")
+      << ", " << bounced << " of " << done << " locations) was significant after " << done << " of " << locations
+      << " locations (interval [" << v.interval.low << ", " << v.interval.high << "] of the bounce probability at "
+      << v.look_level << " per look, " << v.level << " over all, against p_cri " << p_cri << ")";
+  db.prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? "
+             "WHERE campaign = ? AND case_idx = ? AND state = ?")
+      .bind_all(name(JobState::cancelled), now, kNotNeeded, why.str(), campaign, case_idx, name(JobState::queued))
       .run();
 }
 
@@ -97,7 +147,7 @@ void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t se
       const std::string job = id + "-" + std::to_string(c.index) + "-" + std::to_string(l.index);
       const json scene = job_scene(plan, c, l);
       ins_job.bind_all(job, id, seq, c.index, l.index, l.x, l.y, c.sample, scene.dump(), common::scene_hash(scene),
-                       name(JobState::queued), now)
+                       name(JobState::queued), now, l.rank)
           .run();
       ins_job.reset();
     }
@@ -154,7 +204,7 @@ std::int64_t insert_study(sql::Connection& db, const std::string& id, std::int64
       const json& boulder = scene.at("boulder");
       job = id + "-" + std::to_string(k) + "-" + std::to_string(location_of.at(hash));
       ins_job.bind_all(job, id, seq, int(k), location_of.at(hash), boulder.value("x", 0.0), boulder.value("y", 0.0),
-                       sample, scene.dump(), hash, name(JobState::queued), now)
+                       sample, scene.dump(), hash, name(JobState::queued), now, location_of.at(hash))
           .run();
       ins_job.reset();
     }
@@ -273,7 +323,7 @@ std::optional<Claim> Queue::claim(const std::string& worker, const std::string& 
     auto q = db->prepare(
         "SELECT id, campaign, sample, attempts, scene FROM jobs WHERE state = ? AND not_before <= ? "
         "ORDER BY (sample = ?) DESC, (sample IN (SELECT value FROM json_each(?))) ASC, "
-        "campaign_seq, case_idx, location LIMIT 1");
+        "campaign_seq, case_idx, rank, location LIMIT 1");
     q.bind_all(name(JobState::queued), now, held_sample, busy_list.dump());
     if (!q.step()) return std::nullopt;
     c.job = q.text(0);
@@ -310,6 +360,7 @@ bool Queue::complete(const std::string& job, int attempt, const json& metrics, c
               "info = coalesce(?, info) WHERE key = ?")
       .bind_all(now, now, info.is_null() ? std::optional<std::string>() : info.dump(), a->sample)
       .run();
+  stop_when_significant(*db, a->campaign, job, now);
   touch_campaign(*db, a->campaign, now);
   t.commit();
   return true;

@@ -33,6 +33,9 @@ class Database;  // database.h
 // went wrong in the run, so they never count as a failure).
 inline constexpr const char* kInterruptedByRestart = "daemon_restart";  // found running at start
 inline constexpr const char* kInterruptedByShutdown = "shutdown";       // talusd stopped cleanly
+// Code of a location an adaptive campaign did not need: its case's verdict was already
+// significant (campaign spec locations.adaptive; the job ends `cancelled`, the message says when).
+inline constexpr const char* kNotNeeded = "verdict_significant";
 
 class Queue {
  public:
@@ -58,7 +61,9 @@ class Queue {
   std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
                              const std::set<std::string>& busy, double now);
   // running --complete--> done, the result inserted in the same transaction. False (nothing
-  // written) when that attempt is no longer the running one.
+  // written) when that attempt is no longer the running one. In an adaptive campaign, a result
+  // that makes its case's verdict significant ends the case's queued jobs `cancelled`
+  // (kNotNeeded), in the same transaction.
   bool complete(const std::string& job, int attempt, const json& metrics, const json& run,
                 const json& series, double now);
   // running --fail--> queued (retry_at set: not before then) or failed (unset), the reason kept;

@@ -64,7 +64,8 @@ CREATE TABLE IF NOT EXISTS jobs (
   error_message TEXT,
   wall          REAL,
   particle_steps REAL,
-  scene_hash    TEXT
+  scene_hash    TEXT,
+  rank          INTEGER NOT NULL DEFAULT 0
 );
 CREATE INDEX IF NOT EXISTS jobs_campaign ON jobs(campaign, case_idx, location);
 CREATE INDEX IF NOT EXISTS jobs_state ON jobs(state, not_before);
@@ -147,6 +148,13 @@ void migrate_from_1(sql::Connection& db) {
   }
 }
 
+// Version 2 -> 3: jobs get the rank a case claims its locations in (adaptive campaigns: space
+// filling); every earlier job ran in location order.
+void migrate_from_2(sql::Connection& db) {
+  db.exec("ALTER TABLE jobs ADD COLUMN rank INTEGER NOT NULL DEFAULT 0");
+  db.exec("UPDATE jobs SET rank = location");
+}
+
 }  // namespace
 
 void install(sql::Connection& db, const std::string& path) {
@@ -158,9 +166,10 @@ void install(sql::Connection& db, const std::string& path) {
     if (q.step()) found = std::stoi(q.text(0));
   }
   if (found && *found == 1) migrate_from_1(db);
-  else if (found && *found != kVersion)
+  if (found && *found <= 2 && *found >= 1) migrate_from_2(db);
+  if (found && (*found < 1 || *found > kVersion))
     throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
-                             std::to_string(kVersion) + " (and migrates version 1)");
+                             std::to_string(kVersion) + " (and migrates versions 1 and 2)");
   db.exec(ddl());
   db.prepare("INSERT INTO meta(key, value) VALUES ('schema_version', ?) "
              "ON CONFLICT(key) DO UPDATE SET value = excluded.value")

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The effect of the bed's preparation, from a study over deposition_method and seed.
 
-    python3 deploy/bench/preparation_spread.py DIR [DIR ...]
+    python3 deploy/bench/preparation_spread.py DIR[=NOTE] [DIR[=NOTE] ...]
 
 Each DIR is the output of `talus-engine study` (its runs/ keep each scene and outcome), pooled.
 A preparation is the deposition method plus the options set away from their defaults (e.g.
@@ -70,7 +70,10 @@ def values(runs, method, metric, location=None):
 def main(dirs):
     default = defaults()
     runs = []
-    for out in dirs:
+    for arg in dirs:
+        # DIR=NOTE adds NOTE to the preparation of every run of DIR (runs of an older engine,
+        # whose scenes leave out an option whose default has changed since: e.g. "tsf 0.2")
+        out, _, note = arg.partition("=")
         for path in sorted(glob.glob(os.path.join(out, "runs", "*.json"))):
             with open(path) as f:
                 d = json.load(f)
@@ -79,7 +82,8 @@ def main(dirs):
                 print(f"{os.path.basename(path)}: {o['code']}: {o['message']}")
                 continue
             scene = d["scene"]
-            runs.append({"method": preparation(scene.get("deposition", {}), default),
+            label = preparation(scene.get("deposition", {}), default)
+            runs.append({"method": f"{label} {note}" if note else label,
                          "seed": scene["medium"].get("seed", 1),
                          "location": (scene["boulder"].get("x"), scene["boulder"].get("y")),
                          "metrics": o["metrics"], "sample": o["run"]["sample"]})

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <filesystem>
 #include <thread>
 
@@ -311,4 +312,59 @@ TEST(Store, TheQueueAndTheReadsAreTheStoresOwn) {
   EXPECT_EQ(j->attempts, 0);  // an interrupted attempt does not count
   EXPECT_EQ(s.attempts(c->job).back().outcome, "interrupted");
   EXPECT_FALSE(s.queue().requeue(c->job, c->attempt, "twice", now_seconds()));
+}
+
+// Adaptive locations: one case of 49 locations (2D, along the central segment). Claims come in
+// space-filling order (the centre first, then the farthest point: an end), and the case stops
+// adding locations at the first done count whose exact interval, at the per-look level
+// 1 - 0.05/49, lies wholly on one side of p_cri = 0.6. With every location alike that count has a
+// closed form: all bouncing, the lower end (a/2)^(1/n) >= 0.6; none, the upper end
+// 1 - (a/2)^(1/n) < 0.6 (a = 0.05/49): n = 15 and n = 9. A campaign without `adaptive` runs all.
+TEST(Store, AdaptiveCaseStopsAddingLocationsOnceItsVerdictIsSignificant) {
+  const double a = 0.05 / 49;
+  const int n_bounce = int(std::ceil(std::log(a / 2) / std::log(0.6)));
+  const int n_none = int(std::floor(std::log(a / 2) / std::log(0.4))) + 1;
+  ASSERT_EQ(n_bounce, 15);
+  ASSERT_EQ(n_none, 9);
+  const json no_bounce = {{"t_prime", 0.02}, {"window_forces", {5.0, 5.0}}, {"weight", 10.0}};
+  struct Run {
+    bool adaptive;
+    json metrics;
+    int expected_done;
+  };
+  int k = 0;
+  for (const Run& r : {Run{true, kMetrics, n_bounce}, Run{true, no_bounce, n_none}, Run{false, kMetrics, 49}}) {
+    Store s(fresh_db("adaptive" + std::to_string(k++)));
+    json sp = spec();
+    sp["grid"] = {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}};
+    sp["locations"] = {{"area", 2.0}, {"per_side", 49}, {"adaptive", r.adaptive}};
+    s.submit("x", plan_campaign(sp, {}));
+    int done = 0;
+    std::vector<int> order;
+    while (auto c = s.claim("w0", "", {}, now_seconds())) {
+      order.push_back(s.job(c->job)->location);
+      ASSERT_TRUE(s.complete(c->job, c->attempt, r.metrics, kRun, kSeries, now_seconds()));
+      ++done;
+    }
+    EXPECT_EQ(done, r.expected_done) << "adaptive " << r.adaptive;
+    const CampaignRow row = *s.campaign("c1");
+    EXPECT_EQ(row.counts.done, r.expected_done);
+    EXPECT_EQ(row.counts.cancelled, 49 - r.expected_done);
+    EXPECT_EQ(row.state(), "completed");
+    if (r.adaptive) {
+      ASSERT_GE(order.size(), 2u);
+      EXPECT_EQ(order[0], 24);  // the centre
+      EXPECT_EQ(order[1], 0);   // an end, the lower index of the two
+      EXPECT_EQ(order[2], 48);
+      for (const JobRow& j : s.jobs("c1", 0, false))
+        if (j.state == JobState::cancelled) {
+          EXPECT_EQ(j.error_code, std::optional<std::string>(kNotNeeded));
+          EXPECT_NE(j.error_message.value_or("").find("significant after " + std::to_string(done) + " of 49"),
+                    std::string::npos)
+              << j.error_message.value_or("");
+        }
+    } else {
+      for (int i = 0; i < 49; ++i) EXPECT_EQ(order[std::size_t(i)], i);
+    }
+  }
 }

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "common/study.h"
+#include "schema.h"  // the version a migrated store ends at
 #include "sqlite.h"
 #include "store.h"
 
@@ -166,10 +167,14 @@ TEST(StoreStudy, VersionOneStoreIsMigrated) {
     sql::Connection raw(db, false, 1000);
     auto q = raw.prepare("SELECT value FROM meta WHERE key = 'schema_version'");
     ASSERT_TRUE(q.step());
-    EXPECT_EQ(q.text(0), "2");
+    EXPECT_EQ(q.text(0), std::to_string(schema::kVersion));
     auto h = raw.prepare("SELECT count(*) FROM jobs WHERE scene_hash IS NULL OR length(scene_hash) != 16");
     h.step();
     EXPECT_EQ(h.integer(0), 0);
+    // Version 3: the old jobs claim in location order.
+    auto r = raw.prepare("SELECT count(*) FROM jobs WHERE rank != location");
+    r.step();
+    EXPECT_EQ(r.integer(0), 0);
   }
   // The queued job of version 1 still runs, and the next campaign number follows the old ones.
   const auto claim = s.claim("w0", "", {}, now_seconds());
@@ -187,8 +192,11 @@ TEST(StoreStudy, VersionOneStoreIsMigrated) {
 // campaign without deposition options keeps its key; the default method is no option).
 TEST(StoreStudy, SampleKeysFollowTheDeposition) {
   Store s(fresh_db("samples"));
-  const common::StudyPlan plan =
-      common::plan_study(read_json(kSource / "schemas" / "examples" / "studies" / "study-2d-preparation.json"));
+  // The bundled study pins the settling step it was measured with (0.2); with the default one its
+  // cut beds are the diagram's.
+  json study = read_json(kSource / "schemas" / "examples" / "studies" / "study-2d-preparation.json");
+  study["base"].erase("deposition");
+  const common::StudyPlan plan = common::plan_study(study);
   const Submitted sub = s.submit_study("{}", plan);
   const Submitted diagram =
       s.submit("{}", plan_campaign(read_json(kSource / "schemas" / "examples" / "campaigns" / "campaign-2d-diagram.json"), {}));
