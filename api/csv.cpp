@@ -68,12 +68,20 @@ std::string cases_csv(const json& case_rows) {
     columns.push_back(std::string(name) + "_mean");
     columns.push_back(std::string(name) + "_s");
   }
+  columns.push_back("rebounded");
+  const std::vector<std::string> restitution = {"n", "mean", "s", "low", "high"};
+  for (const char* name : orch::kRestitutionMetrics)
+    for (const std::string& field : restitution) columns.push_back(std::string(name) + "_" + field);
   json flat = json::array();
   for (json r : case_rows) {
     for (const char* name : kCaseMetrics) {
       r[std::string(name) + "_mean"] = r["metrics"][name]["mean"];
       r[std::string(name) + "_s"] = r["metrics"][name]["s"];
     }
+    r["rebounded"] = r["restitution"]["rebounded"];
+    for (const char* name : orch::kRestitutionMetrics)
+      for (const std::string& field : restitution)
+        r[std::string(name) + "_" + field] = r["restitution"][name][field];
     flat.push_back(r);
   }
   return csv_table(columns, flat);

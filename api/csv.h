@@ -23,7 +23,9 @@ std::string csv_table(const std::vector<std::string>& columns, const nlohmann::j
 // decided; its outside_validity counts as the columns outside_validity and
 // outside_validity_<limit> for each common::validity_limits()) and the criteria.
 std::string diagram_csv(const orch::Diagram& d);
-// Rows of views.h case_row(): their fields, then mean and s of each kCaseMetrics.
+// Rows of views.h case_row() with their restitution (orch::restitution_json): their fields, mean
+// and s of each kCaseMetrics, then rebounded and n, mean, s, low and high of each
+// orch::kRestitutionMetrics (r_n_n, r_n_mean, ..., r_e_high).
 std::string cases_csv(const nlohmann::json& case_rows);
 // Rows of views.h location_row(): their fields, the error code and validity_flags (the names of
 // the limits broken, ';'-separated).

@@ -33,7 +33,12 @@ void Api::cases(const httplib::Request& req, httplib::Response& res) {
   const std::vector<orch::JobRow> jobs = store_.jobs(c.id, std::nullopt, true);
   const orch::Diagram d = orch::diagram(store_.cases(c.id), int(c.locations), jobs, k);
   json rows = json::array();
-  for (const orch::CaseResult& r : d.cases) rows.push_back(case_row(r, jobs));
+  for (const orch::CaseResult& r : d.cases) {
+    json row = case_row(r, jobs);
+    // For trajectory codes; the confidence level is the statistics route's default.
+    row["restitution"] = orch::restitution_json(orch::case_restitution(jobs, r.spec.index), options_.confidence);
+    rows.push_back(row);
+  }
   if (format == "csv") return res.set_content(cases_csv(rows), kCsvContentType);
   send_json(res, 200, {{"campaign", c.id},
                        {"criteria", {{"alpha_cri", k.alpha_cri}, {"p_cri", k.p_cri}}},

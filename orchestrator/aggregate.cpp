@@ -1,4 +1,5 @@
-// The diagram from stored results, its JSON and the per-case statistics (aggregate.h).
+// The diagram from stored results, its JSON and the per-case statistics and restitution
+// coefficients (aggregate.h).
 #include "aggregate.h"
 
 #include "common/bouncing.h"
@@ -199,6 +200,42 @@ Summary case_summary(const std::vector<JobRow>& jobs, int case_index, const std:
 json summary_json(const Summary& s) {
   return {{"n", s.n}, {"mean", json_number(s.mean)}, {"s", json_number(s.n > 1 ? s.sd : kNaN)},
           {"s_over_mean", json_number(s.n > 1 ? s.cv : kNaN)}, {"min", json_number(s.min)}, {"max", json_number(s.max)}};
+}
+
+namespace {
+
+// {n, mean, s, low, high, confidence} of one coefficient (restitution_json).
+json mean_interval_json(const Summary& s, double confidence) {
+  json out = {{"n", s.n}, {"mean", json_number(s.mean)}, {"s", json_number(s.n > 1 ? s.sd : kNaN)}};
+  if (s.n < 2) {
+    out["low"] = out["high"] = nullptr;
+    out["confidence"] = {{"level", confidence}, {"dof", nullptr}, {"t_star", nullptr}, {"half_width", nullptr},
+                         {"note", "the confidence interval of a mean needs at least 2 values"}};
+    return out;
+  }
+  const MeanInterval m = mean_interval(s, confidence);
+  out["low"] = json_number(m.low);
+  out["high"] = json_number(m.high);
+  out["confidence"] = {{"level", confidence}, {"dof", m.dof}, {"t_star", m.t_star},
+                       {"half_width", json_number(m.half_width)}, {"note", nullptr}};
+  return out;
+}
+
+}  // namespace
+
+Restitution case_restitution(const std::vector<JobRow>& jobs, int case_index) {
+  Restitution r;
+  // t' exists as in the bouncing rule (common/bouncing.h): t' >= 0; undefined reads as no value.
+  const std::vector<double> t_prime = case_values(jobs, case_index, "t_prime");
+  r.rebounded = int(std::count_if(t_prime.begin(), t_prime.end(), [](double t) { return t >= 0; }));
+  for (const char* name : kRestitutionMetrics) r.coefficients[name] = case_summary(jobs, case_index, name);
+  return r;
+}
+
+json restitution_json(const Restitution& r, double confidence) {
+  json out = {{"rebounded", r.rebounded}};
+  for (const auto& [name, s] : r.coefficients) out[name] = mean_interval_json(s, confidence);
+  return out;
 }
 
 json stats_json(const std::vector<double>& values, const std::vector<double>* reference, double confidence) {

@@ -1,8 +1,9 @@
 // Aggregation of stored per-job results (no rerun): global bouncing (MODEL.md 5.3) for any
 // criteria from the local rule of common/bouncing.h and how sure each verdict is
 // (common/verdict_confidence.h), the occurrence diagram with its regime boundary and its JSON,
-// the per-case row every answer about cases shares, and the per-case values and statistics of a
-// metric (MODEL.md 5.4). Renderings (CSV, SVG) are talusd's (api/).
+// the per-case row every answer about cases shares, the per-case values and statistics of a
+// metric (MODEL.md 5.4) and of the restitution coefficients. Renderings (CSV, SVG) are talusd's
+// (api/).
 #pragma once
 #include <map>
 #include <nlohmann/json.hpp>
@@ -82,6 +83,33 @@ Summary case_summary(const std::vector<JobRow>& jobs, int case_index, const std:
 std::vector<double> case_values(const std::vector<JobRow>& jobs, int case_index, const std::string& metric);
 
 json summary_json(const Summary& s);
+
+// The restitution coefficients of the first rebound (MODEL.md 5.2, engine/src/scenes/
+// impact_metrics.h: -V_z / V_0z, V_x / V_0x, |V| / |V_0|, E_kb / E_kb0), what rockfall trajectory
+// codes consume, in column order.
+inline constexpr const char* kRestitutionMetrics[] = {"r_n", "r_t", "r_v", "r_e"};
+
+// A case's restitution coefficients over its done locations.
+// Which locations count: every done one whose result holds the coefficient (metric_value), a
+// location without rebound included. The engine writes all four as 0 when V_boul never turned
+// positive (no t'): the boulder stayed in the layer, and R = 0 is the true answer a trajectory
+// code needs there (the block stops); leaving those locations out would raise the mean and hide
+// how often the layer stops the block. `rebounded` counts the locations with t', so a code that
+// treats stopping apart has it: over the rebounds only, the mean of r_n, r_v or r_e is
+// mean n / rebounded (the others add 0; when every done result holds the coefficient). r_t is
+// null for a vertical release (V_0x = 0: V_x / V_0x is not defined, the result says so), so such
+// locations leave its n.
+struct Restitution {
+  int rebounded = 0;                            // done locations with t'
+  std::map<std::string, Summary> coefficients;  // by kRestitutionMetrics name
+};
+Restitution case_restitution(const std::vector<JobRow>& jobs, int case_index);
+// {rebounded, r_n: {n, mean, s, low, high, confidence: {level, dof, t_star, half_width, note}},
+// r_t, r_v, r_e}: [low, high] is the Student t interval of the mean at `confidence`
+// (mean_interval); with n < 2 s (n = 0: mean too), low, high and the numbers of confidence are
+// null and its note says why.
+json restitution_json(const Restitution& r, double confidence);
+
 // {n, mean, s, s_over_mean, shapiro_wilk: {w, p} | null, ...}; with a reference: difference
 // {confidence, dof, t_star, difference, low, high, percent, zero_inside}.
 json stats_json(const std::vector<double>& values, const std::vector<double>* reference, double confidence);

@@ -1,4 +1,5 @@
-// Sample moments, Shapiro-Wilk (AS R94) and the CI of a difference of means (stats.h).
+// Sample moments, Shapiro-Wilk (AS R94) and the CIs of a mean and of a difference of means
+// (stats.h).
 #include "stats.h"
 
 #include <algorithm>
@@ -165,6 +166,17 @@ double t_critical(double confidence, double dof) {
   if (!(dof >= 1)) throw std::invalid_argument("Student's t needs at least 1 degree of freedom");
   const boost::math::students_t t(dof);
   return boost::math::quantile(boost::math::complement(t, (1 - confidence) / 2));
+}
+
+MeanInterval mean_interval(const Summary& s, double confidence) {
+  if (s.n < 2) throw std::invalid_argument("the confidence interval of a mean needs at least 2 values");
+  MeanInterval m;
+  m.dof = double(s.n - 1);
+  m.t_star = t_critical(confidence, m.dof);
+  m.half_width = m.t_star * s.sd / std::sqrt(double(s.n));
+  m.low = s.mean - m.half_width;
+  m.high = s.mean + m.half_width;
+  return m;
 }
 
 MeanDifference mean_difference(const Summary& a, const Summary& b, double confidence) {

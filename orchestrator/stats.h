@@ -1,6 +1,6 @@
 // Per-location statistics (MODEL.md 5.4): sample moments, the Shapiro-Wilk normality test
-// (Royston 1995, algorithm AS R94, valid for 3 <= n <= 5000) and the confidence interval of a
-// difference of means with Student's t quantiles (Boost.Math).
+// (Royston 1995, algorithm AS R94, valid for 3 <= n <= 5000) and the confidence intervals of a
+// mean and of a difference of means with Student's t quantiles (Boost.Math).
 #pragma once
 #include <optional>
 #include <string>
@@ -29,6 +29,16 @@ double shapiro_wilk_p(double w, std::size_t n);
 
 // The upper (1 - confidence) / 2 critical value of Student's t with `dof` degrees of freedom.
 double t_critical(double confidence, double dof);
+
+// The confidence interval of one mean: mean +- t* s / sqrt(n), t* with n - 1 dof.
+struct MeanInterval {
+  double half_width = 0;   // t* s / sqrt(n)
+  double low = 0, high = 0;
+  double dof = 0;          // n - 1
+  double t_star = 0;
+};
+// Needs n >= 2 (throws std::invalid_argument otherwise).
+MeanInterval mean_interval(const Summary& s, double confidence);
 
 struct MeanDifference {
   double difference = 0;   // mean1 - mean2

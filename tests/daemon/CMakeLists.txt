@@ -11,6 +11,7 @@ add_executable(daemon_unit_tests
   test_worker_process.cpp
   test_worker_pool.cpp
   test_aggregate.cpp
+  test_restitution.cpp
   test_api.cpp
   test_samples.cpp
   test_study_chart.cpp

@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "aggregate.h"
+#include "job_rows.h"
 #include "common/metrics.h"
 #include "csv.h"
 #include "svg.h"
@@ -21,16 +22,7 @@ json metrics(double t_prime, std::vector<double> windows, double weight = 100, d
           {"impact_duration", -1.0}, {"rebound_velocity", 3.0}};
 }
 
-JobRow job(int case_index, int location, JobState state, json m = nullptr) {
-  JobRow j;
-  j.id = "c1-" + std::to_string(case_index) + "-" + std::to_string(location);
-  j.campaign = "c1";
-  j.case_index = case_index;
-  j.location = location;
-  j.state = state;
-  j.metrics = std::move(m);
-  return j;
-}
+using talus::orch::test::job;
 
 std::size_t count(const std::string& s, const std::string& what) {
   std::size_t n = 0;

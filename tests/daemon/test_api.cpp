@@ -160,7 +160,7 @@ TEST(Api, RendersStoredResults) {
     const bool bounce = cl->job == "c1-0-0" || cl->job == "c1-0-1";
     const json m = {{"t_prime", 0.01}, {"window_forces", {bounce ? 1.0 : 9.0}}, {"weight", 10.0},
                     {"max_f_boul", 1000.0 * (i + 1)}, {"rebound_velocity", 2.0}, {"impact_duration", 0.01},
-                    {"max_penetration", 0.1}};
+                    {"max_penetration", 0.1}, {"r_n", 0.1 * (i + 1)}};
     ASSERT_TRUE(st.complete(cl->job, cl->attempt, m, {{"wall", 1.0}, {"steps", 10}, {"grains", 5}}, series, orch::now_seconds()));
   }
   r = c.Get("/v1/campaigns/c1/diagram");
@@ -195,6 +195,20 @@ TEST(Api, RendersStoredResults) {
   EXPECT_DOUBLE_EQ(cases[0]["metrics"]["max_f_boul"]["s"].get<double>(), 1000.0);
   EXPECT_EQ(cases[1]["done"], 2);
   EXPECT_EQ(cases[1]["pending"], 1);
+  // Restitution: case 0 has R_n 0.1, 0.2, 0.3 (mean 0.2, s 0.1, t*(0.975, 2) = 4.302653:
+  // half-width 0.2484138); case 1 0.4, 0.5. No result holds r_t: n 0, all null.
+  const json rn = cases[0]["restitution"]["r_n"];
+  EXPECT_EQ(cases[0]["restitution"]["rebounded"], 3);
+  EXPECT_EQ(rn["n"], 3);
+  EXPECT_NEAR(rn["mean"].get<double>(), 0.2, 1e-12);
+  EXPECT_NEAR(rn["s"].get<double>(), 0.1, 1e-12);
+  EXPECT_NEAR(rn["confidence"]["half_width"].get<double>(), 0.2484138, 1e-7);
+  EXPECT_EQ(rn["confidence"]["level"], 0.95);
+  EXPECT_EQ(cases[1]["restitution"]["r_n"]["n"], 2);
+  const json no_ci = {{"level", 0.95}, {"dof", nullptr}, {"t_star", nullptr}, {"half_width", nullptr},
+                      {"note", "the confidence interval of a mean needs at least 2 values"}};
+  EXPECT_EQ(cases[1]["restitution"]["r_t"],
+            json({{"n", 0}, {"mean", nullptr}, {"s", nullptr}, {"low", nullptr}, {"high", nullptr}, {"confidence", no_ci}}));
   // The diagram and the case table describe a case alike.
   d = body(c.Get("/v1/campaigns/c1/diagram"));
   for (std::size_t i = 0; i < 2; ++i)
@@ -207,10 +221,16 @@ TEST(Api, RendersStoredResults) {
   EXPECT_EQ(table.substr(0, table.find('\n')),
             "case,radius_rm,thickness_rm,locations,done,failed,pending,bounced,fraction,verdict,complete,"
             "max_f_boul_mean,max_f_boul_s,rebound_velocity_mean,rebound_velocity_s,max_penetration_mean,"
-            "max_penetration_s,impact_duration_mean,impact_duration_s");
+            "max_penetration_s,impact_duration_mean,impact_duration_s,rebounded,"
+            "r_n_n,r_n_mean,r_n_s,r_n_low,r_n_high,r_t_n,r_t_mean,r_t_s,r_t_low,r_t_high,"
+            "r_v_n,r_v_mean,r_v_s,r_v_low,r_v_high,r_e_n,r_e_mean,r_e_s,r_e_low,r_e_high");
   // (s of three equal penetrations is 0 up to rounding: the row is compared before it.)
   EXPECT_NE(table.find("\n0,1,8,3,3,0,0,2,0.6666666667,bounce,true,2000,1000,2,0,0.1,"), std::string::npos) << table;
-  EXPECT_NE(table.find("\n1,2,8,3,2,0,1,0,0,no_bounce,false,4500,707.1067812,2,0,0.1,0,0.01,0\n"), std::string::npos) << table;
+  // Case 1's R_n: 0.4, 0.5, mean 0.45, s 0.0707107, t*(0.975, 1) = 12.706205: 0.45 -+ 0.6353102.
+  EXPECT_NE(table.find("\n1,2,8,3,2,0,1,0,0,no_bounce,false,4500,707.1067812,2,0,0.1,0,0.01,0,2,"
+                       "2,0.45,0.07071067812,-0.1853102368,1.085310237,0,,,,,0,,,,,0,,,,\n"),
+            std::string::npos)
+      << table;
   r = c.Get("/v1/campaigns/c1/cases/0/locations");
   json locs = body(r)["locations"];
   ASSERT_EQ(locs.size(), 3u);

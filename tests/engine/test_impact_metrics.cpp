@@ -154,6 +154,18 @@ TEST(ImpactMetrics, NoReboundNoBounceInputs) {
   EXPECT_EQ(m.rebound_velocity, 0.0);  // never upward after the first contact
 }
 
+// A vertical release has no tangential ratio: r_t is undefined (null in the result) with the
+// reason, rebound or not, while the other ratios keep their values.
+TEST(ImpactMetrics, VerticalReleaseLeavesTheTangentialRatioUndefined) {
+  ImpactFacts f = hand_made_facts(3);
+  f.v0 = Vec3(0, 0, -2);
+  const ImpactMetrics m = impact_metrics(hand_made(), f);
+  EXPECT_TRUE(std::isnan(m.r_t));
+  ASSERT_TRUE(m.undefined.count("r_t"));
+  EXPECT_NE(m.undefined.at("r_t").find("V_0x = 0"), std::string::npos);
+  EXPECT_DOUBLE_EQ(m.r_n, 0.9 / 2);
+}
+
 // The first rebound ends with the first window after t' clear of the medium (F_i <= 0): here
 // k 23-32 (t' at k = 13, t_w = 10 steps). A grain striking the boulder in flight later (V_boul
 // 2 m/s at k = 45) is not the layer's rebound; without a clear window the whole run counts.

@@ -90,6 +90,10 @@ double impulse_error(const Recording& rec, const ImpactFacts& f) {
 // Restitution at the first rebound: the step of largest upward velocity from t' to its end.
 void restitution(const Steps& steps, double t_prime, double rebound_end, const ImpactFacts& f,
                  ImpactMetrics& mt) {
+  if (f.v0.x() == 0) {  // a vertical release: V_x / V_0x is 0 / 0, not a measured 0
+    mt.r_t = std::numeric_limits<double>::quiet_NaN();
+    mt.undefined["r_t"] = "a vertical release (V_0x = 0): the tangential ratio V_x / V_0x is not defined";
+  }
   if (t_prime < 0 || steps.empty()) return;
   std::size_t ir = 0;
   for (std::size_t i = 0; i < steps.size(); ++i)
@@ -97,7 +101,7 @@ void restitution(const Steps& steps, double t_prime, double rebound_end, const I
   const BoulderReading& r = steps[ir];
   const Vec3& v0 = f.v0;
   mt.r_n = -r.v_boul / v0.z();
-  mt.r_t = v0.x() != 0 ? r.vx / v0.x() : 0.0;
+  if (v0.x() != 0) mt.r_t = r.vx / v0.x();
   mt.r_v = std::hypot(r.vx, r.v_boul) / v0.norm();
   mt.r_e = r.ek / f.ekb0;
 }
