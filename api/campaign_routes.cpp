@@ -1,10 +1,16 @@
-// The campaign routes: POST /v1/campaigns (submit), GET /v1/campaigns (list), GET
-// /v1/campaigns/{id}, POST /v1/campaigns/{id}/cancel.
+// The campaign routes: POST /v1/campaigns (submit; ?dry_run=true: the predicted cost, nothing
+// stored), GET /v1/campaigns (list), GET /v1/campaigns/{id}, POST /v1/campaigns/{id}/cancel.
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
-#include "params.h"
+#include <algorithm>
+#include <limits>
+#include <optional>
+#include <thread>
+
 #include "backend.h"
+#include "cost_model.h"
+#include "params.h"
 #include "server.h"
 #include "store.h"
 #include "views.h"
@@ -13,25 +19,56 @@ namespace talus::api {
 
 namespace {
 
-// Done jobs the store's recent pace is measured on, for the ETA of a campaign none of whose jobs
-// is done yet.
+// Done jobs the store's recent pace is measured on, for the mean job wall of a campaign none of
+// whose jobs is done yet.
 constexpr int kRecentJobs = 50;
+
+// The store's last finished done jobs the cost model calibrates on besides the campaign's own:
+// enough to cover several small campaigns' samples and laws, few enough that a poll of a large
+// store stays cheap (the fields are read by SQLite, Reads::done_runs).
+constexpr int kCalibrationJobs = 1000;
+
+// No model rate (a campaign with nothing left to run: none is asked).
+const orch::Estimate kNoEstimate{std::numeric_limits<double>::quiet_NaN(), orch::Basis::prior};
+
+// Threads of each worker, for core-hours: talusd's default (--worker-threads 0: cores / workers,
+// at least 1, api/main.cpp); the API does not see an explicit --worker-threads.
+int threads_per_worker(int workers) {
+  return std::max(1, int(std::thread::hardware_concurrency()) / std::max(workers, 1));
+}
 
 }  // namespace
 
 json Api::campaign_json(const orch::CampaignRow& c, bool full) {
-  CampaignActivity a = campaign_activity(c, backend_);
+  // The cost model is only asked while jobs are left: a finished campaign's ETA is 0.
+  std::optional<orch::CostModel> model;
+  if (c.counts.pending() > 0) model.emplace(store_.done_runs(c.id, kCalibrationJobs));
+  CampaignActivity a = campaign_activity(c, backend_, model ? model->throughput(c.id) : kNoEstimate);
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
+  if (model) {
+    a.model_jobs = model->done_jobs();
+    a.remaining_wall = orch::remaining_wall(*model, c, store_.cases(c.id), store_.jobs(c.id, std::nullopt, false),
+                                            int(a.workers), orch::now_seconds());
+  }
   return api::campaign_json(c, a, full);
 }
 
 void Api::submit(const httplib::Request& req, httplib::Response& res) {
   require_json_content(req, "campaign");
-  check_params(req, {});
+  check_params(req, {"dry_run"});
+  const bool dry_run = enum_param(req, "dry_run", {"false", "true"}) == "true";
   const json spec = json_body(req, "campaign");
   const std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);
   if (!violations.empty()) throw invalid_spec("invalid_campaign", "campaign", violations);
   const orch::Plan plan = orch::plan_campaign(spec, options_.limits);
+  if (dry_run) {
+    const orch::CostModel model(store_.done_runs("", kCalibrationJobs));
+    const int workers = backend_ ? backend_->size() : 1;
+    const int threads = threads_per_worker(workers);
+    const orch::PlanCost cost = orch::plan_cost(model, plan, "", workers, threads);
+    send_json(res, 200, plan_cost_json(plan, cost, model, workers, threads));
+    return;
+  }
   const orch::Submitted s = store_.submit(req.body, plan);
   if (s.created) {
     spdlog::info("campaign {} submitted: {} cases x {} locations = {} jobs", s.id, plan.cases.size(),

@@ -24,31 +24,67 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kLocationMetrics[] = {"t_prime",         "weight",            "max_f_boul",     "rebound_velocity",
                                         "max_penetration", "final_penetration", "impact_duration"};
 
-// The smallest finite window average of F_boul (the left side of the local bouncing rule,
-// common/bouncing.h), NaN when there is none.
-// Seconds until every pending job is done at the measured pace: 0 when none is pending, null
-// when there is no pace yet or the campaign is cancelled.
+// Seconds until every pending job is done, by the cost model (orch::remaining_wall): 0 when none
+// is pending, null when the campaign is cancelled or the model was not asked.
 json eta_seconds(const orch::CampaignRow& c, const CampaignActivity& a) {
-  const std::int64_t pending = c.counts.pending();
-  if (pending == 0) return 0.0;
-  if (!std::isfinite(a.mean_job_wall) || c.cancelled) return nullptr;
-  const double remaining_jobs = double(pending) - a.live_fraction;
-  return std::max(0.0, remaining_jobs * a.mean_job_wall / a.workers);
+  if (c.counts.pending() == 0) return 0.0;
+  if (c.cancelled || !std::isfinite(a.remaining_wall)) return nullptr;
+  return a.remaining_wall;
+}
+
+// Where the ETA's constants came from: "store" (with how many done jobs, and whether the
+// throughput is the campaign's own) or "prior"; null without an ETA.
+json eta_model(const CampaignActivity& a) {
+  if (!std::isfinite(a.remaining_wall)) return nullptr;
+  return {{"source", a.model_jobs > 0 ? "store" : "prior"},
+          {"done_jobs", a.model_jobs},
+          {"throughput", orch::basis_name(a.model_rate.basis)}};
+}
+
+json basis_json(const orch::JobCost& j) {
+  return {{"grains", orch::basis_name(j.grains.basis)},
+          {"dt", orch::basis_name(j.dt.basis)},
+          {"fraction", orch::basis_name(j.fraction.basis)},
+          {"throughput", orch::basis_name(j.throughput.basis)}};
+}
+
+json case_cost_json(const orch::CaseCost& c, int threads) {
+  const orch::JobCost& j = c.job;
+  const double jobs = double(c.jobs);
+  return {{"case", c.spec.index},
+          {"radius_rm", c.spec.radius_rm},
+          {"thickness_rm", c.spec.thickness_rm},
+          {"sample", c.spec.sample},
+          {"jobs", c.jobs},
+          {"grains", json_number(j.grains.value)},
+          {"dt", json_number(j.dt.value)},
+          {"fraction", json_number(j.fraction.value)},
+          {"steps", json_number(j.steps)},
+          {"job_particle_steps", json_number(j.particle_steps)},
+          {"job_wall_seconds", json_number(j.wall)},
+          {"particle_steps", json_number(jobs * j.particle_steps)},
+          {"core_hours", json_number(jobs * j.wall * threads / 3600)},
+          {"wall_seconds", json_number(c.wall)},
+          {"basis", basis_json(j)}};
 }
 
 }  // namespace
 
-CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend) {
+CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend,
+                                   const orch::Estimate& model_rate) {
   CampaignActivity a;
+  a.model_rate = model_rate;
+  const double stand_in = std::isfinite(model_rate.value) ? model_rate.value : 0.0;
   if (backend) {
     a.workers = double(backend->size());
     for (const auto& [job, l] : backend->live())
       if (l.campaign == c.id) {
-        a.live_fraction += l.fraction;
-        a.live_rate += l.rate;
+        a.live_rate += l.rate > 0 ? l.rate : stand_in;
         ++a.live_jobs;
       }
   }
+  // Jobs the store has running that the backend does not list (yet): at the model's pace too.
+  if (c.counts.running > a.live_jobs) a.live_rate += double(c.counts.running - a.live_jobs) * stand_in;
   a.mean_job_wall = c.counts.done > 0 ? c.done_wall / double(c.counts.done) : kNaN;
   return a;
 }
@@ -85,10 +121,12 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
             {"locations", c.locations},
             {"progress", progress_json(n)},
             {"rate",
-             {{"particle_steps_per_s", json_number(a.live_jobs > 0 ? a.live_rate : measured_rate)},
+             {{"particle_steps_per_s", json_number(n.running > 0 ? a.live_rate : measured_rate)},
               {"measured_particle_steps_per_s", json_number(measured_rate)},
+              {"model_particle_steps_per_s", json_number(a.model_rate.value)},
               {"mean_job_wall", json_number(a.mean_job_wall)}}},
-            {"eta_seconds", eta_seconds(c, a)}};
+            {"eta_seconds", eta_seconds(c, a)},
+            {"eta_model", eta_model(a)}};
   if (full) {
     j["spec"] = verbatim_spec(c);
     j["normalized"] = c.normalized;
@@ -97,6 +135,40 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
                   {"jobs", "/v1/campaigns/" + c.id + "/jobs"}};
   }
   return j;
+}
+
+json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const orch::CostModel& model, int workers,
+                    int threads) {
+  json cases = json::array();
+  for (const orch::CaseCost& c : cost.cases) cases.push_back(case_cost_json(c, threads));
+  const orch::Estimate rate = model.throughput("");
+  return {{"dry_run", true},
+          {"name", plan.normalized.value("name", "")},
+          {"hash", plan.hash},
+          {"dimension", plan.dimension},
+          {"cases", plan.cases.size()},
+          {"locations", plan.locations.size()},
+          {"jobs", cost.jobs},
+          {"workers", workers},
+          {"threads_per_worker", threads},
+          {"total",
+           {{"particle_steps", json_number(cost.particle_steps)},
+            {"core_hours", json_number(cost.core_hours)},
+            {"wall_seconds", json_number(cost.wall)},
+            {"slot_seconds", json_number(cost.slot_seconds)}}},
+          {"per_case", cases},
+          {"model",
+           {{"source", model.done_jobs() > 0 ? "store" : "prior"},
+            {"done_jobs", model.done_jobs()},
+            {"throughput",
+             {{"particle_steps_per_s", json_number(rate.value)}, {"basis", orch::basis_name(rate.basis)}}},
+            {"priors",
+             {{"throughput", orch::kPriorThroughput},
+              {"fraction", orch::kPriorFraction},
+              {"dt", "MODEL.md 3 on the spec: f x the smallest sqrt(m / k_n), sqrt(I / k_b) of the smallest grain and "
+                     "the boulder against the largest grain, the boulder and a wall"},
+              {"grains", "common::estimated_grains (the solid fraction of the layer over the grain volume)"}}}}},
+          {"normalized", plan.normalized}};
 }
 
 json job_error_json(const orch::JobRow& j) {

@@ -1,12 +1,13 @@
 # The orchestrator: campaign specs (validation, expansion), the SQLite store in layers (sqlite,
 # schema, database, queue, reads; store.h is the facade), the backend interface and its local
-# implementation (worker_pool, worker_process, retry_policy), aggregation (diagrams) and
-# statistics.
+# implementation (worker_pool, worker_process, retry_policy), aggregation (diagrams),
+# statistics and the cost model (what a campaign will cost, its ETA).
 
 add_library(talus_orchestrator STATIC
   aggregate.cpp
   campaign.cpp
   compression.cpp
+  cost_model.cpp
   database.cpp
   job_state.cpp
   location_order.cpp

@@ -120,6 +120,48 @@ SampleRow read_sample(const Statement& s) {
   return r;
 }
 
+// The fields of a done job the cost model reads: "object.field" of its scene, "field" of its
+// result's run.
+const char* const kSceneFields[] = {"dimension",
+                                    "medium.mean_radius",
+                                    "medium.radius_spread",
+                                    "medium.density",
+                                    "contact.normal_modulus",
+                                    "contact.stiffness_ratio",
+                                    "contact.rolling_stiffness",
+                                    "boulder.radius_rm",
+                                    "boulder.density",
+                                    "run.duration",
+                                    "fidelity.time_step_factor",
+                                    "fidelity.early_stop",
+                                    "fidelity.domain"};
+const char* const kRunFields[] = {"dt", "steps", "grains", "simulated", "wall"};
+
+// SQL that rebuilds the JSON text in `column` with only these fields (nested as they were), so
+// SQLite does the reading of the large stored documents and C++ parses a few numbers.
+template <std::size_t N>
+std::string json_subset(const std::string& column, const char* const (&fields)[N]) {
+  std::map<std::string, std::vector<std::string>> nested;  // object -> its fields
+  std::string top;
+  auto extract = [&](const std::string& path) { return "json_extract(" + column + ", '$." + path + "')"; };
+  for (const char* f : fields) {
+    const std::string path = f;
+    const auto dot = path.find('.');
+    if (dot == std::string::npos) {
+      top += (top.empty() ? "" : ", ") + ("'" + path + "', ") + extract(path);
+    } else {
+      nested[path.substr(0, dot)].push_back(path.substr(dot + 1));
+    }
+  }
+  for (const auto& [object, names] : nested) {
+    std::string inner;
+    for (const std::string& n : names)
+      inner += (inner.empty() ? "" : ", ") + ("'" + n + "', ") + extract(object + "." + n);
+    top += (top.empty() ? "" : ", ") + ("'" + object + "', json_object(") + inner + ")";
+  }
+  return "json_object(" + top + ")";
+}
+
 }  // namespace
 
 std::optional<CampaignRow> Reads::campaign(const std::string& id) {
@@ -272,6 +314,36 @@ double Reads::recent_mean_wall(int n) {
   q.bind_all(state_name(JobState::done), n);
   q.step();
   return q.real(0);
+}
+
+std::vector<DoneRun> Reads::done_runs(const std::string& campaign, int recent) {
+  static const std::string fields_sql = "SELECT " + json_subset("j.scene", kSceneFields) + ", " +
+                                        json_subset("r.run", kRunFields) +
+                                        " FROM jobs j JOIN results r ON r.job = j.id WHERE j.id = ?";
+  auto db = db_.read();
+  sql::Transaction t(*db, false);  // the jobs and their results from one snapshot
+  auto q = db->prepare(
+      "SELECT j.id, j.campaign, j.case_idx, j.sample, j.finished_at - j.started_at FROM jobs j "
+      "WHERE j.state = ?1 AND (j.campaign = ?2 OR j.id IN "
+      "(SELECT id FROM jobs WHERE state = ?1 ORDER BY finished_at DESC LIMIT ?3)) ORDER BY j.finished_at");
+  q.bind_all(state_name(JobState::done), campaign, recent);
+  auto fields = db->prepare(fields_sql);
+  std::lock_guard<std::mutex> lock(memo_mutex_);
+  if (done_memo_.size() > kDoneMemo) done_memo_.clear();
+  std::vector<DoneRun> out;
+  while (q.step()) {
+    const std::string id = q.text(0);
+    auto m = done_memo_.find(id);
+    if (m == done_memo_.end()) {
+      fields.reset();
+      fields.bind_all(id);
+      if (!fields.step()) continue;  // done without a result: not possible (queue.h), skipped
+      m = done_memo_.emplace(id, std::make_pair(fields.text(0), fields.text(1))).first;
+    }
+    out.push_back({id, q.text(1), q.text(3), int(q.integer(2)), q.real(4), json::parse(m->second.first),
+                   json::parse(m->second.second)});
+  }
+  return out;
 }
 
 double Reads::next_ready() {

@@ -1,12 +1,17 @@
 // The store's queries: campaigns with their job counts, jobs, one job with its scene and result,
-// attempt histories, series, cases, samples and the totals of /metrics. Each runs on a read-only
+// attempt histories, series, cases, samples, the totals of /metrics and the done jobs the cost
+// model calibrates on (tests/daemon/test_cost_model.cpp). Each runs on a read-only
 // connection of the pool (database.h); a query that gathers several tables does it inside one
 // read transaction, so its counts come from one snapshot and never mix two states of a job.
 // Nothing here writes. Proved by tests/daemon/test_store.cpp (every Store test reads back what
 // the queue wrote; Store.ConcurrentReadersAndWritersNeverSeeBusy).
 #pragma once
+#include <cstddef>
+#include <mutex>
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "records.h"
@@ -14,6 +19,16 @@
 namespace talus::orch {
 
 class Database;  // database.h
+
+// One done job as the cost model (cost_model.h) calibrates on it: where it ran, what its scene
+// asked for and what its result's run measured.
+struct DoneRun {
+  std::string job, campaign, sample;
+  int case_index = 0;
+  double occupancy = 0;  // [s] its worker slot's time from claim to result (the store's clock)
+  json scene;            // its scene's dimension, medium, contact, boulder, run and fidelity
+  json run;              // its result's run.dt, steps, grains, simulated and wall
+};
 
 class Reads {
  public:
@@ -38,10 +53,23 @@ class Reads {
   StoreStats stats();
   // Mean wall time of the last `n` done jobs [s] (NaN when none).
   double recent_mean_wall(int n);
+  // The done jobs of `campaign` ("" : none) and the `recent` last finished ones of the whole
+  // store, each once, in finishing order. Only the few fields the cost model reads are taken
+  // out of the stored JSON (by SQLite), once per job (the memo below), so that a campaign polled
+  // while it runs costs the parsing of its newly done jobs only.
+  std::vector<DoneRun> done_runs(const std::string& campaign, int recent);
   // The earliest not_before of a queued job (NaN when none queued).
   double next_ready();
 
  private:
+  // done_runs' memo, the only state here (nothing is written): job id -> its scene and run
+  // subsets as SQLite wrote them (JSON text, ~300 bytes). A done job's row never changes (queue.h:
+  // done is final, its one result inserted with it), so an entry never goes stale; the memo is
+  // emptied when it grows beyond kDoneMemo entries (a few MB).
+  static constexpr std::size_t kDoneMemo = 20000;
+  std::mutex memo_mutex_;
+  std::unordered_map<std::string, std::pair<std::string, std::string>> done_memo_;
+
   Database& db_;
 };
 

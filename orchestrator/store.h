@@ -80,6 +80,7 @@ class Store {
   std::vector<SampleRow> samples() { return reads_.samples(); }
   StoreStats stats() { return reads_.stats(); }
   double recent_mean_wall(int n) { return reads_.recent_mean_wall(n); }
+  std::vector<DoneRun> done_runs(const std::string& campaign, int recent) { return reads_.done_runs(campaign, recent); }
   double next_ready() { return reads_.next_ready(); }
 
  private:

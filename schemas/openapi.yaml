@@ -104,12 +104,76 @@ components:
         rate:
           type: object
           properties:
-            particle_steps_per_s: { type: number, nullable: true, description: "Live throughput of the running jobs, else the measured one." }
+            particle_steps_per_s: { type: number, nullable: true, description: "While jobs run, the sum of their live rates (a job that has reported none yet counts at model_particle_steps_per_s); else the measured one." }
             measured_particle_steps_per_s: { type: number, nullable: true }
+            model_particle_steps_per_s: { type: number, nullable: true, description: "The cost model's throughput of one worker slot (particle-steps per second of slot time, claim to result); null when no job is left." }
             mean_job_wall: { type: number, nullable: true, description: "Mean wall time of a done job [s]." }
-        eta_seconds: { type: number, nullable: true, description: "Remaining jobs x mean job wall time / workers; null while unknown." }
+        eta_seconds: { type: number, nullable: true, description: "By the cost model (orchestrator/cost_model.h): the predicted wall of every queued job and what is left of every running one (its prediction less its time since the claim), shared over the workers and at least the longest; 0 when nothing is left, null when cancelled." }
+        eta_model:
+          type: object
+          nullable: true
+          description: "Where the ETA's constants came from; null when nothing is left."
+          properties:
+            source: { type: string, enum: [store, prior], description: "store: calibrated on done_jobs finished jobs; prior: none yet." }
+            done_jobs: { type: integer }
+            throughput: { type: string, enum: [campaign, store, prior], description: "The campaign's own done jobs, the store's, or the prior." }
         spec: { type: object, description: "The submitted spec, verbatim (GET one campaign)." }
         normalized: { type: object, description: "The spec with every default filled in (GET one campaign)." }
+    CampaignCost:
+      type: object
+      description: "POST /v1/campaigns?dry_run=true: the predicted cost of a spec on talusd's workers, nothing stored (orchestrator/cost_model.h). A job's particle-steps = grains x fraction x run.duration / dt, its wall = particle-steps / throughput (one worker slot)."
+      properties:
+        dry_run: { type: boolean, enum: [true] }
+        name: { type: string }
+        hash: { type: string }
+        dimension: { type: integer }
+        cases: { type: integer }
+        locations: { type: integer }
+        jobs: { type: integer }
+        workers: { type: integer, description: "talusd's worker slots." }
+        threads_per_worker: { type: integer, description: "Assumed for core-hours: talusd's default, cores / workers." }
+        total:
+          type: object
+          properties:
+            particle_steps: { type: number, description: "Sum over the jobs of grains x steps." }
+            core_hours: { type: number, description: "slot_seconds x threads_per_worker / 3600." }
+            wall_seconds: { type: number, description: "On the workers: slot_seconds / workers, at least the longest job." }
+            slot_seconds: { type: number, description: "Sum of the jobs' predicted walls." }
+        per_case:
+          type: array
+          items:
+            type: object
+            properties:
+              case: { type: integer }
+              radius_rm: { type: number }
+              thickness_rm: { type: number }
+              sample: { type: string }
+              jobs: { type: integer }
+              grains: { type: number, description: "Of the sample: its real count when the store has runs on it, else common::estimated_grains." }
+              dt: { type: number, description: "[s] MODEL.md 3 on the spec, times the ratio measured / predicted of done jobs with the same step law." }
+              fraction: { type: number, description: "Of run.duration simulated (early stop)." }
+              steps: { type: number }
+              job_particle_steps: { type: number }
+              job_wall_seconds: { type: number }
+              particle_steps: { type: number, description: "The case's jobs together." }
+              core_hours: { type: number }
+              wall_seconds: { type: number, description: "The case alone on the workers." }
+              basis:
+                type: object
+                description: "Where each factor came from: case, campaign or store (done jobs), spec (early stop off: the whole duration) or prior."
+                properties:
+                  grains: { type: string }
+                  dt: { type: string }
+                  fraction: { type: string }
+                  throughput: { type: string }
+        model:
+          type: object
+          properties:
+            source: { type: string, enum: [store, prior], description: "store: calibrated on done_jobs finished jobs; prior: the store has none." }
+            done_jobs: { type: integer }
+            throughput: { type: object, properties: { particle_steps_per_s: { type: number }, basis: { type: string } } }
+            priors: { type: object, description: "The priors and their sources: throughput 3.76e6 particle-steps/s (README Performance, one thread), fraction 1, dt and grains by formula." }
+        normalized: { type: object, description: "The spec with every default filled in." }
     Validity:
       type: object
       nullable: true
@@ -229,9 +293,13 @@ paths:
                   campaigns: { type: array, items: { $ref: "#/components/schemas/Campaign" } }
         "400": { $ref: "#/components/responses/Error" }
     post:
-      summary: Submit a campaign spec.
-      description: Validated against schemas/campaign.schema.json and the semantic checks (grid sizes, job limit, the engine's scene checks on the expanded scenes). 201 with the new campaign; 200 with the existing one when a live campaign has the same normalized content.
+      summary: Submit a campaign spec (or, with dry_run=true, predict its cost).
+      description: Validated against schemas/campaign.schema.json and the semantic checks (grid sizes, job limit, the engine's scene checks on the expanded scenes). 201 with the new campaign; 200 with the existing one when a live campaign has the same normalized content. With dry_run=true the same validation (the same 4xx), then 200 with the predicted cost (CampaignCost) and nothing stored.
       security: [{ bearer: [] }]
+      parameters:
+        - name: dry_run
+          in: query
+          schema: { type: string, enum: ["false", "true"], default: "false" }
       requestBody:
         required: true
         content:
@@ -239,7 +307,14 @@ paths:
             schema: { $ref: "#/components/schemas/CampaignSpec" }
       responses:
         "201": { description: Created, content: { application/json: { schema: { $ref: "#/components/schemas/Campaign" } } } }
-        "200": { description: An identical campaign exists, content: { application/json: { schema: { $ref: "#/components/schemas/Campaign" } } } }
+        "200":
+          description: An identical campaign exists; or, with dry_run=true, the predicted cost.
+          content:
+            application/json:
+              schema:
+                oneOf:
+                  - { $ref: "#/components/schemas/Campaign" }
+                  - { $ref: "#/components/schemas/CampaignCost" }
         "400": { $ref: "#/components/responses/Error" }
         "401": { $ref: "#/components/responses/Error" }
         "413": { $ref: "#/components/responses/Error" }

@@ -24,6 +24,7 @@ target_compile_definitions(daemon_unit_tests PRIVATE
 gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS daemon)
 
 add_executable(daemon_integration_tests
+  test_cost_model.cpp
   test_daemon_campaign.cpp
   test_daemon_recovery.cpp
   test_daemon_requests.cpp

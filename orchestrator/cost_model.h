@@ -1,0 +1,136 @@
+// The cost model: what a campaign's jobs will cost before they run (POST /v1/campaigns?dry_run=true)
+// and what its unfinished jobs still cost while it runs (a campaign's eta_seconds).
+//
+//   particle-steps = grains x steps                  (as the store counts them: run.grains x run.steps)
+//   steps          = fraction x run.duration / dt    (fraction: of the duration actually simulated)
+//   wall           = particle-steps / throughput     [s] of one worker slot
+//
+// Each factor is calibrated on the store's done jobs (Reads::done_runs) that say something about
+// the job, else it takes its prior:
+//   grains      the mean run.grains of done jobs on the same sample (its real count; with a domain
+//               other than "fixed", of the same boulder radius too), else common::estimated_grains
+//               (with such a domain an upper bound: the run crops the sample)
+//   dt          step_prior (MODEL.md 3 on the spec) times the mean ratio measured dt / step_prior
+//               of done jobs with the same step law (grain radius law and density, stiffnesses,
+//               f, boulder density), else times 1
+//   fraction    run.simulated / run.duration (early stop ends runs early): the mean over the
+//               case's done jobs, else the campaign's, else the store's jobs with early stop,
+//               else 1; always 1 when the spec turns early stop off
+//   throughput  particle-steps per second of worker-slot time from claim to result, so that it
+//               carries the deposition of new samples and each job's overheads: over the
+//               campaign's done jobs, else the store's, else kPriorThroughput
+// Proved by tests/daemon/test_cost_model.cpp (a held-out campaign, the prior, the critical step).
+#pragma once
+#include <cstddef>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "campaign.h"
+#include "reads.h"
+#include "records.h"
+
+namespace talus::orch {
+
+// The prior throughput [particle-steps/s of one worker slot]: Talus on one thread on the 3D
+// reference bed (README "Performance", deploy/bench/peers.sh: 3.76e6). Measured per slot on the
+// 2-core machine with 2 workers: 6.5e6 over the bundled 2D diagram, 2.7e6 over the tiny 2D
+// campaign (~40 grains: each job's fixed overhead weighs), so it is the right order for either.
+// No fixed per-job term is modelled: a throughput measured on tiny jobs underrates large ones.
+inline constexpr double kPriorThroughput = 3.76e6;
+// The prior fraction of run.duration a run simulates: all of it (what a run does without early
+// stop, and the most an early-stopped one can).
+inline constexpr double kPriorFraction = 1.0;
+
+// Where a factor of a prediction came from: the done jobs of the same case, of the same campaign,
+// of the store; the spec itself (early stop off: the whole duration); the prior.
+enum class Basis { case_jobs, campaign_jobs, store_jobs, spec, prior };
+const char* basis_name(Basis b);  // "case", "campaign", "store", "spec", "prior"
+
+// A calibrated value and where it came from.
+struct Estimate {
+  double value = 0;
+  Basis basis = Basis::prior;
+};
+
+// What one job will cost.
+struct JobCost {
+  Estimate grains;            // bodies stepped besides the boulder
+  Estimate dt;                // [s]
+  Estimate fraction;          // of run.duration simulated
+  Estimate throughput;        // [particle-steps/s of one worker slot]
+  double steps = 0;           // fraction x duration / dt
+  double particle_steps = 0;  // grains x steps
+  double wall = 0;            // [s] on one worker slot
+};
+
+// The time step the engine will take (MODEL.md 3, README "Physics choices": dt = f t_crit, each
+// body against its stiffest possible partner), from a spec or a scene (its medium, contact,
+// boulder density and fidelity) and the boulder radius: the smallest grain the radius law
+// allows, R_m (1 - s), and the boulder, each against the largest grain R_m (1 + s), the boulder
+// and a wall (k_n = E_n r, no moments at walls); sqrt(m / k_n) and sqrt(I / k_b). The engine
+// takes its sample's actual smallest grain, a little larger, hence the calibrated ratio.
+double step_prior(const nlohmann::json& spec, double radius_rm);
+
+class CostModel {
+ public:
+  // Calibrated on these done jobs; none: the priors alone.
+  explicit CostModel(const std::vector<DoneRun>& runs);
+
+  // One job of case `c` of a campaign with normalized spec `normalized`; `campaign` is its id
+  // ("" for a spec not stored).
+  JobCost job(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
+  Estimate throughput(const std::string& campaign) const;
+  std::size_t done_jobs() const { return done_jobs_; }  // calibrated on
+
+ private:
+  struct Mean {
+    double sum = 0, n = 0;
+    void add(double x) { sum += x, n += 1; }
+  };
+  struct Work {
+    double particle_steps = 0, seconds = 0;
+  };
+  Estimate fraction(const nlohmann::json& normalized, int case_index, const std::string& campaign) const;
+  void learn(const DoneRun& r);
+
+  std::map<std::pair<std::string, int>, Mean> case_fraction_;  // (campaign, case)
+  std::map<std::string, Mean> campaign_fraction_;
+  Mean store_fraction_;                  // done jobs that ran with early stop
+  std::map<std::string, Mean> grains_;   // by grains_key
+  std::map<std::string, Mean> dt_ratio_; // measured dt / step_prior, by step-law key
+  std::map<std::string, Work> campaign_work_;
+  Work store_work_;
+  std::size_t done_jobs_ = 0;
+};
+
+// [s] until jobs of these walls are done on `workers` slots: the work shared out evenly, but
+// never less than the longest job (the tail, where slots wait for the last one).
+double schedule_wall(const std::vector<double>& walls, int workers);
+
+// What a whole plan will cost on `workers` slots of `threads` threads each.
+struct CaseCost {
+  CaseSpec spec;
+  std::size_t jobs = 0;
+  JobCost job;        // each of its jobs
+  double wall = 0;    // [s] of the case alone on the workers
+};
+struct PlanCost {
+  std::vector<CaseCost> cases;
+  std::size_t jobs = 0;
+  double particle_steps = 0;
+  double slot_seconds = 0;  // sum of the jobs' walls
+  double core_hours = 0;    // slot_seconds x threads / 3600
+  double wall = 0;          // [s] of the whole plan on the workers
+};
+PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads);
+
+// [s] until a stored campaign's unfinished jobs are done on `workers` slots: each queued job its
+// predicted wall, each running one its predicted wall less the time it has run since its claim
+// (at least 0), scheduled by schedule_wall. `jobs` are the campaign's (Reads::jobs).
+double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
+                      const std::vector<JobRow>& jobs, int workers, double now);
+
+}  // namespace talus::orch
