@@ -1,7 +1,8 @@
-// The local bouncing rule of MODEL.md 5.3, the one copy the engine (a scene's own verdict) and
+// The bouncing rules of MODEL.md 5.3, the one copy the engine (a scene's own verdict) and
 // talusd (a diagram for any criteria, from stored inputs) both apply:
 //   a location bounces when t' exists (t' >= 0) and the smallest window average F_i of F_boul
-//   after t' is at most alpha_cri W.
+//   after t' is at most alpha_cri W;
+//   a case bounces when at least p_cri of its n locations bounce.
 // Non-finite window averages carry no information and are ignored; no usable window means no
 // bounce.
 #pragma once
@@ -19,5 +20,8 @@ bool local_bounce(double t_prime, const std::vector<double>& window_forces, doub
                   double alpha_cri);
 // The same on a result's metrics (t_prime, window_forces, weight); false when any is missing.
 bool local_bounce(const nlohmann::json& metrics, double alpha_cri);
+
+// The global rule: `bounced` of `n` locations (n > 0) reach the fraction p_cri.
+inline bool global_bounce(double bounced, double n, double p_cri) { return bounced / n >= p_cri; }
 
 }  // namespace talus::common

@@ -134,7 +134,7 @@ MetricError metric_error(const std::string& metric, const Runs& v, const Runs& r
 bool case_bounces(const Runs& r, double alpha, double p_cri) {
   int n = 0;
   for (const RunOutcome* o : r.outcomes) n += local_bounce(o->metrics, alpha) ? 1 : 0;
-  return !r.outcomes.empty() && double(n) / double(r.outcomes.size()) >= p_cri;
+  return !r.outcomes.empty() && common::global_bounce(n, double(r.outcomes.size()), p_cri);
 }
 
 VerdictAgreement verdicts(const Runs& v, const Runs& ref, const std::vector<std::pair<std::size_t, std::size_t>>& pairs,

@@ -38,13 +38,13 @@ void decide(CaseResult& r, double p_cri, double confidence) {
     return;
   }
   r.fraction = double(r.bounced) / double(done);
-  r.bounce = r.fraction >= p_cri;
+  r.bounce = common::global_bounce(r.bounced, double(done), p_cri);
   // Still to come: queued and running jobs. The verdict over all locations that will have
   // results cannot change when it holds for every outcome of those.
   const std::int64_t pending = r.counts.pending();
   const std::int64_t total = done + pending;
-  const bool bounce_all_fail = double(r.bounced) / double(total) >= p_cri;
-  const bool bounce_all_pass = double(r.bounced + pending) / double(total) >= p_cri;
+  const bool bounce_all_fail = common::global_bounce(r.bounced, double(total), p_cri);
+  const bool bounce_all_pass = common::global_bounce(double(r.bounced + pending), double(total), p_cri);
   r.decided = bounce_all_fail == bounce_all_pass;
 }
 

@@ -95,7 +95,7 @@ void stop_when_significant(sql::Connection& db, const std::string& campaign, con
   const common::VerdictConfidence v = common::verdict_confidence(bounced, done, int(locations), p_cri);
   if (!v.significant.value_or(false)) return;
   std::ostringstream why;
-  why << "not run: the case's verdict (" << (double(bounced) / done >= p_cri ? "bounce" : "no bounce")
+  why << "not run: the case's verdict (" << (common::global_bounce(bounced, done, p_cri) ? "bounce" : "no bounce")
       << ", " << bounced << " of " << done << " locations) was significant after " << done << " of " << locations
       << " locations (interval [" << v.interval.low << ", " << v.interval.high << "] of the bounce probability at "
       << v.look_level << " per look, " << v.level << " over all, against p_cri " << p_cri << ")";
