@@ -188,6 +188,16 @@ orch::Criteria criteria_params(const httplib::Request& req, const orch::Campaign
   const Range fraction{0, 1};
   orch::Criteria k;
   k.alpha_cri = number_param(req, "alpha_cri", cr.value("alpha_cri", defaults.alpha_cri), fraction);
+  // Early-stopped runs keep their verdicts final up to alpha_max only (README "Early stop"); a
+  // store written before alpha_max existed has none, and its runs no such limit.
+  const double alpha_max = cr.value("alpha_max", 1.0);
+  if (c.normalized["fidelity"].value("early_stop", true) && k.alpha_cri > alpha_max)
+    throw invalid_parameter("alpha_cri",
+                            "query parameter 'alpha_cri' = " + common::short_number(k.alpha_cri) +
+                                " exceeds the campaign's criteria.alpha_max = " + common::short_number(alpha_max) +
+                                ": its runs stop early once their verdict is final for every alpha_cri up to "
+                                "alpha_max (fidelity.early_stop)",
+                            {{"alpha_max", alpha_max}});
   k.p_cri = number_param(req, "p_cri", cr.value("p_cri", defaults.p_cri), fraction);
   return k;
 }

@@ -98,6 +98,10 @@ std::vector<Violation> scene_violations(const json& scene) {
     };
     inside("/boulder/x", length, L, "L");
     if (three) inside("/boulder/y", width, W, "W");
+    const double alpha_cri = f.number("/criteria/alpha_cri"), alpha_max = f.number("/criteria/alpha_max");
+    if (ok({"/criteria/alpha_cri", "/criteria/alpha_max"}) && !(alpha_max >= alpha_cri))
+      add("/criteria/alpha_max", "the largest alpha_cri of interest " + n(alpha_max) +
+                                     " must be at least the scene's own alpha_cri " + n(alpha_cri));
     const double interval = f.number("/run/series_interval"), duration = f.number("/run/duration");
     if (ok({"/run/series_interval", "/run/duration"}) && !(interval <= duration))
       add("/run/series_interval", "the series interval " + n(interval) + " s must not exceed the duration " +

@@ -133,7 +133,10 @@ json variant_scene(const json& base, const json& s, const StudyLocation& locatio
                 {"contact", contact},
                 {"boulder", boulder},
                 {"run", run},
-                {"criteria", {{"alpha_cri", base["criteria"]["alpha_cri"]}, {"window", base["criteria"]["window"]}}},
+                {"criteria",
+                 {{"alpha_cri", base["criteria"]["alpha_cri"]},
+                  {"alpha_max", base["criteria"]["alpha_max"]},
+                  {"window", base["criteria"]["window"]}}},
                 {"fidelity", fidelity}};
   if (!deposition.empty()) scene["deposition"] = deposition;  // none: the scenes of before
   return scene;

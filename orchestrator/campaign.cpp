@@ -170,7 +170,10 @@ json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
                 {"contact", n["contact"]},
                 {"boulder", boulder},
                 {"run", n["run"]},
-                {"criteria", {{"alpha_cri", n["criteria"]["alpha_cri"]}, {"window", n["criteria"]["window"]}}},
+                {"criteria",
+                 {{"alpha_cri", n["criteria"]["alpha_cri"]},
+                  {"alpha_max", n["criteria"]["alpha_max"]},
+                  {"window", n["criteria"]["window"]}}},
                 {"fidelity", n["fidelity"]}};
   const auto deposition = n.find("deposition");
   if (deposition != n.end() && !deposition->empty()) scene["deposition"] = *deposition;

@@ -54,7 +54,7 @@ components:
     AlphaCri:
       name: alpha_cri
       in: query
-      description: Local criterion (MODEL.md 5.3); default the campaign's criteria.alpha_cri.
+      description: Local criterion (MODEL.md 5.3); default the campaign's criteria.alpha_cri. At most the campaign's criteria.alpha_max while it stops early (400 invalid_parameter otherwise).
       schema: { type: number, minimum: 0, maximum: 1 }
     PCri:
       name: p_cri

@@ -100,6 +100,7 @@ Scene map_scene(const Fields& f) {
   d.threads = s.threads;
 
   s.alpha_cri = f.get<double>("/criteria/alpha_cri", s.alpha_cri);
+  s.alpha_max = f.get<double>("/criteria/alpha_max", s.alpha_max);
   s.window = f.get<double>("/criteria/window", s.window);
 
   s.time_step_factor = f.get<double>("/fidelity/time_step_factor", s.time_step_factor);

@@ -173,8 +173,15 @@ TEST(Api, RendersStoredResults) {
   EXPECT_EQ(d["incomplete_cases"], json({1}));
   r = c.Get("/v1/campaigns/c1/diagram?p_cri=0.7");
   EXPECT_EQ(body(r)["cases"][0]["verdict"], "no_bounce");
+  r = c.Get("/v1/campaigns/c1/diagram?alpha_cri=0.05");  // 0.5 N: F^ = 1 N no longer bounces
+  EXPECT_EQ(body(r)["cases"][0]["verdict"], "no_bounce");
+  // Above criteria.alpha_max (0.2) the early-stopped runs' verdicts are not final: refused.
   r = c.Get("/v1/campaigns/c1/diagram?alpha_cri=1");
-  EXPECT_EQ(body(r)["cases"][1]["verdict"], "bounce");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_EQ(body(r)["error"]["code"], "invalid_parameter");
+  EXPECT_NE(body(r)["error"]["message"].get<std::string>().find("criteria.alpha_max = 0.2"), std::string::npos)
+      << r->body;
+  EXPECT_EQ(body(r)["error"]["details"]["alpha_max"], 0.2);
   r = c.Get("/v1/campaigns/c1/diagram?format=csv");
   EXPECT_EQ(r->get_header_value("Content-Type").rfind("text/csv", 0), 0u);
   r = c.Get("/v1/campaigns/c1/diagram?format=svg");

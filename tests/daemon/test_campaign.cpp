@@ -215,6 +215,7 @@ TEST(CampaignSpec, ViolationsNameTheirPointer) {
       {"locations outside the box", [](json& s) { s["locations"]["area"] = 3.9; }, "/locations/area", "inside the box"},
       {"boulder larger than the box", [](json& s) { s["grid"]["boulder_radius_rm"] = {1, 20}; }, "/grid/boulder_radius_rm/1", "does not fit"},
       {"layer thinner than a grain", [](json& s) { s["grid"]["thickness_rm"] = {1, 10}; }, "/grid/thickness_rm/0", "grain diameter"},
+      {"alpha_max below alpha_cri", [](json& s) { s["criteria"]["alpha_max"] = 0.1; }, "/criteria/alpha_max", "at least the scene's own alpha_cri 0.2"},
       {"series interval beyond the duration", [](json& s) { s["run"]["series_interval"] = 1.0; }, "/run/series_interval", "duration"},
       {"unknown domain", [](json& s) { s["fidelity"]["domain"] = "adaptive"; }, "/fidelity/domain", "one of"},
       {"unknown deposition method", [](json& s) { s["deposition"]["method"] = "pile"; }, "/deposition/method", "one of"},

@@ -62,8 +62,8 @@ TEST(Daemon, CampaignEndToEnd) {
     EXPECT_EQ(cs["verdict"], bounced / 4.0 >= 0.6 ? "bounce" : "no_bounce");
   }
   EXPECT_EQ(diag["boundary"].size(), 2u);
-  // Any other criteria, no rerun.
-  for (double alpha : {0.0, 0.05, 1.0})
+  // Any other criteria up to criteria.alpha_max (0.2), no rerun.
+  for (double alpha : {0.0, 0.05, 0.2})
     for (double p : {0.5, 0.8}) {
       const json o = d.get("/v1/campaigns/" + id + "/diagram?alpha_cri=" + std::to_string(alpha) +
                            "&p_cri=" + std::to_string(p)).doc();

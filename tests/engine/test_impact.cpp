@@ -96,17 +96,21 @@ TEST(Impact, SampleIsPreparedOnceForTwoLocations) {
   EXPECT_NE(ra.metrics.max_f_boul, rb.metrics.max_f_boul);  // really another location
 }
 
-// Early stop changes neither the verdict, for any alpha_cri in [0, 0.2], nor the metrics
-// already known when it stops (they come from the same, deterministic, steps).
+// The test set of finished runs for the early-stop rules: each case runs whole (early stop off)
+// and early-stopped. Stopping changes neither the verdict, for any alpha_cri in [0, alpha_max]
+// (steps of 0.01), nor the metrics it still reports (the same deterministic steps up to the
+// stop); what it cannot know is null with the reason.
 struct Case {
-  double rb, h;  // R_b / R_m, H / R_m
-  bool stops;    // expected to stop early
+  double rb, h;             // R_b / R_m, H / R_m
+  bool stops;               // expected to stop early
+  double length = 8.0;      // the box [m]
+  double duration = 1.5;    // [s]
 };
 class EarlyStop : public ::testing::TestWithParam<Case> {};
 
 TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
   SampleStore store(cache_dir());
-  ImpactSpec full = small_case(2, 8.0, GetParam().rb, 1.2);
+  ImpactSpec full = small_case(2, GetParam().length, GetParam().rb, GetParam().duration);
   full.deposition.thickness = GetParam().h * full.medium.mean_radius;
   full.early_stop = false;
   ImpactSpec early = full;
@@ -114,27 +118,34 @@ TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
   const ImpactResult f = run_impact(full, store);
   const ImpactResult e = run_impact(early, store);
   const ImpactMetrics &mf = f.metrics, &me = e.metrics;
-  std::printf("R_b = %g R_m, H = %g R_m: stopped early %d at %.3f s of %.3f; t' %.3f; bounced %d\n",
-              GetParam().rb, GetParam().h,
-              e.early_stopped, e.simulated, f.simulated, mf.t_prime, mf.bounced);
-  for (double alpha : {0.0, 0.05, 0.1, 0.15, 0.2})
+  std::printf("R_b = %g R_m, H = %g R_m: stopped early %d (%s) at %.3f s of %.3f; t' %.3f; bounced %d\n",
+              GetParam().rb, GetParam().h, e.early_stopped, e.early_stop_rule.substr(0, 12).c_str(),
+              e.simulated, f.simulated, mf.t_prime, mf.bounced);
+  for (int i = 0; i <= 20; ++i) {
+    const double alpha = 0.01 * i;
+    ASSERT_LE(alpha, early.alpha_max + 1e-12);
     EXPECT_EQ(common::local_bounce(me.t_prime, me.window_forces, me.weight, alpha),
               common::local_bounce(mf.t_prime, mf.window_forces, mf.weight, alpha))
         << "alpha_cri " << alpha;
+  }
   EXPECT_EQ(me.max_f_boul, mf.max_f_boul);
   EXPECT_EQ(me.t_max_f_boul, mf.t_max_f_boul);
   EXPECT_EQ(me.impact_duration, mf.impact_duration);
   EXPECT_EQ(me.t_prime, mf.t_prime);
   EXPECT_EQ(me.rebound_velocity, mf.rebound_velocity);
+  EXPECT_EQ(me.r_n, mf.r_n);
+  EXPECT_EQ(me.r_e, mf.r_e);
   EXPECT_EQ(me.max_df_bott, mf.max_df_bott);
+  EXPECT_EQ(me.max_penetration, mf.max_penetration);  // the first impact's
   EXPECT_LE(e.simulated, f.simulated);
   EXPECT_FALSE(f.early_stopped);
   EXPECT_EQ(f.stop_rule, StopRule::none);
   EXPECT_EQ(f.early_stop_rule, "");
   ASSERT_TRUE(mf.final_penetration.has_value());
+  ASSERT_TRUE(mf.max_penetration.has_value());
+  EXPECT_EQ(e.early_stopped, GetParam().stops);
   if (GetParam().stops) {
-    EXPECT_TRUE(e.early_stopped);
-    EXPECT_LT(e.simulated, 0.5 * f.simulated);
+    EXPECT_LT(e.simulated, 0.7 * f.simulated);
   }
   // The run names the one rule that fired, and leaves unknown what it could not see.
   if (!e.early_stopped) {
@@ -143,29 +154,37 @@ TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
   }
   ASSERT_NE(e.stop_rule, StopRule::none);
   const bool bounce = e.stop_rule == StopRule::bounce_final;
-  EXPECT_EQ(e.early_stop_rule.rfind(bounce ? "bounce final: " : "rest: ", 0), 0u) << e.early_stop_rule;
-  EXPECT_EQ(e.early_stop_rule.find(bounce ? "rest" : "bounce final"), std::string::npos) << e.early_stop_rule;
-  EXPECT_EQ(bounce, mf.bounced);  // the bounce rule fires on boulders that bounce
+  EXPECT_EQ(e.early_stop_rule.rfind(bounce ? "bounce final: " : "settled: ", 0), 0u) << e.early_stop_rule;
+  EXPECT_EQ(e.early_stop_rule.find(bounce ? "settled" : "bounce final"), std::string::npos) << e.early_stop_rule;
+  if (bounce) {
+    EXPECT_TRUE(mf.bounced);  // the bounce rule fires on boulders that bounce
+  }
+  EXPECT_FALSE(me.final_penetration.has_value());
+  ASSERT_EQ(me.undefined.count("final_penetration"), 1u);
   if (bounce) {
     // Still in flight when it stopped: the penetration then is not the full run's final one.
     EXPECT_NE(e.series.rows.back().z_boul, *mf.final_penetration);
-    EXPECT_FALSE(me.final_penetration.has_value());
-    ASSERT_EQ(me.undefined.count("final_penetration"), 1u);
     EXPECT_NE(me.undefined.at("final_penetration").find("once the bounce verdict was final, before the "
                                                          "boulder came to rest"),
               std::string::npos);
   } else {
-    // At rest: the penetration no longer changes (|V| < 1e-3 |V_0| for two windows).
-    ASSERT_TRUE(me.final_penetration.has_value());
-    EXPECT_NEAR(*me.final_penetration, *mf.final_penetration, 0.01 * full.medium.mean_radius);
-    EXPECT_TRUE(me.undefined.empty());
+    EXPECT_NE(me.undefined.at("final_penetration").find("the settled rule"), std::string::npos);
   }
 }
 
-// Small boulders that fly off (stopped by the bounce rule) and a large one on a thick layer.
+// Small boulders that fly off (the bounce rule), middle ones about the diagram's boundary and
+// large ones, 2D, 8 m, 1.5 s; and on the bundled diagram's 20 m bed, 2.5 s, boulders that
+// settle in thick layers (the settled rule). R_b 5 R_m on
+// H 20 R_m never moves up (no t'): no rule can fire, the run goes to its end.
 INSTANTIATE_TEST_SUITE_P(Boulders, EarlyStop,
                          ::testing::Values(Case{1, 10, true}, Case{3, 10, true}, Case{4, 30, true},
-                                           Case{8, 30, false}));
+                                           Case{5, 20, false}, Case{6, 30, true}, Case{8, 30, true},
+                                           Case{8, 15, true}, Case{11, 40, true}, Case{4, 25, true, 20, 2.5},
+                                           Case{5, 30, true, 20, 2.5}, Case{6, 40, true, 20, 2.5}),
+                         [](const auto& info) {
+                           return "Rb" + std::to_string(int(info.param.rb)) + "H" + std::to_string(int(info.param.h)) +
+                                  "L" + std::to_string(int(info.param.length));
+                         });
 
 TEST(Impact, GrainOnBoulderCollisionTime) {
   for (double rb : {0.2, 2.2}) {

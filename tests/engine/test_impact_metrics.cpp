@@ -102,7 +102,8 @@ TEST(ImpactMetrics, HandMadeSeries) {
   // not to the zero rows before the contact.
   EXPECT_DOUBLE_EQ(m.t_first_contact, 0.006);
   EXPECT_NEAR(m.impact_duration, 0.011, 1e-15);
-  EXPECT_DOUBLE_EQ(m.max_penetration, 0.14);
+  ASSERT_TRUE(m.max_penetration.has_value());
+  EXPECT_DOUBLE_EQ(*m.max_penetration, 0.14);
   ASSERT_TRUE(m.final_penetration.has_value());
   EXPECT_NEAR(*m.final_penetration, 0.14 - 0.02 * 46, 1e-15);
   EXPECT_TRUE(m.undefined.empty());
@@ -167,9 +168,10 @@ TEST(ImpactMetrics, VerticalReleaseLeavesTheTangentialRatioUndefined) {
 }
 
 // The first rebound ends with the first window after t' clear of the medium (F_i <= 0): here
-// k 23-32 (t' at k = 13, t_w = 10 steps). A grain striking the boulder in flight later (V_boul
-// 2 m/s at k = 45) is not the layer's rebound; without a clear window the whole run counts.
-TEST(ImpactMetrics, FirstReboundEndsWithTheFirstClearWindow) {
+// k 23-32 (t' at k = 13, t_w = 10 steps), or when the boulder falls back (V_boul <= 0) if that
+// comes first. A grain striking the boulder later (V_boul 2 m/s at k = 45) is not the layer's
+// rebound; with neither a clear window nor a fall the whole run counts.
+TEST(ImpactMetrics, FirstReboundEndsWithTheFirstClearWindowOrTheFall) {
   Recording rec = hand_made();
   rec.steps[45].v_boul = 2.0;
   EXPECT_DOUBLE_EQ(first_rebound_end(rec.steps, rec.t_prime, 0.01, kDt), 0.032);
@@ -177,7 +179,14 @@ TEST(ImpactMetrics, FirstReboundEndsWithTheFirstClearWindow) {
   EXPECT_DOUBLE_EQ(m.rebound_velocity, 0.9);  // k = 15
   EXPECT_DOUBLE_EQ(m.r_n, 0.9 / 2);
 
-  for (int k = 16; k < 40; ++k) rec.steps[std::size_t(k)].f_boul = 10;  // never clear
+  // Never clear: the first rebound ends when the boulder falls back, V_boul <= 0 at k = 33.
+  for (int k = 16; k < 40; ++k) rec.steps[std::size_t(k)].f_boul = 10;
+  EXPECT_DOUBLE_EQ(first_rebound_end(rec.steps, rec.t_prime, 0.01, kDt), 0.033);
+  const ImpactMetrics fell = impact_metrics(rec, hand_made_facts(3));
+  EXPECT_DOUBLE_EQ(fell.rebound_velocity, 0.9);
+  // Never clear and never falling back: the whole run is the first rebound.
+  for (auto& s : rec.steps)
+    if (s.t > rec.t_prime) s.v_boul = std::max(s.v_boul, 0.01);
   EXPECT_TRUE(std::isinf(first_rebound_end(rec.steps, rec.t_prime, 0.01, kDt)));
   const ImpactMetrics whole = impact_metrics(rec, hand_made_facts(3));
   EXPECT_DOUBLE_EQ(whole.rebound_velocity, 2.0);
@@ -198,15 +207,18 @@ TEST(ImpactMetrics, LastWindowCountsWhenShortByOneStep) {
 
 namespace {
 
-// Readings of 1 ms steps from t' = 0 fed to the rules (t_w = 10 ms, |V_0| = 2 m/s, E_kb0 =
-// 200 J, W = 1000 N): the step at which they first say "final", or -1.
+constexpr double kG = 9.81;
+
+// Readings of 1 ms steps from t' = 0 fed to the rules (t_w = 10 ms, W = 1000 N, alpha_max =
+// 0.2 unless given: v_hop = 0.8 g t_w / 2 = 0.03924 m/s): the step at which they first say
+// "final", or -1.
 template <class Reading>
-int first_final(int steps, Reading reading) {
-  EarlyStop stop({.window = 0.01, .dt = kDt, .v0 = 2, .ekb0 = 200, .weight = 1000});
+int first_final(int steps, Reading reading, double alpha_max = 0.2) {
+  EarlyStop stop({.window = 0.01, .dt = kDt, .weight = 1000, .alpha_max = alpha_max, .g = kG});
   for (int k = 0; k < steps; ++k) {
-    double f = 0, v = 0, ek = 0;
-    reading(k, f, v, ek);
-    if (stop.observe(0.0, k * kDt, f, v, ek)) return k;
+    double f = 0, v = 0;
+    reading(k, f, v);
+    if (stop.observe(0.0, k * kDt, f, v)) return k;
   }
   return -1;
 }
@@ -215,70 +227,122 @@ int first_final(int steps, Reading reading) {
 
 TEST(ImpactEarlyStop, BounceIsFinalAfterAWholeWindowWithoutForce) {
   // In contact for the first 5 ms, then clear: window 1 (k 0-9) has force, window 2 none.
-  EXPECT_EQ(first_final(50, [](int k, double& f, double& v, double& ek) {
+  EXPECT_EQ(first_final(50, [](int k, double& f, double& v) {
               f = k < 5 ? 5000 : 0;
               v = 3;
-              ek = 100;
             }),
             19);
 }
 
-TEST(ImpactEarlyStop, NoBounceIsFinalAfterTwoRestWindowsCarried) {
-  auto resting = [](double load) {
-    return [load](int, double& f, double& v, double& ek) {
-      f = load;
-      v = 1e-3;   // below 1e-3 x 2 m/s
-      ek = 1e-4;  // below 1e-6 x 200 J
-    };
+// The bound the settled rule rests on, from Newton's law alone: M dV/dt = F_boul - W, so over a
+// window F_i = W + M (V_end - V_start) / t_w, and F_i <= alpha W needs |V| >= v_hop =
+// (1 - alpha) g t_w / 2 at one end. Checked on boulders driven by random forces, integrated
+// step by step independently of the rule.
+TEST(ImpactEarlyStop, AWindowOfLowForceNeedsTheHopSpeedAtOneEnd) {
+  const double M = 100, W = M * kG, tw = 0.05, dt = 1e-4, alpha = 0.2;
+  const double v_hop = hop_speed(alpha, kG, tw);
+  EXPECT_NEAR(v_hop, 0.8 * kG * tw / 2, 1e-15);
+  EXPECT_EQ(hop_speed(1.0, kG, tw), 0.0);
+  std::uint64_t state = 12345;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(1ull << 53);
   };
-  EXPECT_EQ(first_final(50, resting(1000)), 19);  // carried: F_i = W
-  EXPECT_EQ(first_final(50, resting(400)), -1);   // F_i <= W / 2: not carried
-  // One step moving in the second window: the count starts again at the third.
-  EXPECT_EQ(first_final(50, [](int k, double& f, double& v, double& ek) {
-              f = 1000;
-              v = k == 15 ? 0.01 : 0;
-              ek = 0;
-            }),
-            39);
-  // Spinning in place (no vertical speed, energy above the threshold) is no rest.
-  EXPECT_EQ(first_final(50, [](int, double& f, double& v, double& ek) {
-              f = 1000;
-              v = 0;
-              ek = 1;
-            }),
-            -1);
+  int low = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    double v = (uniform() - 0.5) * 1.0, sum = 0;
+    const double v_start = v, contact = uniform();  // the fraction of steps in contact
+    const int n = int(std::lround(tw / dt));
+    for (int k = 0; k < n; ++k) {
+      const double f = uniform() < contact ? 2.5 * W * uniform() : 0.0;
+      sum += f;
+      v += (f - W) / M * dt;
+    }
+    const double fi = sum / n;
+    if (fi <= alpha * W) {
+      ++low;
+      EXPECT_GE(std::max(std::abs(v_start), std::abs(v)), v_hop * (1 - 1e-12)) << trial;
+    }
+  }
+  EXPECT_GT(low, 50);  // the law was put to the test
 }
 
-// The run learns which rule fired, reports that rule's text alone, and after the bounce rule
-// (the boulder still in flight) leaves the final penetration unknown with the reason.
+TEST(ImpactEarlyStop, TheVerdictIsFinalAfterThreeSettledWindowsOnceTheReboundIsOver) {
+  // Rebounding at t' (0.5 m/s), falling back at k = 1, then below v_hop with F_i = W: window 1
+  // (k 0-9) saw the rebound, windows 2 to 4 are settled.
+  auto settling = [](double load, double v_late) {
+    return [load, v_late](int k, double& f, double& v) {
+      f = load;
+      v = k == 0 ? 0.5 : v_late;
+    };
+  };
+  EXPECT_EQ(first_final(50, settling(1000, -0.01)), 39);
+  EXPECT_EQ(first_final(50, [](int k, double& f, double& v) {  // jiggling below v_hop
+              f = 1000;
+              v = k == 0 ? 0.5 : (k % 2 ? -0.03 : 0.03);
+            }),
+            39);
+  EXPECT_EQ(first_final(50, settling(1000, -0.05)), -1);  // above v_hop: still able to hop
+  EXPECT_EQ(first_final(50, settling(150, -0.01)), -1);   // F_i <= alpha_max W: not carried
+  EXPECT_EQ(first_final(50, settling(1000, -0.01), 1.0), -1);  // alpha_max 1: v_hop = 0
+  // Still rising slowly: the first rebound is not over, whatever the speed.
+  EXPECT_EQ(first_final(50, [](int, double& f, double& v) {
+              f = 1000;
+              v = 0.01;
+            }),
+            -1);
+  // One step above v_hop in window 3: the count starts again at window 4.
+  EXPECT_EQ(first_final(80, [](int k, double& f, double& v) {
+              f = 1000;
+              v = k == 0 ? 0.5 : (k == 25 ? 0.05 : -0.01);
+            }),
+            59);
+  // A larger alpha_max lowers v_hop: 0.5 gives 0.5 g t_w / 2 = 0.0245 m/s.
+  EXPECT_EQ(first_final(50, settling(1000, -0.03), 0.5), -1);
+  EXPECT_EQ(first_final(50, settling(1000, -0.02), 0.5), 39);
+}
+
+// The run learns which rule fired, reports that rule's text alone, and leaves unknown what it
+// could not see: the final penetration, after the bounce rule (the boulder in flight) and after
+// the settled rule (the boulder may still creep).
 TEST(ImpactEarlyStop, TheRuleThatFiredIsNamedAndWhatItHidesIsSaid) {
-  auto fired = [](double f, double v, double ek) {
-    EarlyStop stop({.window = 0.01, .dt = kDt, .v0 = 2, .ekb0 = 200, .weight = 1000});
+  auto fired = [](double f, double v_late) {
+    EarlyStop stop({.window = 0.01, .dt = kDt, .weight = 1000, .alpha_max = 0.2, .g = kG});
     EXPECT_EQ(stop.fired(), StopRule::none);
     for (int k = 0; k < 50; ++k)
-      if (stop.observe(0.0, k * kDt, f, v, ek)) break;
+      if (stop.observe(0.0, k * kDt, f, k == 0 ? 1.0 : v_late)) break;
     return stop.fired();
   };
-  EXPECT_EQ(fired(0, 3, 100), StopRule::bounce_final);   // clear of the medium, flying up
-  EXPECT_EQ(fired(1000, 1e-3, 1e-4), StopRule::rest);    // carried at rest
-  EXPECT_EQ(fired(400, 1e-3, 1e-4), StopRule::none);     // not carried: no rule
-  const std::string bounce = rule_text(StopRule::bounce_final), rest = rule_text(StopRule::rest);
+  EXPECT_EQ(fired(0, 3), StopRule::bounce_final);        // clear of the medium, flying up
+  EXPECT_EQ(fired(1000, -1e-3), StopRule::settled);      // carried, settled
+  EXPECT_EQ(fired(150, -1e-3), StopRule::none);          // not carried: no rule
+  const std::string bounce = rule_text(StopRule::bounce_final), settled = rule_text(StopRule::settled);
   EXPECT_EQ(bounce.rfind("bounce final: ", 0), 0u);
-  EXPECT_EQ(bounce.find("rested"), std::string::npos) << bounce;
-  EXPECT_EQ(rest.rfind("rest: ", 0), 0u);
-  EXPECT_NE(rest.find("1e-3 |V_0|"), std::string::npos) << rest;
-  EXPECT_EQ(rest.find("F_i <= 0"), std::string::npos) << rest;
+  EXPECT_EQ(bounce.find("v_hop"), std::string::npos) << bounce;
+  EXPECT_EQ(settled.rfind("settled: ", 0), 0u);
+  EXPECT_NE(settled.find("three whole windows"), std::string::npos) << settled;  // kSettledWindows
+  EXPECT_EQ(kSettledWindows, 3);
+  EXPECT_EQ(settled.find("F_i <= 0"), std::string::npos) << settled;
   EXPECT_EQ(std::string(rule_text(StopRule::none)), "");
 
   ImpactMetrics m;
   m.final_penetration = 0.3;
-  hide_unknowable(StopRule::rest, 0.5, m);  // at rest: the penetration is final
+  m.max_penetration = 0.35;
+  hide_unknowable(StopRule::none, 0.5, m);  // the whole run: everything is known
   EXPECT_EQ(m.final_penetration, std::optional<double>(0.3));
   EXPECT_TRUE(m.undefined.empty());
   hide_unknowable(StopRule::bounce_final, 0.25, m);
   EXPECT_FALSE(m.final_penetration.has_value());
+  EXPECT_EQ(m.max_penetration, std::optional<double>(0.35));
   EXPECT_EQ(m.undefined.at("final_penetration"),
             "the run stopped at t = 0.25 s once the bounce verdict was final, before the boulder came to rest");
+  ImpactMetrics s;
+  s.max_penetration = 0.35;
+  hide_unknowable(StopRule::settled, 1.5, s);
+  EXPECT_FALSE(s.final_penetration.has_value());
+  EXPECT_EQ(s.max_penetration, std::optional<double>(0.35));  // the first impact's: known
+  EXPECT_NE(s.undefined.at("final_penetration").find("t = 1.5 s"), std::string::npos);
+  EXPECT_NE(s.undefined.at("final_penetration").find("creep"), std::string::npos);
 }
 
 // A pulse down a straight chain: N equal grains (radius r, mass m) in a column on the bottom

@@ -72,11 +72,6 @@ Release release_boulder(World& w, const ImpactSpec& spec, const Medium& m) {
   return r;
 }
 
-// The rest test's kinetic energy, from the half-step velocities (a bound, not synchronised).
-double kinetic_energy(const Bodies& B, std::size_t b) {
-  return 0.5 * B.m[b] * B.v[b].squaredNorm() + 0.5 * B.inertia(b) * B.w[b].squaredNorm();
-}
-
 // Progress at most every second of wall time, counted from the start of the impact phase.
 class ProgressTicker {
  public:
@@ -140,12 +135,12 @@ RecorderSetup recorder_setup(const ImpactSpec& spec, const Release& boulder, dou
           .max_steps = max_steps};
 }
 
-EarlyStop early_stop(const ImpactSpec& spec, const Release& boulder, double dt, double weight) {
+EarlyStop early_stop(const ImpactSpec& spec, double dt, const ImpactFacts& facts) {
   return EarlyStop({.window = spec.window,
                     .dt = dt,
-                    .v0 = boulder.v0.norm(),
-                    .ekb0 = boulder.ekb0,
-                    .weight = weight});
+                    .weight = facts.weight,
+                    .alpha_max = spec.alpha_max,
+                    .g = facts.weight / facts.mass});
 }
 
 // One impact on a prepared sample, in the sample's own box: record, decide to stop, measure.
@@ -160,7 +155,7 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
   const std::uint64_t max_steps = std::uint64_t(std::ceil(spec.duration / res.dt));
   SeriesRecorder recorder(recorder_setup(spec, boulder, res.dt, max_steps));
   std::optional<EarlyStop> stop;
-  if (spec.early_stop) stop = early_stop(spec, boulder, res.dt, facts.weight);
+  if (spec.early_stop) stop = early_stop(spec, res.dt, facts);
   ProgressTicker ticker(progress, spec.duration);
 
   for (std::uint64_t k = 0; k < max_steps; ++k) {
@@ -168,8 +163,7 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
     w.step();
     const BoulderReading& s = recorder.record(w, k + 1 == max_steps);
     if (stop && recorder.t_prime() >= 0 &&
-        stop->observe(recorder.t_prime(), s.t, s.f_boul, s.v_boul,
-                      kinetic_energy(w.bodies(), boulder.body))) {
+        stop->observe(recorder.t_prime(), s.t, s.f_boul, s.v_boul)) {
       res.early_stopped = true;
       res.stop_rule = stop->fired();
       break;

@@ -38,6 +38,7 @@ struct ImpactSpec {
   double series_interval = 5e-4;      // [s]
   double time_step_factor = 0.2;      // f in dt = f t_crit
   double alpha_cri = 0.2;             // the scene's own bouncing criterion
+  double alpha_max = 0.2;             // early stop: the verdict is final for alpha_cri up to this
   double window = 0.05;               // t_w [s]
   // "Model no more than the scene needs" (each reported when used):
   bool early_stop = true;             // stop once the verdict can no longer change

@@ -32,11 +32,13 @@ void peak_force(const Rows& rows, double t_first, ImpactMetrics& mt) {
 }
 
 void penetration_and_rebound(const Steps& steps, double t_first, double rebound_end, ImpactMetrics& mt) {
+  double max_z = 0;
   for (const BoulderReading& s : steps) {
-    mt.max_penetration = std::max(mt.max_penetration, s.z_boul);
+    if (s.t <= rebound_end) max_z = std::max(max_z, s.z_boul);
     if (t_first >= 0 && s.t > t_first && s.t <= rebound_end)
       mt.rebound_velocity = std::max(mt.rebound_velocity, s.v_boul);
   }
+  mt.max_penetration = max_z;
   if (!steps.empty()) mt.final_penetration = steps.back().z_boul;
 }
 
@@ -146,9 +148,16 @@ std::vector<double> window_averages(const Steps& steps, double t_prime, double t
 }
 
 double first_rebound_end(const Steps& steps, double t_prime, double tw, double dt) {
+  double end = std::numeric_limits<double>::infinity();
   for (const Window& w : windows(steps, t_prime, tw, dt))
-    if (w.mean <= 0) return w.last;
-  return std::numeric_limits<double>::infinity();
+    if (w.mean <= 0) {
+      end = w.last;
+      break;
+    }
+  if (t_prime < 0) return end;
+  for (const BoulderReading& s : steps)
+    if (s.t > t_prime && s.t < end && s.v_boul <= 0) return s.t;
+  return end;
 }
 
 ImpactMetrics impact_metrics(const Recording& rec, const ImpactFacts& f) {

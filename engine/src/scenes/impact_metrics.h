@@ -4,10 +4,14 @@
 //
 //  max F_boul, its time    the largest series row of F_boul (interval means)
 //  T_imp                   from t_first to the first row after the peak with F_boul <= 0
-//  penetration             max and final Z_boul over the steps
+//  penetration             max Z_boul of the first impact (up to the end of the first rebound,
+//                          below: a boulder that bounces may land again, deeper, much later)
+//                          and the final Z_boul, at the run's last step
 //  rebound velocity        max V_boul over the steps after t_first, up to the end of the first
-//                          window after t' with F_i <= 0 (the boulder clear of the medium: the
-//                          first rebound is over), or to the end of the run without one
+//                          rebound: the first step after t' with V_boul <= 0 (its apex, or the
+//                          boulder falling back into its crater) or the end of the first window
+//                          after t' with F_i <= 0 (clear of the medium), whichever comes first;
+//                          the end of the run without either
 //  max dF_bott, amplif.    largest row of F_bott - F_bott(0); its ratio to max F_boul
 //  t_a, wave speed         first row with dF_bott above kWaveArrivalFraction of its max, less
 //                          t_first; H / t_a
@@ -22,7 +26,9 @@
 //  Why the first rebound ends there: a grain thrown up by the impact may strike the boulder in
 //  flight long after it left the layer (seen on a 2D bed: 0.35 s later, V_boul 6.36 -> 6.75
 //  m/s); that is not the layer's rebound, and a run stopped early at the clear window (the
-//  bounce-final rule, early_stop.h) reports the same first rebound as the full run.
+//  bounce-final rule, early_stop.h) reports the same first rebound as the full run. A boulder
+//  that does not leave the layer rebounds once and falls back (V_boul <= 0): later jiggles in
+//  its crater are not a rebound either, and the settled rule stops after that fall.
 #pragma once
 #include <map>
 #include <optional>
@@ -39,8 +45,9 @@ struct ImpactMetrics {
   double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
   double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
   double rebound_velocity = 0;              // max V_boul of the first rebound [m/s]
-  double max_penetration = 0;
-  std::optional<double> final_penetration = 0.0;  // empty when the run could not know it
+  // Max Z_boul of the first impact and final Z_boul [m]; empty when the run could not know it
+  // (early_stop.h).
+  std::optional<double> max_penetration = 0.0, final_penetration = 0.0;
   // Metrics the run could not know (common/metrics.h), by name, with the reason.
   std::map<std::string, std::string> undefined;
   double max_df_bott = 0, amplification = 0;
@@ -87,8 +94,9 @@ inline bool past_window_end(double t, double start, double tw, double dt) {
 std::vector<double> window_averages(const std::vector<BoulderReading>& steps, double t_prime,
                                     double tw, double dt);
 
-// The end of the first rebound: the time of the last step of the first of those windows with
-// F_i <= 0; +infinity when none has (the boulder never cleared the medium for a whole window).
+// The end of the first rebound: the first step after t' with V_boul <= 0, or the last step of
+// the first of those windows with F_i <= 0 when that comes first; +infinity when neither
+// happened (no t', or a boulder still rising at the end of the run).
 double first_rebound_end(const std::vector<BoulderReading>& steps, double t_prime, double tw, double dt);
 
 }  // namespace talus

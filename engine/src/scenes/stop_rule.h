@@ -8,11 +8,11 @@ namespace talus {
 enum class StopRule {
   none,          // not stopped early (the duration ended it, or early stop is off)
   bounce_final,  // a whole window after t' with F_i <= 0
-  rest,          // kRestWindows rest windows carried by the medium
+  settled,       // kSettledWindows windows below the hop speed after the first rebound
 };
 
 // The rule in words, as a run reports it (run.early_stop_rule; early_stop.h's numbers spelled
-// out), starting with its name ("bounce final: ...", "rest: ..."); "" for none. In
+// out), starting with its name ("bounce final: ...", "settled: ..."); "" for none. In
 // early_stop.cpp, next to the numbers.
 const char* rule_text(StopRule rule);
 
