@@ -5,7 +5,7 @@ the eta_seconds it showed with the time that really remained (known once the cam
     python3 deploy/bench/eta_accuracy.py [--build build] [--campaign FILE] [--interval 5]
                                          [--workers N] [--cache-dir DIR] [--keep]
 
-Default campaign: the bundled 2D diagram that deploy/run.sh runs (693 jobs, about 6 min on 2
+Default campaign: the bundled 2D diagram that deploy/run.sh runs (693 jobs, about 3 min on 2
 cores). talusd runs on a temporary data directory (and, unless --cache-dir, a temporary sample
 cache, so the samples are deposited afresh as on a first run). Before submitting, the script asks
 for the dry run (POST /v1/campaigns?dry_run=true) and prints its prediction. Then, per poll: the

@@ -1,13 +1,17 @@
 # -*- coding: utf-8 -*-
 # Peer benchmark: the Talus impact scene run in Yade (Debian package yade 2023.02a).
 #
-#   yade -n -j T -x deploy/bench/yade_impact.py DIR [STEPS]
+#   yade -n -j T -x deploy/bench/yade_impact.py DIR [STEPS] [--no-twisting]
 #
 # DIR holds what `talus-engine bench --export DIR` writes: grains.txt (x y z r per line)
 # and scene.json. STEPS overrides scene.json's "steps". T is Yade's OpenMP thread count.
 # Prints one line:
 #   peer=yade threads=T particle_steps_per_s=X wall_s=Y grains=N steps=S contacts=C ...
-# where particle_steps_per_s = (grains + 1 boulder) * steps / wall_s of the timed loop.
+#       boulder_z=Z boulder_vz=VZ twisting=on|off
+# where particle_steps_per_s = (grains + 1 boulder) * steps / wall_s of the timed loop, and
+# the boulder state is after 1 untimed + STEPS timed steps, as `talus-engine bench` runs them.
+# --no-twisting sets alphaKtw = 0 (no twisting moment, as LIGGGHTS 3.8 can't have one): a
+# reference for LIGGGHTS's trajectory, not MODEL.md (peers.sh --twist-ref).
 #
 # Contact law (MODEL.md section 2) mapped onto Yade's CohFrictMat +
 # Ip2_CohFrictMat_CohFrictMat_CohFrictPhys + Law2_ScGeom6D_CohFrictPhys_CohesionMoment:
@@ -30,7 +34,7 @@ from yade.wrapper import (CohFrictMat, ForceResetter, InsertionSortCollider, Bo1
                           Ig2_Box_Sphere_ScGeom6D, Ip2_CohFrictMat_CohFrictMat_CohFrictPhys,
                           Law2_ScGeom6D_CohFrictPhys_CohesionMoment, NewtonIntegrator)
 
-WARMUP_STEPS = 5  # first steps build the collider's sorted lists and the contacts: not timed
+WARMUP_STEPS = 1  # builds the collider's lists and the contacts, untimed; as talus-engine bench (one untimed step)
 
 
 def fail(msg):
@@ -63,8 +67,10 @@ def load(directory):
 
 def main():
     args = [a for a in sys.argv[1:] if a]
+    twisting = "--no-twisting" not in args
+    args = [a for a in args if a != "--no-twisting"]
     if not args:
-        fail("usage: yade -n [-j T] -x yade_impact.py DIR [STEPS]")
+        fail("usage: yade -n [-j T] -x yade_impact.py DIR [STEPS] [--no-twisting]")
     directory = args[0]
     scene, grains = load(directory)
     steps = int(args[1]) if len(args) > 1 else int(scene["steps"])
@@ -80,7 +86,7 @@ def main():
 
     common = dict(young=E, poisson=alpha, frictionAngle=phi, density=rho,
                   isCohesive=False, normalCohesion=0.0, shearCohesion=0.0, fragile=True,
-                  alphaKr=beta, alphaKtw=beta, etaRoll=eta, etaTwist=eta)
+                  alphaKr=beta, alphaKtw=beta if twisting else 0.0, etaRoll=eta, etaTwist=eta)
     grain_mat = O.materials.append(CohFrictMat(momentRotationLaw=True, label="grain", **common))
     wall_mat = O.materials.append(CohFrictMat(momentRotationLaw=False, label="wall", **common))
 
@@ -141,8 +147,10 @@ def main():
     n = len(grains)
     pss = (n + 1) * steps / wall_s
     print("peer=yade threads=%d particle_steps_per_s=%.6g wall_s=%.4f grains=%d steps=%d "
-          "contacts=%d wall_contacts=%d boulder_contacts=%d boulder_z=%.4f boulder_vz=%.4f"
-          % (O.numThreads, pss, wall_s, n, steps, len(real), nwall, nboul, bz, bvz))
+          "contacts=%d wall_contacts=%d boulder_contacts=%d boulder_z=%.4f boulder_vz=%.4f "
+          "twisting=%s"
+          % (O.numThreads, pss, wall_s, n, steps, len(real), nwall, nboul, bz, bvz,
+             "on" if twisting else "off"))
     sys.stdout.flush()
 
 

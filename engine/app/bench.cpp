@@ -26,11 +26,13 @@ double seconds_since(Clock::time_point t0) {
 constexpr double kBoulderRadius = 1.17, kBoulderSpeed = 19.23;
 
 // The reference scene: the settled bed, impact parameters, the boulder touching its centre.
-World impact_world(const Sample& bed, int threads) {
+World impact_world(const Sample& bed, int threads, bool twisting) {
   Settings s;
   s.threads = threads;
   World w(s);
-  w.add_material(Material::impact());
+  Material m = Material::impact();
+  m.twisting = twisting;
+  w.add_material(m);
   add_sample(w, bed, 0);
   const double cx = bed.medium.length / 2, cy = bed.medium.width / 2;
   const std::size_t b = w.add_boulder(
@@ -87,12 +89,12 @@ int run_bench(const BenchOptions& o) {
                 bed.settle_time, (unsigned long long)bed.steps);
 
   if (!o.export_dir.empty()) {
-    World w = impact_world(bed, 1);
+    World w = impact_world(bed, 1, o.twisting);
     export_scene(o.export_dir, bed, w, o.steps);
     return 0;
   }
   for (int threads : o.threads) {
-    World w = impact_world(bed, threads);
+    World w = impact_world(bed, threads, o.twisting);
     w.step();  // first lists, untimed
     const auto t1 = Clock::now();
     w.run(o.steps);
@@ -105,7 +107,9 @@ int run_bench(const BenchOptions& o) {
                 w.bodies().v.back().z());
     std::printf("bytes per grain: %.0f (bodies and contact lists)\n",
                 double(w.bytes()) / double(w.grain_count()));
-    std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f\n", threads, rate, wall);
+    std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f twisting=%s boulder_z=%.6g "
+                "boulder_vz=%.6g\n",
+                threads, rate, wall, o.twisting ? "on" : "off", w.bodies().x.back().z(), w.bodies().v.back().z());
   }
   return 0;
 }

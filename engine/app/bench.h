@@ -14,6 +14,7 @@ struct BenchOptions {
   std::string cache = app::kDefaultCacheDir;
   std::string export_dir;  // write the scene for the peers and stop
   double duration = 0.2;   // bench impact: simulated time
+  bool twisting = true;    // false: the contact law without its twisting moment, as LIGGGHTS has it
 };
 
 int run_bench(const BenchOptions& options);

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   b->add_option("--height", bench.height, "layer thickness H [m]")->check(CLI::PositiveNumber);
   b->add_option("--cache", bench.cache, "sample cache directory");
   b->add_option("--export", bench.export_dir, "write grains.txt and scene.json for the peers, then stop");
+  b->add_flag("!--no-twisting", bench.twisting,
+              "the contact law without its twisting moment (LIGGGHTS has none): for the peers' trajectory check");
   CLI::App* bi = b->add_subcommand("impact", "the full reference impact for its first 0.2 s: wall time, rate, metrics");
   bi->add_option("--duration", bench.duration, "simulated time [s]")->check(CLI::PositiveNumber);
 

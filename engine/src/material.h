@@ -10,6 +10,7 @@ struct Material {
   double friction_deg = 45;        // phi, local friction angle
   double rolling_stiffness = 0.01; // beta, for bending and twisting
   double rolling_limit = 0.5;      // eta, elastic limit of bending and twisting
+  bool twisting = true;            // false: no twisting moment (peer benchmarks only; MODEL.md has it)
 
   // The calibrated impact set of MODEL.md 2 (angular Ticino sand).
   static Material impact() { return {}; }

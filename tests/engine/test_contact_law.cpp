@@ -45,18 +45,18 @@ TEST(ContactLaw, CoulombSlidingCapAndDissipation) {
 namespace {
 // Sphere B spun about `axis` against a fixed sphere A, at overlap u0 (normal along z).
 struct Spin {
-  World w = make_world(Material::impact());
+  World w;
   std::size_t a, b;
   PairConstants k;
   double fn;
-  Spin() {
+  explicit Spin(const Material& m = Material::impact()) : w(make_world(m)) {
     const double r = 0.2, u0 = 1e-3;
     a = w.add_grain(Vec3::Zero(), r);
     b = w.add_grain(Vec3(0, 0, 2 * r - u0), r);
     w.bodies().motion[a] = Motion::fixed;
     w.bodies().motion[b] = Motion::kinematic;
     w.set_time_step(1e-5);
-    k = pair_constants(Material::impact(), r, Material::impact(), r);
+    k = pair_constants(m, r, m, r);
     fn = k.kn * u0;
   }
   // Turns B by `angle` about `axis` in n steps.
@@ -85,6 +85,23 @@ TEST(ContactLaw, BendingElasticBelowLimitPlasticBeyond) {
   EXPECT_TRUE(s.contact().state & kBending);
   EXPECT_NEAR(measure_energy(s.w).edb / (limit * (theta - theta_el)), 1.0, 1e-3);
   EXPECT_EQ(measure_energy(s.w).edt, 0.0);
+}
+
+// Without its twisting sub-model (the peers' trajectory check: LIGGGHTS has none) a twist
+// about the normal leaves no moment and no dissipation, and bending is untouched.
+TEST(ContactLaw, TwistingOffLeavesNoMomentAboutTheNormal) {
+  Material m = Material::impact();
+  m.twisting = false;
+  Spin s(m);
+  const PairConstants on = pair_constants(Material::impact(), 0.2, Material::impact(), 0.2);
+  EXPECT_EQ(s.k.kt, 0.0);
+  EXPECT_EQ(s.k.kb, on.kb);
+  s.turn(Vec3::UnitZ(), 1.0);
+  EXPECT_EQ(s.contact().mt, 0.0);
+  EXPECT_EQ(s.w.bodies().t[s.b].z(), 0.0);
+  EXPECT_EQ(measure_energy(s.w).edt, 0.0);
+  s.turn(Vec3::UnitX(), 1e-3);  // bending still resists
+  EXPECT_GT(s.contact().mb.norm(), 0.0);
 }
 
 TEST(ContactLaw, TwistingElasticBelowLimitPlasticBeyond) {

@@ -27,7 +27,7 @@ PairConstants pair_constants(const Material& a, double ra, const Material& b, do
     // the usual one-material case, where this is MODEL.md's beta k_s r_A r_B).
     const double beta = std::min(a.rolling_stiffness, b.rolling_stiffness);
     k.kb = beta * k.ks * ra * rb;
-    k.kt = k.kb;
+    k.kt = a.twisting && b.twisting ? k.kb : 0.0;  // twisting.h: k_tw = 0 has no moment
     k.eta = std::min(a.rolling_limit * ra, b.rolling_limit * rb);
   }
   return k;

@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""Two campaigns of the same grid, one the reference (full fidelity), one a cheaper candidate:
+does the candidate give the same diagram? Reads both from a running talusd and prints, per cell
+(R_b, H): the locations done, the bounce fraction and verdict of each, whether the verdicts
+agree, and the relative difference of the cell's mean max F_boul; then the summary the 3D
+diagram issue asks for (cells with the same verdict, cells with the mean max F_boul within the
+tolerance) and the job wall of each campaign.
+
+    python3 deploy/bench/fidelity_compare.py --url http://127.0.0.1:8080 REF CANDIDATE
+                                             [--ref-url URL] [--alpha-cri A] [--p-cri P]
+                                             [--tolerance 0.05]
+
+REF and CANDIDATE are campaign ids (c1, c2, ...), both on --url unless the reference is on
+another talusd (--ref-url: e.g. a store kept from an earlier run). Cells are matched by (radius_rm,
+thickness_rm); a cell undecided in either campaign is listed and left out of the agreement.
+No assertion: it prints figures. Only the Python standard library.
+"""
+import argparse
+import json
+import sys
+import urllib.request
+
+
+def get(url):
+    with urllib.request.urlopen(url, timeout=60) as r:
+        return json.load(r)
+
+
+def cells(url, cid, query):
+    rows = get(f"{url}/v1/campaigns/{cid}/cases{query}")["cases"]
+    return {(r["radius_rm"], r["thickness_rm"]): r for r in rows}
+
+
+def job_wall(url, cid):
+    jobs = get(f"{url}/v1/campaigns/{cid}/jobs")["jobs"]
+    return sum(j.get("wall") or 0.0 for j in jobs)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--url", default="http://127.0.0.1:8080")
+    ap.add_argument("--ref-url", help="talusd holding REF (default: --url)")
+    ap.add_argument("ref")
+    ap.add_argument("candidate")
+    ap.add_argument("--alpha-cri", type=float)
+    ap.add_argument("--p-cri", type=float)
+    ap.add_argument("--tolerance", type=float, default=0.05, help="on the cell's mean max F_boul")
+    a = ap.parse_args()
+    params = [f"alpha_cri={a.alpha_cri}"] if a.alpha_cri is not None else []
+    params += [f"p_cri={a.p_cri}"] if a.p_cri is not None else []
+    query = "?" + "&".join(params) if params else ""
+    ref_url = a.ref_url or a.url
+    ref, cand = cells(ref_url, a.ref, query), cells(a.url, a.candidate, query)
+    print(f"{'R_b/R_m':>7} {'H/R_m':>5}  {'ref n':>5} {'frac':>5} {'verdict':>9}  {'cand n':>6} {'frac':>5} "
+          f"{'verdict':>9}  same  {'dF/F':>7}")
+    same = decided = within = compared = 0
+    worst = 0.0
+    for key in sorted(ref):
+        r, c = ref[key], cand.get(key)
+        if c is None:
+            continue
+        rv, cv = r["verdict"], c["verdict"]
+        agree = ""
+        if rv is not None and cv is not None:
+            decided += 1
+            same += rv == cv
+            agree = "yes" if rv == cv else "NO"
+        fr, fc = r["metrics"]["max_f_boul"].get("mean"), c["metrics"]["max_f_boul"].get("mean")
+        diff = ""
+        if fr and fc is not None:
+            d = (fc - fr) / fr
+            compared += 1
+            within += abs(d) <= a.tolerance
+            worst = max(worst, abs(d))
+            diff = f"{100 * d:+6.2f}%"
+
+        def frac(x):
+            return "-" if x["fraction"] is None else f"{x['fraction']:.2f}"
+
+        print(f"{key[0]:>7g} {key[1]:>5g}  {r['done']:>5} {frac(r):>5} {str(rv):>9}  {c['done']:>6} {frac(c):>5} "
+              f"{str(cv):>9}  {agree:>4}  {diff:>7}")
+    print(f"same verdict: {same} of {decided} cells decided in both"
+          + (f" ({100 * same / decided:.1f} %)" if decided else ""))
+    print(f"mean max F_boul within {100 * a.tolerance:g} %: {within} of {compared} cells; worst {100 * worst:.2f} %")
+    wr, wc = job_wall(ref_url, a.ref), job_wall(a.url, a.candidate)
+    print(f"job wall: reference {wr:.0f} s, candidate {wc:.0f} s" + (f" ({wc / wr:.2f} of it)" if wr else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
