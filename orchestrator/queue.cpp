@@ -322,9 +322,9 @@ std::optional<Claim> Queue::claim(const std::string& worker, const std::string& 
   {
     auto q = db->prepare(
         "SELECT id, campaign, sample, attempts, scene FROM jobs WHERE state = ? AND not_before <= ? "
-        "ORDER BY (sample = ?) DESC, (sample IN (SELECT value FROM json_each(?))) ASC, "
-        "campaign_seq, case_idx, rank, location LIMIT 1");
-    q.bind_all(name(JobState::queued), now, held_sample, busy_list.dump());
+        "ORDER BY (sample IN (SELECT value FROM json_each(?))) ASC, campaign_seq, rank, (sample = ?) DESC, "
+        "case_idx, location LIMIT 1");
+    q.bind_all(name(JobState::queued), now, busy_list.dump(), held_sample);
     if (!q.step()) return std::nullopt;
     c.job = q.text(0);
     c.campaign = q.text(1);

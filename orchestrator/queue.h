@@ -56,8 +56,11 @@ class Queue {
   // Startup: jobs left `running` by a dead daemon go back to the queue (the interrupted attempt
   // does not count) or, for a cancelled campaign, to `cancelled`. Returns how many.
   int recover();
-  // queued --claim--> running: the next queued job whose backoff has passed, first one on
-  // `held_sample`, then one on a sample not in `busy`, then any; attempt + 1.
+  // queued --claim--> running: the next queued job whose backoff has passed, on a sample not in
+  // `busy` (being prepared or run by another worker) before any other; then by campaign, then
+  // rank first: every case's first location before any case's second (the cost model learns
+  // each case's cost early, and a case's locations spread over the campaign's time), the
+  // worker's `held_sample` first within a rank, then case and location; attempt + 1.
   std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
                              const std::set<std::string>& busy, double now);
   // running --complete--> done, the result inserted in the same transaction. False (nothing

@@ -154,9 +154,11 @@ TEST(Api, RendersStoredResults) {
   // Results by hand: case 0 bounces at 2 of 3 locations, case 1 at none; one job of case 1 is left.
   const json series = {{"columns", {"t", "F_boul"}}, {"rows", {{0.0, 1.0}, {0.001, 2.0}}}};
   orch::Store& st = s.store();
-  for (int i = 0; i < 5; ++i) {
+  for (int k = 0; k < 5; ++k) {
     auto cl = st.claim("w0", "", {}, orch::now_seconds());
     ASSERT_TRUE(cl);
+    // The values follow the job, not the claim order: i = 3 x case + location.
+    const int i = 3 * (cl->job[3] - '0') + (cl->job[5] - '0');
     const bool bounce = cl->job == "c1-0-0" || cl->job == "c1-0-1";
     const json m = {{"t_prime", 0.01}, {"window_forces", {bounce ? 1.0 : 9.0}}, {"weight", 10.0},
                     {"max_f_boul", 1000.0 * (i + 1)}, {"rebound_velocity", 2.0}, {"impact_duration", 0.01},

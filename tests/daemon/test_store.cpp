@@ -94,7 +94,7 @@ TEST(Store, IdenticalSpecReturnsTheLiveCampaign) {
   EXPECT_EQ(s.campaigns().size(), 3u);
 }
 
-TEST(Store, ClaimPrefersTheHeldSampleThenAFreeOne) {
+TEST(Store, ClaimTakesEveryCasesFirstLocationFirstOnAFreeSampleHeldOneFirst) {
   Store s(fresh_db("claim"));
   const Plan p = plan_campaign(spec(), {});
   s.submit("x", p);
@@ -109,7 +109,8 @@ TEST(Store, ClaimPrefersTheHeldSampleThenAFreeOne) {
   auto b = s.claim("w1", "", {h8}, now);
   ASSERT_TRUE(b);
   EXPECT_EQ(b->sample, h10);
-  // The held sample comes first, across cases (case 2 has the same thickness as case 0).
+  // Rank by rank over the free samples: case 2 (the same thickness as case 0) gets its first
+  // location before case 0 its second; case 3 is on w1's busy sample and waits.
   std::vector<std::string> got;
   for (int i = 0; i < 5; ++i) {
     auto c = s.claim("w0", h8, {h10}, now);
@@ -117,8 +118,13 @@ TEST(Store, ClaimPrefersTheHeldSampleThenAFreeOne) {
     got.push_back(c->job);
     EXPECT_EQ(c->sample, h8) << c->job;
   }
-  EXPECT_EQ(got, (std::vector<std::string>{"c1-0-1", "c1-0-2", "c1-2-0", "c1-2-1", "c1-2-2"}));
-  EXPECT_EQ(s.campaign("c1")->counts.running, 7);
+  EXPECT_EQ(got, (std::vector<std::string>{"c1-2-0", "c1-0-1", "c1-2-1", "c1-0-2", "c1-2-2"}));
+  // Within a rank the held sample comes first: w1, on h10, takes case 3's first location
+  // before case 1's second although case 1 comes first.
+  auto d = s.claim("w1", h10, {h8}, now);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->job, "c1-3-0");
+  EXPECT_EQ(s.campaign("c1")->counts.running, 8);
 }
 
 TEST(Store, ResultIsStoredOnceAndOnlyForTheRunningAttempt) {
