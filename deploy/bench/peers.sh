@@ -91,6 +91,29 @@ better() { # better LINE_A LINE_B -> the line with the higher particle_steps_per
       'BEGIN{ exit !(b+0 > a+0) }'; then echo "$2"; else echo "$1"; fi
 }
 
+best_run() { # best_run LABEL PATTERN ERRFILE CMD... -> the best of REPEAT runs' result lines
+  # (the last line matching PATTERN on CMD's stdout, by particle_steps_per_s); each run's line
+  # and any failure go to stderr; nothing on stdout when the first run fails (the caller notes it:
+  # this runs in a subshell).
+  local label="$1" pattern="$2" err="$3" best="" out rc line k
+  shift 3
+  for ((k = 1; k <= REPEAT; k++)); do
+    echo "== $label: $*" >&2
+    out="$("$@" 2>"$err")"
+    rc=$?
+    line="$(grep -E "$pattern" <<<"$out" | tail -n1)"
+    if [ $rc -ne 0 ] || [ -z "$line" ]; then
+      echo "peers.sh: $label failed (exit $rc) or printed no result line" >&2
+      tail -n 8 "$err" | sed 's/^/    /' >&2
+      break
+    fi
+    echo "$line" >&2
+    best="$(better "$best" "$line")"
+  done
+  [ -n "$best" ] && echo "$best"
+  return 0
+}
+
 # ---- 1. export the scene ----------------------------------------------------------------
 HAVE_ENGINE=0
 if [ -x "$ENGINE" ]; then
@@ -128,22 +151,9 @@ if [ "$HAVE_ENGINE" -eq 1 ]; then
     VARGS=()
     [ "$variant" = talus-notw ] && VARGS=(--no-twisting)
     for T in 1 2; do
-      best=""
-      for ((k = 1; k <= REPEAT; k++)); do
-        echo "== $variant: $ENGINE bench --threads $T ${VARGS[*]} ${STEPS_ARGS[*]} ${EXTRA[*]}" >&2
-        out="$("$ENGINE" bench --threads "$T" "${VARGS[@]}" "${STEPS_ARGS[@]}" "${EXTRA[@]}" 2>"$WORK/$variant$T.err")"
-        rc=$?
-        line="$(grep -E '^result .*particle_steps_per_s=' <<<"$out" | tail -n1)"
-        if [ $rc -ne 0 ] || [ -z "$line" ]; then
-          note "$variant --threads $T failed (exit $rc) or printed no 'result ... particle_steps_per_s=' line"
-          tail -n 5 "$WORK/$variant$T.err" | sed 's/^/    /' >&2
-          break
-        fi
-        echo "$line"
-        best="$(better "$best" "$line")"
-      done
-      [ -z "$best" ] && continue
-      line="$best"
+      line="$(best_run "$variant --threads $T" '^result .*particle_steps_per_s=' "$WORK/$variant$T.err" \
+        "$ENGINE" bench --threads "$T" "${VARGS[@]}" "${STEPS_ARGS[@]}" "${EXTRA[@]}")"
+      [ -z "$line" ] && { note "$variant --threads $T failed (above)"; continue; }
       ROWS+=("$variant|threads=$(field threads "$line")|$(field particle_steps_per_s "$line")|wall_s=$(field wall_s "$line")|$(field boulder_z "$line")|$(field boulder_vz "$line")")
     done
   done
@@ -154,23 +164,10 @@ fi
 # ---- 3. Yade ------------------------------------------------------------------------------
 if command -v yade >/dev/null 2>&1; then
   for T in 1 2; do
-    best=""
-    for ((k = 1; k <= REPEAT; k++)); do
-      echo "== yade: yade -n -j $T -x $HERE/yade_impact.py $DIR ${STEPS}" >&2
-      # Yade writes its banner and server notes on stdout: keep only our line.
-      out="$(cd "$WORK" && yade -n -j "$T" -x "$HERE/yade_impact.py" "$DIR" ${STEPS:+"$STEPS"} 2>"$WORK/yade$T.err")"
-      rc=$?
-      line="$(grep '^peer=yade ' <<<"$out" | tail -n1)"
-      if [ $rc -ne 0 ] || [ -z "$line" ]; then
-        note "yade -j $T failed (exit $rc)"
-        tail -n 8 "$WORK/yade$T.err" | sed 's/^/    /' >&2
-        break
-      fi
-      echo "$line"
-      best="$(better "$best" "$line")"
-    done
-    [ -z "$best" ] && continue
-    line="$best"
+    # Yade writes its banner and server notes on stdout: keep only our line.
+    line="$(best_run "yade -j $T" '^peer=yade ' "$WORK/yade$T.err" \
+      env -C "$WORK" yade -n -j "$T" -x "$HERE/yade_impact.py" "$DIR" ${STEPS:+"$STEPS"})"
+    [ -z "$line" ] && { note "yade -j $T failed (above)"; continue; }
     ROWS+=("yade|threads=$(field threads "$line")|$(field particle_steps_per_s "$line")|contacts=$(field contacts "$line")|$(field boulder_z "$line")|$(field boulder_vz "$line")")
   done
   if [ "$TWIST_REF" -eq 1 ]; then
