@@ -13,8 +13,7 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kAlphaMax = 0.2;  // MODEL.md 5.3: alpha_cri is swept over [0, 0.2]
-constexpr int kAlphaSteps = 20;    // in steps of 0.01
+constexpr double kAlphaStep = 0.01;  // the alpha_cri grid's step
 
 double number_or(const json& j, const char* key, double fallback) {
   const auto it = j.find(key);
@@ -142,13 +141,14 @@ VerdictAgreement verdicts(const Runs& v, const Runs& ref, const std::vector<std:
   VerdictAgreement a;
   const double p_cri = criteria["p_cri"].get<double>(), alpha_cri = criteria["alpha_cri"].get<double>();
   int same_local = 0, same_case = 0;
-  for (double alpha : alpha_grid()) {
+  const std::vector<double> grid = alpha_grid(criteria["alpha_max"].get<double>());
+  for (double alpha : grid) {
     for (const auto& [i, j] : pairs)
       same_local += local_bounce(v.outcomes[i]->metrics, alpha) == local_bounce(ref.outcomes[j]->metrics, alpha);
     if (case_bounces(v, alpha, p_cri) == case_bounces(ref, alpha, p_cri)) ++same_case;
     else a.disagree.push_back(alpha);
   }
-  const double alphas = double(alpha_grid().size());
+  const double alphas = double(grid.size());
   if (!pairs.empty()) a.local = same_local / (alphas * double(pairs.size()));
   else a.reason = "no location in common with the reference: local verdicts not compared";
   a.cases = same_case / alphas;
@@ -180,13 +180,12 @@ const std::vector<std::string>& compared_metrics() {
   return names;
 }
 
-const std::vector<double>& alpha_grid() {
-  static const std::vector<double> grid = [] {
-    std::vector<double> g;
-    for (int i = 0; i <= kAlphaSteps; ++i) g.push_back(kAlphaMax * i / kAlphaSteps);
-    return g;
-  }();
-  return grid;
+std::vector<double> alpha_grid(double alpha_max) {
+  std::vector<double> g;
+  const int steps = int(std::lround(alpha_max / kAlphaStep));
+  for (int i = 0; i < steps; ++i) g.push_back(i * kAlphaStep);
+  g.push_back(alpha_max);
+  return g;
 }
 
 double relative_error(double value, double reference) {

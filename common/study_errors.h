@@ -28,9 +28,10 @@ RunOutcome outcome_of_message(const nlohmann::json& message);
 // The metrics compared: max_f_boul, t_max_f_boul, impact_duration, max_penetration,
 // final_penetration, rebound_velocity, amplification, r_n, r_v, r_e.
 const std::vector<std::string>& compared_metrics();
-// The alpha_cri the verdicts are compared at: 0, 0.01, ..., 0.2 (MODEL.md 5.3: users sweep
-// alpha_cri over [0, 0.2]).
-const std::vector<double>& alpha_grid();
+// The alpha_cri the verdicts are compared at: 0, 0.01, ... up to the study's alpha_max
+// (criteria.alpha_max, default 0.2: MODEL.md 5.3's sweep; early-stopped verdicts are final only
+// up to it), alpha_max included.
+std::vector<double> alpha_grid(double alpha_max);
 
 // Summed over a variant's runs: wall [s], core seconds (the run's "cpu" when given, else wall),
 // particle-steps = steps x (grains + 1), steps, grains, simulated time [s].

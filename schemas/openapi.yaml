@@ -477,7 +477,7 @@ paths:
   /v1/studies/{id}/variants:
     get:
       summary: Every variant against the reference, from the stored results.
-      description: "Per variant: id, axis, value, status (done, failed, pending), cost (wall, core_seconds, particle_steps, steps, grains, simulated, runs), energy_drift {mean, worst}, errors per metric {mean, worst, of_mean, compared, reason} (max_f_boul, t_max_f_boul, impact_duration, max_penetration, final_penetration, rebound_velocity, amplification, r_n, r_v, r_e), verdicts (local and case agreement over alpha_cri in [0, 0.2], at the study's alpha_cri and p_cri), failure {code, message, location}, pareto, scenes and their jobs. CSV: one row per variant."
+      description: "Per variant: id, axis, value, status (done, failed, pending), cost (wall, core_seconds, particle_steps, steps, grains, simulated, runs), energy_drift {mean, worst}, errors per metric {mean, worst, of_mean, compared, reason} (max_f_boul, t_max_f_boul, impact_duration, max_penetration, final_penetration, rebound_velocity, amplification, r_n, r_v, r_e), verdicts (local and case agreement over alpha_cri in [0, criteria.alpha_max] by 0.01, at the study's alpha_cri and p_cri), failure {code, message, location}, pareto, scenes and their jobs. CSV: one row per variant."
       parameters:
         - $ref: "#/components/parameters/StudyId"
         - name: format

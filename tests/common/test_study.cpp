@@ -196,6 +196,25 @@ TEST(StudyErrors, AgainstHandMadeResults) {
   EXPECT_NEAR(*c.verdicts.cases, 11.0 / 21, 1e-12);
   EXPECT_EQ(c.verdicts.disagree.size(), 10u);
   EXPECT_TRUE(*c.verdicts.at_alpha_cri);             // at 0.2 both bounce
+  EXPECT_EQ(alpha_grid(0.2).size(), 21u);
+  EXPECT_EQ(alpha_grid(0.2).back(), 0.2);
+  EXPECT_EQ(alpha_grid(0.0), std::vector<double>{0.0});
+  // Up to a smaller alpha_max only: 0, 0.01, ..., 0.1; location 0 differs for 0.05 .. 0.1 (6 of
+  // 11); at the study's alpha_cri 0.1 the variant's case bounces (1 of 2 >= 0.5), the reference's not.
+  json s2 = s;
+  s2["base"]["criteria"]["alpha_cri"] = 0.1;
+  s2["base"]["criteria"]["alpha_max"] = 0.1;
+  const StudyPlan p2 = plan_study(s2);
+  Outcomes o2;
+  for (std::size_t i = 0; i < 2; ++i) {
+    o2[p2.reference().scenes[i]] = o[ref.scenes[i]];
+    o2[p2.variants[2].scenes[i]] = o[v.scenes[i]];
+  }
+  const VariantComparison c2 = compare_variant(p2, p2.variants[2], o2);
+  EXPECT_NEAR(*c2.verdicts.local, 16.0 / 22, 1e-12);
+  EXPECT_NEAR(*c2.verdicts.cases, 5.0 / 11, 1e-12);
+  EXPECT_EQ(c2.verdicts.disagree.size(), 6u);
+  EXPECT_FALSE(*c2.verdicts.at_alpha_cri);
   // Cost: two runs of 100 steps x (9 + 1) bodies.
   EXPECT_DOUBLE_EQ(c.cost.particle_steps, 2000);
   EXPECT_DOUBLE_EQ(c.cost.core_seconds, 6);
