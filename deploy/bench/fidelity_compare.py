@@ -4,7 +4,8 @@ does the candidate give the same diagram? Reads both from a running talusd and p
 (R_b, H): the locations done, the bounce fraction and verdict of each, whether the verdicts
 agree, and the relative difference of the cell's mean max F_boul; then the summary the 3D
 diagram issue asks for (cells with the same verdict, cells with the mean max F_boul within the
-tolerance) and the job wall of each campaign.
+tolerance), the locations done in both whose local verdict differs at some alpha_cri of
+0, 0.01, ... up to the reference's criteria.alpha_max, and the job wall of each campaign.
 
     python3 deploy/bench/fidelity_compare.py --url http://127.0.0.1:8080 REF CANDIDATE
                                              [--ref-url URL] [--alpha-cri A] [--p-cri P]
@@ -29,6 +30,28 @@ def get(url):
 def cells(url, cid, query):
     rows = get(f"{url}/v1/campaigns/{cid}/cases{query}")["cases"]
     return {(r["radius_rm"], r["thickness_rm"]): r for r in rows}
+
+
+def local_bounce(row, alpha):
+    # MODEL.md 5.3 on a location row: t' exists and F^ <= alpha_cri W.
+    tp, f, w = row.get("t_prime"), row.get("min_window_force"), row.get("weight")
+    return tp is not None and tp >= 0 and f is not None and w is not None and f <= alpha * w
+
+
+def location_changes(ref_url, ref_id, url, cand_id, cases):
+    alpha_max = get(f"{ref_url}/v1/campaigns/{ref_id}")["normalized"]["criteria"].get("alpha_max", 0.2)
+    grid = [0.01 * i for i in range(int(round(alpha_max / 0.01)))] + [alpha_max]
+    compared = changed = 0
+    for case in cases:
+        rows = {}
+        for u, cid in ((ref_url, ref_id), (url, cand_id)):
+            rows[cid, u] = {r["location"]: r for r in get(f"{u}/v1/campaigns/{cid}/cases/{case}/locations")["locations"]
+                            if r["state"] == "done"}
+        a, b = rows[ref_id, ref_url], rows[cand_id, url]
+        for loc in a.keys() & b.keys():
+            compared += 1
+            changed += any(local_bounce(a[loc], x) != local_bounce(b[loc], x) for x in grid)
+    return compared, changed, alpha_max
 
 
 def job_wall(url, cid):
@@ -82,6 +105,10 @@ def main():
     print(f"same verdict: {same} of {decided} cells decided in both"
           + (f" ({100 * same / decided:.1f} %)" if decided else ""))
     print(f"mean max F_boul within {100 * a.tolerance:g} %: {within} of {compared} cells; worst {100 * worst:.2f} %")
+    n, changed, alpha_max = location_changes(ref_url, a.ref, a.url, a.candidate,
+                                             sorted(ref[k]["case"] for k in ref if k in cand))
+    print(f"locations done in both with a local verdict changed at some alpha_cri in [0, {alpha_max:g}]: "
+          f"{changed} of {n}")
     wr, wc = job_wall(ref_url, a.ref), job_wall(a.url, a.candidate)
     print(f"job wall: reference {wr:.0f} s, candidate {wc:.0f} s" + (f" ({wc / wr:.2f} of it)" if wr else ""))
     return 0
