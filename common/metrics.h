@@ -24,7 +24,6 @@ inline constexpr double kUndefined = -1;
 // The member of a result's metrics that maps a metric the run could not know to the reason.
 inline constexpr const char* kUndefinedReasons = "undefined";
 inline constexpr const char* kFinalPenetration = "final_penetration";
-inline constexpr const char* kMaxPenetration = "max_penetration";
 
 // The numeric metrics a case or a statistics query may summarize, in report order.
 const std::vector<std::string>& metric_names();

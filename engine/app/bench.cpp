@@ -1,7 +1,6 @@
 // `talus-engine bench` (bench.h): throughput on the reference bed, the reference impact.
 #include "bench.h"
 
-#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -133,7 +132,7 @@ int run_bench_impact(const BenchOptions& o) {
               r.simulated, (unsigned long long)r.steps, r.dt, r.time_step_factor, r.wall,
               r.particle_steps_per_s);
   std::printf("max F_boul %.4g N at %.4f s; T_imp %.4f s; max penetration %.3f m\n", m.max_f_boul,
-              m.t_max_f_boul, m.impact_duration, m.max_penetration.value_or(std::nan("")));
+              m.t_max_f_boul, m.impact_duration, m.max_penetration);
   std::printf("rebound velocity %.3f m/s; t' %.4f s; R_n %.3f, R_E %.3f\n", m.rebound_velocity,
               m.t_prime, m.r_n, m.r_e);
   std::printf("max dF_bott %.4g N (amplification %.3f); wave arrival %.4f s, speed %.0f m/s; "

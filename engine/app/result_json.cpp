@@ -16,7 +16,7 @@ json metrics_json(const ImpactMetrics& m) {
           {"t_first_contact", m.t_first_contact},
           {"impact_duration", m.impact_duration},
           {"rebound_velocity", m.rebound_velocity},
-          {common::kMaxPenetration, m.max_penetration ? json(*m.max_penetration) : json(nullptr)},
+          {"max_penetration", m.max_penetration},
           {common::kFinalPenetration, m.final_penetration ? json(*m.final_penetration) : json(nullptr)},
           {"max_df_bott", m.max_df_bott},
           {"amplification", m.amplification},

@@ -1,7 +1,6 @@
 // `talus-engine run` (run.h): one scene, its files and exit status.
 #include "run.h"
 
-#include <cmath>
 #include <signal.h>
 
 #include <atomic>
@@ -104,7 +103,7 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
                   r.wall);
       std::printf("max F_boul = %.4g N at %.4f s, rebound velocity %.3g m/s, max penetration %.3g m, "
                   "bounced: %s\n",
-                  m.max_f_boul, m.t_max_f_boul, m.rebound_velocity, m.max_penetration.value_or(std::nan("")),
+                  m.max_f_boul, m.t_max_f_boul, m.rebound_velocity, m.max_penetration,
                   m.bounced ? "yes" : "no");
       std::printf("wrote %s and %s\n", (out / "metrics.json").c_str(), (out / "series.csv").c_str());
       break;

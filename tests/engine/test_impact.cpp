@@ -142,7 +142,6 @@ TEST_P(EarlyStop, SameVerdictAndMetricsAsTheFullRun) {
   EXPECT_EQ(f.stop_rule, StopRule::none);
   EXPECT_EQ(f.early_stop_rule, "");
   ASSERT_TRUE(mf.final_penetration.has_value());
-  ASSERT_TRUE(mf.max_penetration.has_value());
   EXPECT_EQ(e.early_stopped, GetParam().stops);
   if (GetParam().stops) {
     EXPECT_LT(e.simulated, 0.7 * f.simulated);

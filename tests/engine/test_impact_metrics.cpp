@@ -102,8 +102,7 @@ TEST(ImpactMetrics, HandMadeSeries) {
   // not to the zero rows before the contact.
   EXPECT_DOUBLE_EQ(m.t_first_contact, 0.006);
   EXPECT_NEAR(m.impact_duration, 0.011, 1e-15);
-  ASSERT_TRUE(m.max_penetration.has_value());
-  EXPECT_DOUBLE_EQ(*m.max_penetration, 0.14);
+  EXPECT_DOUBLE_EQ(m.max_penetration, 0.14);
   ASSERT_TRUE(m.final_penetration.has_value());
   EXPECT_NEAR(*m.final_penetration, 0.14 - 0.02 * 46, 1e-15);
   EXPECT_TRUE(m.undefined.empty());
@@ -333,14 +332,14 @@ TEST(ImpactEarlyStop, TheRuleThatFiredIsNamedAndWhatItHidesIsSaid) {
   EXPECT_TRUE(m.undefined.empty());
   hide_unknowable(StopRule::bounce_final, 0.25, m);
   EXPECT_FALSE(m.final_penetration.has_value());
-  EXPECT_EQ(m.max_penetration, std::optional<double>(0.35));
+  EXPECT_EQ(m.max_penetration, 0.35);
   EXPECT_EQ(m.undefined.at("final_penetration"),
             "the run stopped at t = 0.25 s once the bounce verdict was final, before the boulder came to rest");
   ImpactMetrics s;
   s.max_penetration = 0.35;
   hide_unknowable(StopRule::settled, 1.5, s);
   EXPECT_FALSE(s.final_penetration.has_value());
-  EXPECT_EQ(s.max_penetration, std::optional<double>(0.35));  // the first impact's: known
+  EXPECT_EQ(s.max_penetration, 0.35);  // the first impact's: known
   EXPECT_NE(s.undefined.at("final_penetration").find("t = 1.5 s"), std::string::npos);
   EXPECT_NE(s.undefined.at("final_penetration").find("creep"), std::string::npos);
 }

@@ -32,13 +32,11 @@ void peak_force(const Rows& rows, double t_first, ImpactMetrics& mt) {
 }
 
 void penetration_and_rebound(const Steps& steps, double t_first, double rebound_end, ImpactMetrics& mt) {
-  double max_z = 0;
   for (const BoulderReading& s : steps) {
-    if (s.t <= rebound_end) max_z = std::max(max_z, s.z_boul);
+    if (s.t <= rebound_end) mt.max_penetration = std::max(mt.max_penetration, s.z_boul);
     if (t_first >= 0 && s.t > t_first && s.t <= rebound_end)
       mt.rebound_velocity = std::max(mt.rebound_velocity, s.v_boul);
   }
-  mt.max_penetration = max_z;
   if (!steps.empty()) mt.final_penetration = steps.back().z_boul;
 }
 

@@ -45,9 +45,8 @@ struct ImpactMetrics {
   double max_f_boul = 0, t_max_f_boul = 0;  // [N], [s]
   double t_first_contact = -1, impact_duration = -1;  // T_imp; -1 when undefined
   double rebound_velocity = 0;              // max V_boul of the first rebound [m/s]
-  // Max Z_boul of the first impact and final Z_boul [m]; empty when the run could not know it
-  // (early_stop.h).
-  std::optional<double> max_penetration = 0.0, final_penetration = 0.0;
+  double max_penetration = 0;                     // max Z_boul of the first impact [m]
+  std::optional<double> final_penetration = 0.0;  // empty when the run could not know it
   // Metrics the run could not know (common/metrics.h), by name, with the reason.
   std::map<std::string, std::string> undefined;
   double max_df_bott = 0, amplification = 0;
