@@ -20,6 +20,7 @@ add_library(talus_api STATIC
   chart_axes.cpp        # the study chart's log axes: ranges, decade ticks, the pixel mapping
   chart_marks.cpp       # the study chart's marks: points, labels, the Pareto front, the failed band
   csv.cpp               # the CSV table writer and the CSV answers
+  fidelity_view.cpp     # what a campaign runs at: fixed knobs, or the pilot and the choice (mode auto)
   job_routes.cpp        # a campaign's jobs, a job, its series
   params.cpp            # path ids and query parameters, with their 400s
   prometheus.cpp        # GET /metrics

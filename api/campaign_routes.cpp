@@ -10,7 +10,10 @@
 
 #include "backend.h"
 #include "cost_model.h"
+#include "fidelity_view.h"
 #include "params.h"
+#include "pilot.h"
+#include "pilot_store.h"
 #include "server.h"
 #include "store.h"
 #include "views.h"
@@ -61,18 +64,39 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   const std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);
   if (!violations.empty()) throw invalid_spec("invalid_campaign", "campaign", violations);
   const orch::Plan plan = orch::plan_campaign(spec, options_.limits);
+  const bool automatic = orch::auto_fidelity(plan.normalized);
+  const orch::Pilot pilot = automatic ? orch::plan_pilot(plan, spec) : orch::Pilot{};
   if (dry_run) {
     const orch::CostModel model(store_.done_runs("", kCalibrationJobs));
     const int workers = backend_ ? backend_->size() : 1;
     const int threads = threads_per_worker(workers);
-    const orch::PlanCost cost = orch::plan_cost(model, plan, "", workers, threads);
-    send_json(res, 200, plan_cost_json(plan, cost, model, workers, threads));
+    // Mode auto: predicted at the pilot's reference, the finest candidates (an upper bound).
+    const orch::Plan priced =
+        automatic ? orch::plan_campaign(orch::chosen_spec(plan.normalized, orch::reference_settings(plan.normalized, pilot)),
+                                        options_.limits)
+                  : plan;
+    const orch::PlanCost cost = orch::plan_cost(model, priced, "", workers, threads);
+    json body = plan_cost_json(plan, cost, model, workers, threads);
+    if (automatic) body["fidelity"] = pilot_cost_json(plan.normalized, pilot);
+    send_json(res, 200, body);
     return;
   }
-  const orch::Submitted s = store_.submit(req.body, plan);
+  orch::Submitted s;
+  if (automatic) {
+    std::vector<std::pair<std::string, common::StudyPlan>> studies;
+    for (const orch::PilotCase& pc : pilot.cases) studies.emplace_back(pc.study.dump(), common::plan_study(pc.study));
+    s = store_.queue().submit_piloted(req.body, plan, studies);
+  } else {
+    s = store_.submit(req.body, plan);
+  }
   if (s.created) {
-    spdlog::info("campaign {} submitted: {} cases x {} locations = {} jobs", s.id, plan.cases.size(),
-                 plan.locations.size(), plan.jobs());
+    if (automatic)
+      spdlog::info("campaign {} submitted: {} cases x {} locations, fidelity auto: {} pilot studies ({} runs reused)",
+                   s.id, plan.cases.size(), plan.locations.size(), pilot.cases.size(), s.reused);
+    else
+      spdlog::info("campaign {} submitted: {} cases x {} locations = {} jobs", s.id, plan.cases.size(),
+                   plan.locations.size(), plan.jobs());
+    if (automatic) orch::start_piloted_campaigns(store_);  // every pilot run may be in the store already
     if (backend_) backend_->notify();
   }
   const orch::CampaignRow c = require_campaign(s.id);
@@ -81,6 +105,15 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   body["jobs"] = c.counts.total();
   res.set_header("Location", "/v1/campaigns/" + s.id);
   send_json(res, s.created ? 201 : 200, body);
+}
+
+void Api::campaign_fidelity(const httplib::Request& req, httplib::Response& res) {
+  check_params(req, {});
+  const orch::CampaignRow c = require_campaign(campaign_param(req));
+  std::vector<orch::CampaignRow> pilots;
+  for (const std::string& id : c.pilots)
+    if (auto s = store_.campaign(id)) pilots.push_back(*s);
+  send_json(res, 200, fidelity_json(c, pilots));
 }
 
 void Api::list(const httplib::Request& req, httplib::Response& res) {

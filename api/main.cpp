@@ -25,6 +25,7 @@
 
 #include "worker_pool.h"
 #include "server.h"
+#include "pilot_store.h"
 #include "store.h"
 
 namespace fs = std::filesystem;
@@ -264,6 +265,8 @@ int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
   talus::orch::Store store((fs::path(o.daemon.data_dir) / "talus.db").string());
   const int requeued = store.recover();
   if (requeued > 0) spdlog::warn("recovery: {} jobs left running by the previous daemon requeued", requeued);
+  // A daemon killed between a pilot's last result and the choice it leads to makes it now.
+  for (const std::string& id : talus::orch::start_piloted_campaigns(store)) spdlog::info("campaign {}: pilot over, jobs queued", id);
   talus::orch::WorkerPool pool(store, o.pool);
   talus::api::Api api(store, &pool, o.api);
   httplib::Server server;

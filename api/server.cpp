@@ -30,6 +30,7 @@ Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
   router_.add("POST", "/v1/campaigns", kMutating, h(&Api::submit));
   router_.add("GET", "/v1/campaigns/{id}", kReading, h(&Api::get_campaign));
   router_.add("POST", "/v1/campaigns/{id}/cancel", kMutating, h(&Api::cancel));
+  router_.add("GET", "/v1/campaigns/{id}/fidelity", kReading, h(&Api::campaign_fidelity));
   router_.add("GET", "/v1/campaigns/{id}/diagram", kReading, h(&Api::diagram));
   router_.add("GET", "/v1/campaigns/{id}/cases", kReading, h(&Api::cases));
   router_.add("GET", "/v1/campaigns/{id}/cases/{case}/locations", kReading, h(&Api::locations));

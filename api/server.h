@@ -67,6 +67,7 @@ class Api {
   void list(const httplib::Request&, httplib::Response&);
   void get_campaign(const httplib::Request&, httplib::Response&);
   void cancel(const httplib::Request&, httplib::Response&);
+  void campaign_fidelity(const httplib::Request&, httplib::Response&);
   // result_routes.cpp
   void diagram(const httplib::Request&, httplib::Response&);
   void cases(const httplib::Request&, httplib::Response&);

@@ -11,9 +11,11 @@
 #include "common/study_report.h"
 #include "csv.h"
 #include "params.h"
+#include "pilot_store.h"
 #include "server.h"
 #include "store.h"
 #include "study_chart.h"
+#include "study_outcomes.h"
 #include "views.h"
 
 namespace talus::api {
@@ -21,27 +23,6 @@ namespace talus::api {
 namespace {
 
 using orch::JobState;
-
-// The outcomes of a study's runs, by scene hash: done (metrics and run info), failed or cancelled
-// (code and message); queued and running runs have none yet.
-common::Outcomes outcomes_of(const std::vector<orch::StudyRun>& runs) {
-  common::Outcomes out;
-  for (const orch::StudyRun& r : runs) {
-    common::RunOutcome o;
-    if (r.state == JobState::done) {
-      o.ok = true;
-      o.metrics = r.metrics;
-      o.run = r.run;
-    } else if (r.state == JobState::failed || r.state == JobState::cancelled) {
-      o.code = r.error_code.value_or(orch::state_name(r.state));
-      o.message = r.error_message.value_or("");
-    } else {
-      continue;
-    }
-    out[r.scene_hash] = std::move(o);
-  }
-  return out;
-}
 
 // The runs' progress: counts by state of the jobs they run on, and how many are reused.
 json runs_json(const std::vector<orch::StudyRun>& runs) {
@@ -77,7 +58,7 @@ std::shared_ptr<const common::StudyPlan> Api::study_plan(const orch::CampaignRow
 
 json Api::study_report(const orch::CampaignRow& c) {
   const std::vector<orch::StudyRun> runs = store_.study_runs(c.id);
-  json report = common::study_report(*study_plan(c), outcomes_of(runs));
+  json report = common::study_report(*study_plan(c), orch::study_outcomes(runs));
   std::map<std::string, std::string> job_of;
   for (const orch::StudyRun& r : runs) job_of[r.scene_hash] = r.job;
   for (json& v : report["variants"]) {
@@ -102,7 +83,7 @@ json Api::study_json(const orch::CampaignRow& c, bool full) {
             {"variants", c.cases},
             {"runs", runs_json(runs)}};
   if (full) {
-    const json report = common::study_report(*study_plan(c), outcomes_of(runs));
+    const json report = common::study_report(*study_plan(c), orch::study_outcomes(runs));
     j["design"] = report["study"]["design"];
     j["reference"] = report["study"]["reference"];
     j["pareto"] = report["pareto"];
@@ -189,6 +170,8 @@ void Api::cancel_study(const httplib::Request& req, httplib::Response& res) {
   if (!running) throw ApiError{404, "not_found", "no study " + id, {{"parameter", "id"}}};
   if (backend_) backend_->cancel_jobs(*running);
   spdlog::info("study {} cancelled ({} running jobs stopped)", id, running->size());
+  // A campaign whose pilot it was runs at its reference once the study's runs are over.
+  orch::start_piloted_campaigns(store_);
   json body = study_json(require_study(id), false);
   body["stopping"] = *running;
   send_json(res, 200, body);

@@ -10,6 +10,7 @@
 #include "common/numbers.h"
 #include "common/protocol.h"
 #include "common/validity.h"
+#include "fidelity_view.h"
 
 namespace talus::api {
 
@@ -126,13 +127,15 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
               {"model_particle_steps_per_s", json_number(a.model_rate.value)},
               {"mean_job_wall", json_number(a.mean_job_wall)}}},
             {"eta_seconds", eta_seconds(c, a)},
-            {"eta_model", eta_model(a)}};
+            {"eta_model", eta_model(a)},
+            {"fidelity", fidelity_brief(c)}};
   if (full) {
     j["spec"] = verbatim_spec(c);
     j["normalized"] = c.normalized;
     j["links"] = {{"diagram", "/v1/campaigns/" + c.id + "/diagram"},
                   {"cases", "/v1/campaigns/" + c.id + "/cases"},
-                  {"jobs", "/v1/campaigns/" + c.id + "/jobs"}};
+                  {"jobs", "/v1/campaigns/" + c.id + "/jobs"},
+                  {"fidelity", "/v1/campaigns/" + c.id + "/fidelity"}};
   }
   return j;
 }

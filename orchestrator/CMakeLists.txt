@@ -11,6 +11,8 @@ add_library(talus_orchestrator STATIC
   database.cpp
   job_state.cpp
   location_order.cpp
+  pilot.cpp
+  pilot_store.cpp
   queue.cpp
   reads.cpp
   records.cpp
@@ -19,6 +21,7 @@ add_library(talus_orchestrator STATIC
   sqlite.cpp
   stats.cpp
   store.cpp
+  study_outcomes.cpp
   worker_pool.cpp
   worker_pool_run.cpp
   worker_process.cpp

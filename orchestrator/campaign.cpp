@@ -1,5 +1,6 @@
 #include "campaign.h"
 #include "location_order.h"
+#include "pilot.h"
 
 #include <cmath>
 #include <cstdio>
@@ -26,11 +27,17 @@ namespace {
 Plan expand(const json& spec) {
   Plan p;
   p.normalized = with_defaults(spec, campaign_schema().document());
+  json& fidelity = p.normalized["fidelity"];
+  if (fidelity["mode"] == "auto")
+    fidelity["auto"] = with_defaults(fidelity.value("auto", json::object()),
+                                     campaign_schema().document()["properties"]["fidelity"]["properties"]["auto"]);
   const json& n = p.normalized;
-  // The content hash leaves an empty deposition out: a spec hashes as it did before campaigns had
-  // deposition options, and an identical resubmission still finds its live campaign.
+  // The content hash leaves an empty deposition and the fixed fidelity mode out: a spec hashes as
+  // it did before campaigns had these options, and an identical resubmission still finds its
+  // live campaign.
   json hashed = n;
   if (hashed["deposition"].empty()) hashed.erase("deposition");
+  if (hashed["fidelity"]["mode"] == "fixed") hashed["fidelity"].erase("mode");
   p.hash = hash_text(hashed.dump());
   p.dimension = n["dimension"].get<int>();
   const json& m = n["medium"];
@@ -111,6 +118,8 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
                      " locations = " + std::to_string(total) + " jobs, more than the limit of " +
                      std::to_string(limits.max_jobs) + " per campaign");
   if (!v.empty()) return v;
+  for (Violation& pv : pilot_violations(p, spec)) add(pv.pointer, pv.message);
+  if (!v.empty()) return v;
 
   // The engine's checks on the scenes that bound the campaign: every radius at the two extreme
   // locations (the boulder must stay inside the box), every thickness once.
@@ -154,6 +163,13 @@ std::string sample_key(int dimension, const json& medium, double thickness_rm, c
   return "s" + hash_text(keyed.dump());
 }
 
+json scene_fidelity(const json& fidelity) {
+  json f = fidelity;
+  f.erase("mode");
+  f.erase("auto");
+  return f;
+}
+
 json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
   const json& n = p.normalized;
   json medium = n["medium"];
@@ -174,7 +190,7 @@ json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
                  {{"alpha_cri", n["criteria"]["alpha_cri"]},
                   {"alpha_max", n["criteria"]["alpha_max"]},
                   {"window", n["criteria"]["window"]}}},
-                {"fidelity", n["fidelity"]}};
+                {"fidelity", scene_fidelity(n["fidelity"])}};
   const auto deposition = n.find("deposition");
   if (deposition != n.end() && !deposition->empty()) scene["deposition"] = *deposition;
   return scene;

@@ -54,6 +54,10 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
 // Validates (throws InvalidCampaign) and expands.
 Plan plan_campaign(const json& spec, const Limits& limits);
 
+// The campaign's fidelity as scenes (and a study's base) take it: the knobs, without `mode` and
+// `auto` (how the knobs are set, not knobs).
+json scene_fidelity(const json& fidelity);
+
 // The impact scene of one job (schemas/scene.schema.json); the campaign's `deposition` is passed
 // on when not empty.
 json job_scene(const Plan& plan, const CaseSpec& c, const LocationSpec& l);

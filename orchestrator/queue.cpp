@@ -128,6 +128,7 @@ std::int64_t next_campaign_seq(sql::Connection& db) {
   return seq;
 }
 
+// The campaign's row and cases (its jobs: insert_jobs).
 void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t seq, const std::string& verbatim,
                      const Plan& plan, double now) {
   db.prepare("INSERT INTO campaigns(seq, id, name, hash, cancelled, created, updated, spec, normalized, "
@@ -136,11 +137,17 @@ void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t se
                 plan.normalized.dump(), plan.cases.size(), plan.locations.size())
       .run();
   auto ins_case = db.prepare("INSERT INTO cases(campaign, idx, radius_rm, thickness_rm, sample) VALUES (?,?,?,?,?)");
-  auto ins_job = db.prepare(kInsertJob);
-  auto ins_sample = db.prepare(kInsertSample);
   for (const CaseSpec& c : plan.cases) {
     ins_case.bind_all(id, c.index, c.radius_rm, c.thickness_rm, c.sample).run();
     ins_case.reset();
+  }
+}
+
+// One queued job per case and location, with the scenes of `plan`, and their samples.
+void insert_jobs(sql::Connection& db, const std::string& id, std::int64_t seq, const Plan& plan, double now) {
+  auto ins_job = db.prepare(kInsertJob);
+  auto ins_sample = db.prepare(kInsertSample);
+  for (const CaseSpec& c : plan.cases) {
     ins_sample.bind_all(c.sample, plan.dimension, c.thickness_rm, plan.normalized["medium"].dump()).run();
     ins_sample.reset();
     for (const LocationSpec& l : plan.locations) {
@@ -225,10 +232,58 @@ Submitted Queue::submit(const std::string& verbatim, const Plan& plan) {
     const std::int64_t seq = next_campaign_seq(*db);
     out.id = "c" + std::to_string(seq);
     out.created = true;
-    insert_campaign(*db, out.id, seq, verbatim, plan, now_seconds());
+    const double now = now_seconds();
+    insert_campaign(*db, out.id, seq, verbatim, plan, now);
+    insert_jobs(*db, out.id, seq, plan, now);
   }
   t.commit();
   return out;
+}
+
+Submitted Queue::submit_piloted(const std::string& verbatim, const Plan& plan,
+                                const std::vector<std::pair<std::string, common::StudyPlan>>& pilot) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  Submitted out;
+  out.id = live_with_hash(*db, kKindCampaign, plan.hash);
+  if (out.id.empty()) {
+    const double now = now_seconds();
+    const std::int64_t seq = next_campaign_seq(*db);
+    out.id = "c" + std::to_string(seq);
+    out.created = true;
+    insert_campaign(*db, out.id, seq, verbatim, plan, now);
+    auto ins_pilot = db->prepare("INSERT OR IGNORE INTO pilots(campaign, study) VALUES (?,?)");
+    for (const auto& [study_verbatim, study] : pilot) {
+      std::string sid = live_with_hash(*db, kKindStudy, study.hash);
+      if (sid.empty()) {
+        const std::int64_t sseq = next_campaign_seq(*db);
+        sid = "st" + std::to_string(sseq);
+        out.reused += insert_study(*db, sid, sseq, study_verbatim, study, now);
+      }
+      ins_pilot.bind_all(out.id, sid).run();
+      ins_pilot.reset();
+    }
+  }
+  t.commit();
+  return out;
+}
+
+bool Queue::start_piloted(const std::string& campaign, const Plan& chosen, const json& choice) {
+  auto db = db_.write();
+  sql::Transaction t(*db);
+  std::int64_t seq = 0;
+  {
+    auto q = db->prepare("SELECT seq FROM campaigns WHERE id = ? AND cancelled = 0 AND fidelity IS NULL "
+                         "AND EXISTS (SELECT 1 FROM pilots WHERE campaign = ?)");
+    q.bind_all(campaign, campaign);
+    if (!q.step()) return false;
+    seq = q.integer(0);
+  }
+  const double now = now_seconds();
+  insert_jobs(*db, campaign, seq, chosen, now);
+  db->prepare("UPDATE campaigns SET fidelity = ?, updated = ? WHERE id = ?").bind_all(dump(choice), now, campaign).run();
+  t.commit();
+  return true;
 }
 
 Submitted Queue::submit_study(const std::string& verbatim, const common::StudyPlan& plan) {
@@ -255,7 +310,27 @@ std::optional<std::vector<std::string>> Queue::cancel(const std::string& campaig
     if (!q.step()) return std::nullopt;
   }
   const double now = now_seconds();
+  // A campaign still piloting (fidelity mode auto) has no jobs: its pilot studies are what runs.
+  std::vector<std::string> targets;
   {
+    auto q = db->prepare("SELECT p.study FROM pilots p JOIN campaigns c ON c.id = p.campaign "
+                         "WHERE p.campaign = ? AND c.fidelity IS NULL AND c.cancelled = 0");
+    q.bind_all(campaign);
+    while (q.step()) targets.push_back(q.text(0));
+  }
+  const bool piloting = !targets.empty();
+  if (piloting) {
+    // A pilot study another live campaign still waits on goes on for it.
+    std::vector<std::string> own;
+    for (const std::string& study : targets) {
+      auto q = db->prepare("SELECT count(*) FROM pilots p JOIN campaigns c ON c.id = p.campaign "
+                           "WHERE p.study = ? AND p.campaign != ? AND c.cancelled = 0 AND c.fidelity IS NULL");
+      q.bind_all(study, campaign);
+      q.step();
+      if (q.integer(0) == 0) own.push_back(study);
+    }
+    targets = own;
+  } else {
     // A campaign with nothing left to run stays as it is (completed).
     auto q = db->prepare("SELECT count(*) FROM jobs WHERE campaign = ? AND state IN (?, ?)");
     q.bind_all(campaign, name(JobState::queued), name(JobState::running));
@@ -266,15 +341,22 @@ std::optional<std::vector<std::string>> Queue::cancel(const std::string& campaig
     }
   }
   db->prepare("UPDATE campaigns SET cancelled = 1, updated = ? WHERE id = ?").bind_all(now, campaign).run();
-  db->prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? "
-              "WHERE campaign = ? AND state = ?")
-      .bind_all(name(JobState::cancelled), now, kCancelledCode, "campaign cancelled before the job started", campaign,
-                name(JobState::queued))
-      .run();
+  if (!piloting) targets = {campaign};
   std::vector<std::string> running;
-  auto q = db->prepare("SELECT id FROM jobs WHERE campaign = ? AND state = ?");
-  q.bind_all(campaign, name(JobState::running));
-  while (q.step()) running.push_back(q.text(0));
+  for (const std::string& id : targets) {
+    if (id != campaign)
+      db->prepare("UPDATE campaigns SET cancelled = 1, updated = ? WHERE id = ?").bind_all(now, id).run();
+    db->prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? "
+                "WHERE campaign = ? AND state = ?")
+        .bind_all(name(JobState::cancelled), now, kCancelledCode,
+                  id == campaign ? "campaign cancelled before the job started"
+                                 : "campaign " + campaign + " cancelled while its pilot study ran",
+                  id, name(JobState::queued))
+        .run();
+    auto q = db->prepare("SELECT id FROM jobs WHERE campaign = ? AND state = ?");
+    q.bind_all(id, name(JobState::running));
+    while (q.step()) running.push_back(q.text(0));
+  }
   t.commit();
   return running;
 }

@@ -19,6 +19,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "campaign.h"
@@ -44,6 +45,16 @@ class Queue {
   // Inserts the campaign, its cases and jobs (queued), or returns the live (not cancelled)
   // campaign with the same content hash.
   Submitted submit(const std::string& verbatim, const Plan& plan);
+  // Fidelity mode auto (pilot.h): inserts the campaign and its cases without jobs, and its pilot
+  // studies (verbatim spec and plan each; a live study with the same hash is shared, not
+  // inserted again), or returns the live campaign with the same content hash. `reused`: pilot
+  // runs answered by done jobs already in the store.
+  Submitted submit_piloted(const std::string& verbatim, const Plan& plan,
+                           const std::vector<std::pair<std::string, common::StudyPlan>>& pilot);
+  // The pilot is over: inserts the jobs of `chosen` (the campaign's plan at the chosen fidelity)
+  // and stores `choice`, in one transaction. False (nothing written) when the campaign is not
+  // waiting on a pilot (unknown, cancelled, or already started by another caller).
+  bool start_piloted(const std::string& campaign, const Plan& chosen, const json& choice);
   // Inserts the study (a campaigns row of kind study) and one run per distinct scene: the done
   // job of any campaign or study with the same scene content hash when the store has one (no run
   // of its own), else a queued job of the study. Or returns the live study with the same hash.
@@ -51,7 +62,8 @@ class Queue {
   // queued, running --cancel--> cancelled: marks the campaign cancelled and its queued jobs
   // cancelled; returns the ids of its running jobs (to be stopped by the backend; they end
   // `cancelled` through fail/requeue), or nullopt for an unknown campaign. A campaign with no
-  // queued or running job is left as it is.
+  // queued or running job is left as it is. A campaign still piloting is cancelled with the
+  // pilot studies no other live campaign waits on (their running jobs returned).
   std::optional<std::vector<std::string>> cancel(const std::string& campaign);
   // Startup: jobs left `running` by a dead daemon go back to the queue (the interrupted attempt
   // does not count) or, for a cancelled campaign, to `cancelled`. Returns how many.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <sstream>
 
 #include "compression.h"
 #include "database.h"
@@ -52,7 +53,9 @@ void read_result(const Statement& s, JobRow& j) {
 
 const char* const kCampaignColumns =
     "c.id, c.seq, c.name, c.hash, c.cancelled, c.created, c.updated, c.spec, c.normalized, c.n_cases, "
-    "c.n_locations, c.kind";
+    "c.n_locations, c.kind, c.fidelity, "
+    "(SELECT group_concat(study, ' ') FROM (SELECT p.study FROM pilots p JOIN campaigns s ON s.id = p.study "
+    "WHERE p.campaign = c.id ORDER BY s.seq))";
 
 CampaignRow read_campaign(const Statement& s) {
   CampaignRow c;
@@ -68,6 +71,11 @@ CampaignRow read_campaign(const Statement& s) {
   c.cases = s.integer(9);
   c.locations = s.integer(10);
   c.kind = s.text(11);
+  if (!s.is_null(12)) c.fidelity = json::parse(s.text(12));
+  if (!s.is_null(13)) {
+    std::istringstream ids(s.text(13));
+    for (std::string id; ids >> id;) c.pilots.push_back(id);
+  }
   c.done_wall = c.done_particle_steps = 0;
   c.first_started = c.last_finished = std::numeric_limits<double>::quiet_NaN();
   return c;
@@ -343,6 +351,19 @@ std::vector<DoneRun> Reads::done_runs(const std::string& campaign, int recent) {
     out.push_back({id, q.text(1), q.text(3), int(q.integer(2)), q.real(4), json::parse(m->second.first),
                    json::parse(m->second.second)});
   }
+  return out;
+}
+
+std::vector<std::string> Reads::pilots_over() {
+  auto db = db_.read();
+  auto q = db->prepare(
+      "SELECT c.id FROM campaigns c WHERE c.cancelled = 0 AND c.fidelity IS NULL "
+      "AND EXISTS (SELECT 1 FROM pilots p WHERE p.campaign = c.id) "
+      "AND NOT EXISTS (SELECT 1 FROM pilots p JOIN study_runs r ON r.study = p.study JOIN jobs j ON j.id = r.job "
+      "WHERE p.campaign = c.id AND j.state IN (?, ?)) ORDER BY c.seq");
+  q.bind_all(state_name(JobState::queued), state_name(JobState::running));
+  std::vector<std::string> out;
+  while (q.step()) out.push_back(q.text(0));
   return out;
 }
 

@@ -39,6 +39,9 @@ class Reads {
   // The distinct runs of a study with their jobs' outcomes, in run order (reused runs sort by
   // their own job's case index).
   std::vector<StudyRun> study_runs(const std::string& study);
+  // The campaigns waiting on a pilot (fidelity mode auto) none of whose pilot studies has a
+  // queued or running run left: ready to choose their fidelity (pilot_store.h).
+  std::vector<std::string> pilots_over();
   // Jobs of a campaign (optionally one case), in case/location order; with_metrics loads the
   // metrics and run info of the done ones.
   std::vector<JobRow> jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics);

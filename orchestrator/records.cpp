@@ -11,6 +11,7 @@ double now_seconds() {
 
 std::string CampaignRow::state() const {
   if (cancelled) return kCampaignStates[3];
+  if (piloting()) return kCampaignStates[4];
   if (counts.pending() == 0) return kCampaignStates[2];
   if (counts.running > 0 || counts.done + counts.failed > 0) return kCampaignStates[1];
   return kCampaignStates[0];

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "campaign.h"
 #include "job_state.h"
@@ -35,13 +36,18 @@ struct CampaignRow {
   double done_wall = 0;           // sum of wall times of the done jobs [s]
   double done_particle_steps = 0; // sum of steps x grains of the done jobs
   double first_started = 0, last_finished = 0;  // NaN when none
+  // Fidelity mode auto (pilot.h): the pilot studies' ids, and the choice made from them (null
+  // until then, and for a campaign at fixed fidelity).
+  std::vector<std::string> pilots;
+  json fidelity;
+  bool piloting() const { return !pilots.empty() && fidelity.is_null() && !cancelled; }
   // One of kCampaignStates: queued, running, completed (every job done, failed or cancelled),
-  // cancelled.
+  // cancelled, piloting (mode auto: its pilot studies run, it has no jobs yet).
   std::string state() const;
 };
 
 // Every value CampaignRow::state() takes.
-inline constexpr const char* kCampaignStates[] = {"queued", "running", "completed", "cancelled"};
+inline constexpr const char* kCampaignStates[] = {"queued", "running", "completed", "cancelled", "piloting"};
 
 struct JobRow {
   std::string id;

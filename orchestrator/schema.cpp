@@ -31,7 +31,8 @@ CREATE TABLE IF NOT EXISTS campaigns (
   normalized TEXT NOT NULL,
   n_cases    INTEGER NOT NULL,
   n_locations INTEGER NOT NULL,
-  kind       TEXT NOT NULL DEFAULT @CAMPAIGN_KIND@
+  kind       TEXT NOT NULL DEFAULT @CAMPAIGN_KIND@,
+  fidelity   TEXT
 );
 -- One live campaign per content: a resubmitted identical spec returns the existing one.
 CREATE UNIQUE INDEX IF NOT EXISTS campaigns_live_hash ON campaigns(hash) WHERE cancelled = 0;
@@ -99,6 +100,13 @@ CREATE TABLE IF NOT EXISTS study_runs (
   job        TEXT NOT NULL REFERENCES jobs(id),
   PRIMARY KEY (study, scene_hash)
 );
+-- The pilot studies of a campaign in fidelity mode auto (orchestrator/pilot.h); its fidelity
+-- column holds the choice once they are over (NULL until then: the campaign has no jobs yet).
+CREATE TABLE IF NOT EXISTS pilots (
+  campaign TEXT NOT NULL REFERENCES campaigns(id),
+  study    TEXT NOT NULL REFERENCES campaigns(id),
+  PRIMARY KEY (campaign, study)
+);
 CREATE TABLE IF NOT EXISTS samples (
   key          TEXT PRIMARY KEY,
   dimension    INTEGER NOT NULL,
@@ -155,6 +163,10 @@ void migrate_from_2(sql::Connection& db) {
   db.exec("UPDATE jobs SET rank = location");
 }
 
+// Version 3 -> 4: campaigns get the automatic fidelity's choice (NULL: none, every earlier
+// campaign ran at its fixed knobs); the pilots table is created by the DDL.
+void migrate_from_3(sql::Connection& db) { db.exec("ALTER TABLE campaigns ADD COLUMN fidelity TEXT"); }
+
 }  // namespace
 
 void install(sql::Connection& db, const std::string& path) {
@@ -167,9 +179,10 @@ void install(sql::Connection& db, const std::string& path) {
   }
   if (found && *found == 1) migrate_from_1(db);
   if (found && *found <= 2 && *found >= 1) migrate_from_2(db);
+  if (found && *found <= 3 && *found >= 1) migrate_from_3(db);
   if (found && (*found < 1 || *found > kVersion))
     throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
-                             std::to_string(kVersion) + " (and migrates versions 1 and 2)");
+                             std::to_string(kVersion) + " (and migrates versions 1 to 3)");
   db.exec(ddl());
   db.prepare("INSERT INTO meta(key, value) VALUES ('schema_version', ?) "
              "ON CONFLICT(key) DO UPDATE SET value = excluded.value")

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "pilot_store.h"
 #include "worker_pool_slot.h"
 
 namespace talus::orch {
@@ -238,7 +239,15 @@ void WorkerPool::finish(Slot& slot) {
     slot.busy = false;
     slot.live = {};
   }
-  notify();  // a slot may now take the sample this one leaves
+  // The job may have been the last run of a campaign's pilot (fidelity mode auto): its jobs
+  // start now. A failure here is the pilot's, never the job's (already stored); the next job's
+  // end or the next start tries again.
+  try {
+    for (const std::string& id : start_piloted_campaigns(store_)) spdlog::info("campaign {}: pilot over, jobs queued", id);
+  } catch (const std::exception& e) {
+    spdlog::error("starting the campaigns whose pilot is over: {}", e.what());
+  }
+  notify();  // a slot may now take the sample this one leaves (or a piloted campaign's jobs)
 }
 
 // Daemon shutdown: an idle worker is asked to exit.

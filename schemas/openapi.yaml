@@ -94,7 +94,7 @@ components:
       properties:
         id: { type: string }
         name: { type: string }
-        state: { type: string, enum: [queued, running, completed, cancelled] }
+        state: { type: string, enum: [queued, running, completed, cancelled, piloting], description: "piloting: fidelity mode auto, its pilot studies run and it has no jobs yet (GET .../fidelity)." }
         created: { type: number, description: "Unix time [s]." }
         updated: { type: number }
         hash: { type: string, description: "Content hash of the normalized spec; an identical spec returns the existing live campaign." }
@@ -281,7 +281,7 @@ paths:
       parameters:
         - name: state
           in: query
-          schema: { type: string, enum: [queued, running, completed, cancelled] }
+          schema: { type: string, enum: [queued, running, completed, cancelled, piloting] }
       responses:
         "200":
           description: Campaigns in submission order.
@@ -338,6 +338,16 @@ paths:
       responses:
         "200": { description: The campaign, with `stopping` (ids of the running jobs told to stop), content: { application/json: {} } }
         "401": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/campaigns/{id}/fidelity:
+    get:
+      summary: "What the campaign's jobs run at: its fixed knobs, or in fidelity mode auto the pilot and the choice with its evidence."
+      description: "mode (fixed | auto); state: fixed, piloting (the pilot studies run; settings null), chosen, cancelled (before its pilot was over); settings: the fidelity knobs every job runs at. Mode auto adds pilot (per bounding case: study id, radius_rm, thickness_rm, state, progress, link), auto (the pilot's options, defaults filled in) and, once chosen: basis (pilot: the cheapest accepted candidate; reference: none was, or the reference did not finish), candidate (the study variant id), reason, tolerance, pinned (knobs the spec writes), tuned, candidates (each: id, settings, accepted, reasons, particle_steps over the pilot, cost_ratio to the reference, and per pilot case: study, status, max_f_boul_error (relative error of the mean over the pilot locations), verdicts_agree (the case verdict at every alpha_cri of [0, alpha_max]), particle_steps)."
+      parameters:
+        - $ref: "#/components/parameters/CampaignId"
+      responses:
+        "200": { description: The fidelity, content: { application/json: {} } }
+        "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/diagram:
     get:

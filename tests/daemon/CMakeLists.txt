@@ -7,6 +7,7 @@ add_executable(daemon_unit_tests
   test_campaign.cpp
   test_store.cpp
   test_store_study.cpp
+  test_pilot.cpp
   test_retry_policy.cpp
   test_worker_process.cpp
   test_worker_pool.cpp
@@ -29,6 +30,7 @@ add_executable(daemon_integration_tests
   test_daemon_recovery.cpp
   test_daemon_requests.cpp
   test_daemon_study.cpp
+  test_daemon_pilot.cpp
 )
 target_link_libraries(daemon_integration_tests PRIVATE talus_common PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)

@@ -184,13 +184,13 @@ class Daemon {
     return wait_finished("/v1/studies/" + id, seconds);
   }
 
-  // Polls `path` (a campaign or a study) until its state is neither queued nor running.
+  // Polls `path` (a campaign or a study) until its state is neither queued, running nor piloting.
   json wait_finished(const std::string& path, double seconds) const {
     const auto t0 = Clock::now();
     json c;
     for (;;) {
       c = get(path).doc();
-      if (c.is_object() && c["state"] != "queued" && c["state"] != "running") return c;
+      if (c.is_object() && c["state"] != "queued" && c["state"] != "running" && c["state"] != "piloting") return c;
       if (Clock::now() - t0 > std::chrono::duration<double>(seconds)) {
         ADD_FAILURE() << path << " did not complete: " << c.dump() << "\n" << log_tail();
         return c;

@@ -49,7 +49,8 @@ TEST(CampaignSchema, EveryPropertyHasADescriptionAndOptionalOnesADefault) {
   std::function<void(const json&, const std::string&, bool)> walk = [&](const json& s, const std::string& at,
                                                                           bool required) {
     EXPECT_TRUE(s.contains("description")) << at;
-    if (!required && at != "") {
+    // fidelity.auto is filled in with its fields' defaults only when fidelity.mode is auto.
+    if (!required && at != "" && at != "/fidelity/auto") {
       EXPECT_TRUE(s.contains("default")) << at << " has no default";
     }
     if (!s.contains("properties")) return;
@@ -77,10 +78,12 @@ TEST(CampaignSchema, DefaultsAgreeWithTheSceneSchema) {
     }
   EXPECT_EQ(c["dimension"]["default"], s["dimension"]["default"]);
   EXPECT_GE(compared, 15);
-  // Every field a campaign passes on to its scenes exists there (p_cri is the campaign's own).
+  // Every field a campaign passes on to its scenes exists there (p_cri and the fidelity's mode
+  // and pilot are the campaign's own).
+  const std::set<std::string> own = {"criteria/p_cri", "fidelity/mode", "fidelity/auto"};
   for (const char* group : {"medium", "contact", "boulder", "run", "criteria", "fidelity"})
     for (auto it = c[group]["properties"].begin(); it != c[group]["properties"].end(); ++it)
-      if (std::string(group) + "/" + it.key() != "criteria/p_cri") {
+      if (!own.count(std::string(group) + "/" + it.key())) {
         EXPECT_TRUE(s[group]["properties"].contains(it.key())) << group << "/" << it.key() << " is not a scene field";
       }
 }

@@ -10,6 +10,7 @@
 
 #include "sqlite.h"  // a raw connection, to age the schema as an older talusd would have
 #include "store.h"
+#include "temp_store.h"
 
 using nlohmann::json;
 using namespace talus::orch;
@@ -27,12 +28,7 @@ std::int64_t results_rows(const std::string& db, const std::string& campaign) {
   return q.integer(0);
 }
 
-std::string fresh_db(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-store-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return (dir / "talus.db").string();
-}
+std::string fresh_db(const std::string& name) { return talus::test::fresh_db("store-" + name); }
 
 json spec(int thickness = 10) {
   return {{"name", "t"},

@@ -15,6 +15,7 @@
 #include "schema.h"  // the version a migrated store ends at
 #include "sqlite.h"
 #include "store.h"
+#include "temp_store.h"
 
 using nlohmann::json;
 using namespace talus::orch;
@@ -23,12 +24,7 @@ namespace common = talus::common;
 
 namespace {
 
-std::string fresh_db(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-store-study-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return (dir / "talus.db").string();
-}
+std::string fresh_db(const std::string& name) { return talus::test::fresh_db("store-study-" + name); }
 
 json read_json(const fs::path& p) {
   std::ifstream f(p);
