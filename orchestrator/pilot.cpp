@@ -6,6 +6,7 @@
 #include <set>
 
 #include "common/numbers.h"
+#include "common/protocol.h"
 #include "common/schemas.h"
 #include "common/study_report.h"
 #include "location_order.h"
@@ -102,6 +103,39 @@ json single_candidates(const json& n, const Pilot& pilot) {
   return out;
 }
 
+// A pilot study on the locations its reference ran within the model's validity: where the
+// reference itself left it (outside_validity: an overlap past the limit, the walls reached), the
+// model does not hold at any fidelity, so the location says nothing of a cheaper one and every
+// variant is compared without it. `dropped`: how many.
+common::StudyPlan within_validity(const PilotStudy& s, int& dropped) {
+  static const std::string outside = protocol::name(protocol::ErrorCode::outside_validity);
+  common::StudyPlan p = s.plan;
+  const common::StudyVariant& ref = s.plan.reference();
+  std::vector<bool> keep(ref.scenes.size(), true);
+  dropped = 0;
+  for (std::size_t i = 0; i < ref.scenes.size(); ++i) {
+    const auto o = s.outcomes.find(ref.scenes[i]);
+    if (o != s.outcomes.end() && !o->second.ok && o->second.code == outside) {
+      keep[i] = false;
+      ++dropped;
+    }
+  }
+  if (dropped == 0) return p;
+  for (common::StudyVariant& v : p.variants) {
+    if (v.scenes.size() != keep.size()) continue;  // not on the base's locations (the pilot has no such variant)
+    std::vector<common::StudyLocation> locations;
+    std::vector<std::string> scenes;
+    for (std::size_t i = 0; i < keep.size(); ++i)
+      if (keep[i]) {
+        locations.push_back(v.locations[i]);
+        scenes.push_back(v.scenes[i]);
+      }
+    v.locations = std::move(locations);
+    v.scenes = std::move(scenes);
+  }
+  return p;
+}
+
 }  // namespace
 
 json reference_settings(const json& normalized, const Pilot& pilot) {
@@ -194,7 +228,21 @@ std::vector<Violation> pilot_violations(const Plan& plan, const json& spec) {
 json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vector<PilotStudy>& studies) {
   const double tolerance = normalized["fidelity"]["auto"]["tolerance"].get<double>();
   std::vector<json> reports;
-  for (const PilotStudy& s : studies) reports.push_back(common::study_report(s.plan, s.outcomes));
+  json evidence = json::array();
+  std::vector<bool> used;
+  for (std::size_t s = 0; s < studies.size(); ++s) {
+    int dropped = 0;
+    const common::StudyPlan within = within_validity(studies[s], dropped);
+    const int kept = int(within.reference().scenes.size());
+    reports.push_back(common::study_report(within, studies[s].outcomes));
+    used.push_back(kept > 0);
+    evidence.push_back({{"study", studies[s].id},
+                        {"radius_rm", pilot.cases[s].radius_rm},
+                        {"thickness_rm", pilot.cases[s].thickness_rm},
+                        {"locations", kept},
+                        {"outside_validity", dropped},
+                        {"used", kept > 0}});
+  }
   const json single = single_candidates(normalized, pilot);
   auto settings_of = [&](const json& variant) {
     json out = single;
@@ -212,6 +260,7 @@ json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vect
     json c = {{"id", head["id"]}, {"settings", settings_of(head)}, {"reasons", json::array()}, {"cases", json::array()}};
     double cost = 0;
     for (std::size_t s = 0; s < reports.size(); ++s) {
+      if (!used[s]) continue;
       const json& v = reports[s]["variants"][k];
       const json& e = v["errors"].is_object() ? v["errors"]["max_f_boul"]["of_mean"] : json(nullptr);
       const json& agree = v["verdicts"]["cases"];
@@ -254,7 +303,17 @@ json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vect
               {"tuned", pilot.tuned},
               {"pinned", pilot.pinned},
               {"tolerance", tolerance},
+              {"pilot_cases", evidence},
               {"candidates", candidates}};
+  const bool any_used = std::find(used.begin(), used.end(), true) != used.end();
+  if (!any_used) {
+    out["basis"] = "reference";
+    out["candidate"] = "reference";
+    out["settings"] = reference_settings(normalized, pilot);
+    out["reason"] = "no pilot location ran within the model's validity at the reference: no evidence, the campaign "
+                    "runs at the reference";
+    return out;
+  }
   std::size_t ref = 0;
   for (std::size_t i = 0; i < candidates.size(); ++i)
     if (candidates[i]["id"] == "reference") ref = i;

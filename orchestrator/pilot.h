@@ -10,7 +10,10 @@
 // reference's (relative error of the mean over the locations: what a cell is judged by) and its
 // case verdict is the reference's at every alpha_cri of [0, criteria.alpha_max]; the campaign
 // runs at the accepted candidate of least particle-steps over the pilot, the reference when no
-// other is accepted (or when the reference itself did not finish: said in the reason).
+// other is accepted (or when the reference itself did not finish: said in the reason). A pilot
+// location where the reference run left the model's validity (outside_validity) is outside the
+// model at any fidelity: it is compared nowhere, and a pilot case with no other location gives
+// no evidence (`pilot_cases` says which).
 // Engine-free and without I/O: the store keeps the pilot (queue.h) and the choice.
 #pragma once
 #include <nlohmann/json.hpp>
@@ -60,7 +63,8 @@ struct PilotStudy {
 
 // The choice from finished pilot studies (pilot_cases' order):
 //   {"mode": "auto", "basis": "pilot" | "reference", "candidate": variant id, "settings":
-//    {knob: campaign value}, "pinned", "tuned", "tolerance", "reason",
+//    {knob: campaign value}, "pinned", "tuned", "tolerance", "reason", "pilot_cases": [{"study",
+//    "radius_rm", "thickness_rm", "locations" (compared), "outside_validity" (left out), "used"}],
 //    "candidates": [{"id", "settings", "accepted", "reasons": [...], "particle_steps",
 //                    "cost_ratio" (to the reference), "cases": [{"study", "radius_rm",
 //                    "thickness_rm", "status", "max_f_boul_error", "verdicts_agree",

@@ -261,6 +261,39 @@ TEST(Pilot, AReferenceThatDidNotFinishRunsTheCampaignAtTheReference) {
   EXPECT_NE(choice["reason"].get<std::string>().find("did not finish"), std::string::npos);
 }
 
+TEST(Pilot, LocationsOutsideValidityAtTheReferenceAreComparedNowhere) {
+  const json spec = auto_campaign();
+  const Plan plan = plan_campaign(spec, {});
+  const Pilot pilot = plan_pilot(plan, spec);
+  std::vector<PilotStudy> studies = answered(plan, pilot, kAnswer);
+  common::RunOutcome outside;
+  outside.code = "outside_validity";
+  outside.message = "made up: an overlap past the limit";
+  // Case 0: its first location left the model at every fidelity; case 3 (R_b 2, H 10, where
+  // (0.4, auto) flips a verdict): every location did.
+  for (common::StudyVariant& v : studies[0].plan.variants) studies[0].outcomes[v.scenes[0]] = outside;
+  for (const common::StudyVariant& v : studies[3].plan.variants)
+    for (const std::string& h : v.scenes) studies[3].outcomes[h] = outside;
+  const json choice = choose_fidelity(plan.normalized, pilot, studies);
+  EXPECT_EQ(choice["basis"], "pilot") << choice.dump(1);
+  // Without case 3's evidence, nothing refuses (0.4, auto), the cheapest.
+  EXPECT_EQ(choice["settings"], (json{{"time_step_factor", 0.4}, {"domain", "auto"}}));
+  const json& cases = choice["pilot_cases"];
+  ASSERT_EQ(cases.size(), 4u);
+  EXPECT_EQ(cases[0]["locations"], 2);
+  EXPECT_EQ(cases[0]["outside_validity"], 1);
+  EXPECT_EQ(cases[3]["used"], false);
+  EXPECT_EQ(candidate(choice, choice["settings"])->at("cases").size(), 3u);  // the cases with evidence
+
+  // No case with evidence: the reference.
+  for (int s = 0; s < 3; ++s)
+    for (const common::StudyVariant& v : studies[s].plan.variants)
+      for (const std::string& h : v.scenes) studies[s].outcomes[h] = outside;
+  const json none = choose_fidelity(plan.normalized, pilot, studies);
+  EXPECT_EQ(none["basis"], "reference");
+  EXPECT_EQ(none["settings"], (json{{"time_step_factor", 0.2}, {"domain", "fixed"}}));
+}
+
 TEST(Pilot, StoreRunsThePilotThenTheJobsAtTheChoiceOnce) {
   Store s(fresh_db("store"));
   const json spec = auto_campaign();
