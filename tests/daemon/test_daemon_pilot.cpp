@@ -35,6 +35,7 @@ void check_chosen(const Daemon& d, const std::string& id) {
   ASSERT_TRUE(c) << f.dump(1);
   EXPECT_TRUE((*c)["accepted"].get<bool>());
   EXPECT_LE((*c)["cost_ratio"].get<double>(), 1.0);  // never dearer than the reference
+  ASSERT_EQ(f["pilot_cases"].size(), 4u);
   ASSERT_EQ((*c)["cases"].size(), 4u);
   for (const json& pc : (*c)["cases"]) {
     EXPECT_LE(pc["max_f_boul_error"].get<double>(), f["tolerance"].get<double>());
