@@ -159,6 +159,16 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
             {"core_hours", json_number(cost.core_hours)},
             {"wall_seconds", json_number(cost.wall)},
             {"slot_seconds", json_number(cost.slot_seconds)}}},
+          {"adaptive", cost.adaptive ? json{{"fewest_locations_bounce", cost.adaptive->fewest_bounce},
+                                            {"fewest_locations_no_bounce", cost.adaptive->fewest_no_bounce},
+                                            {"lowest",
+                                             {{"particle_steps", json_number(cost.adaptive->particle_steps)},
+                                              {"core_hours", json_number(cost.adaptive->core_hours)},
+                                              {"wall_seconds", json_number(cost.adaptive->wall)},
+                                              {"slot_seconds", json_number(cost.adaptive->slot_seconds)}}},
+                                            {"note", "lowest: every case decided at its fewest locations; total: "
+                                                     "every location run"}}
+                                      : json(nullptr)},
           {"per_case", cases},
           {"model",
            {{"source", model.done_jobs() > 0 ? "store" : "prior"},

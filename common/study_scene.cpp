@@ -102,8 +102,9 @@ json variant_scene(const json& base, const json& s, const StudyLocation& locatio
   if (s.contains("domain")) {
     const json& d = s["domain"];
     if (d.is_number()) {
-      medium["length"] = d;
-      medium["width"] = d;
+      // The base's own value when the same number (20 and 20.0 are one box, one sample key).
+      if (medium["length"] != d) medium["length"] = d;
+      if (medium["width"] != d) medium["width"] = d;
       fidelity["domain"] = "fixed";
     } else {
       fidelity["domain"] = "auto";

@@ -39,4 +39,11 @@ VerdictConfidence verdict_confidence(int bounced, int done, int locations, doubl
   return v;
 }
 
+int fewest_decisive(int locations, double p_cri, bool bounce, double confidence, int first_look) {
+  for (int n = 1; n < locations; ++n)
+    if (verdict_confidence(bounce ? n : 0, n, locations, p_cri, confidence, first_look).significant.value_or(false))
+      return n;
+  return std::max(locations, 1);
+}
+
 }  // namespace talus::common

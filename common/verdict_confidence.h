@@ -54,4 +54,10 @@ struct VerdictConfidence {
 VerdictConfidence verdict_confidence(int bounced, int done, int locations, double p_cri,
                                      double confidence = kVerdictConfidence, int first_look = kFirstLook);
 
+// The fewest done locations at which a case of `locations` planned can be significant: all of
+// them bouncing (`bounce`) or none; `locations` when no count short of it can be (then an
+// adaptive case runs every location). What an adaptive campaign costs at best.
+int fewest_decisive(int locations, double p_cri, bool bounce, double confidence = kVerdictConfidence,
+                    int first_look = kFirstLook);
+
 }  // namespace talus::common

@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "common/grain_count.h"
+#include "common/verdict_confidence.h"
 
 namespace talus::orch {
 
@@ -198,6 +199,22 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
   }
   p.core_hours = p.slot_seconds * double(std::max(threads, 1)) / 3600;
   p.wall = schedule_wall(walls, workers);
+  if (plan.normalized["locations"].value("adaptive", false)) {
+    AdaptiveBound b;
+    const double p_cri = plan.normalized["criteria"]["p_cri"].get<double>();
+    b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);
+    b.fewest_no_bounce = common::fewest_decisive(int(per_case), p_cri, false);
+    const std::size_t k = std::size_t(std::min(b.fewest_bounce, b.fewest_no_bounce));
+    std::vector<double> fewest;
+    for (const CaseCost& cc : p.cases) {
+      b.particle_steps += double(k) * cc.job.particle_steps;
+      b.slot_seconds += double(k) * cc.job.wall;
+      fewest.insert(fewest.end(), k, cc.job.wall);
+    }
+    b.core_hours = b.slot_seconds * double(std::max(threads, 1)) / 3600;
+    b.wall = schedule_wall(fewest, workers);
+    p.adaptive = b;
+  }
   return p;
 }
 

@@ -24,6 +24,7 @@
 #include <cstddef>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -117,6 +118,13 @@ struct CaseCost {
   JobCost job;        // each of its jobs
   double wall = 0;    // [s] of the case alone on the workers
 };
+// An adaptive campaign (locations.adaptive) at best: every case decided at the fewest locations
+// that can make its verdict significant (common::fewest_decisive: all bouncing or none), the
+// smaller of the two. The plan's totals are its worst: every location run.
+struct AdaptiveBound {
+  int fewest_bounce = 0, fewest_no_bounce = 0;  // locations per case
+  double particle_steps = 0, slot_seconds = 0, core_hours = 0, wall = 0;
+};
 struct PlanCost {
   std::vector<CaseCost> cases;
   std::size_t jobs = 0;
@@ -124,6 +132,7 @@ struct PlanCost {
   double slot_seconds = 0;  // sum of the jobs' walls
   double core_hours = 0;    // slot_seconds x threads / 3600
   double wall = 0;          // [s] of the whole plan on the workers
+  std::optional<AdaptiveBound> adaptive;  // adaptive campaigns only
 };
 PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads);
 

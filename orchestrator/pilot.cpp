@@ -23,8 +23,8 @@ namespace {
 const auto fmt = common::short_number;
 
 // The box side a study's `domain` knob gives the campaign's fixed box (study.schema.json: a
-// number is a square box, L = W in 3D).
-double fixed_side(const json& n) { return n["medium"]["length"].get<double>(); }
+// number is a square box, L = W in 3D), as the spec writes it.
+const json& fixed_side(const json& n) { return n["medium"]["length"]; }
 
 bool square_box(const json& n) {
   return n["dimension"].get<int>() == 2 || n["medium"]["length"].get<double>() == n["medium"]["width"].get<double>();
@@ -35,7 +35,7 @@ json study_values(const json& n, const std::string& knob) {
   const json& cands = n["fidelity"]["auto"][knob];
   if (knob != "domain") return cands;
   json out = json::array();
-  for (const json& d : cands) out.push_back(d == "fixed" ? json(fixed_side(n)) : d);
+  for (const json& d : cands) out.push_back(d == "fixed" ? fixed_side(n) : d);
   return out;
 }
 

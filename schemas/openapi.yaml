@@ -95,6 +95,7 @@ components:
         id: { type: string }
         name: { type: string }
         state: { type: string, enum: [queued, running, completed, cancelled, piloting], description: "piloting: fidelity mode auto, its pilot studies run and it has no jobs yet (GET .../fidelity)." }
+        fidelity: { type: object, description: "mode (fixed | auto), state (fixed | piloting | chosen | cancelled), settings (the knobs its jobs run at; null while piloting): GET /v1/campaigns/{id}/fidelity has the evidence." }
         created: { type: number, description: "Unix time [s]." }
         updated: { type: number }
         hash: { type: string, description: "Content hash of the normalized spec; an identical spec returns the existing live campaign." }
@@ -124,6 +125,8 @@ components:
       description: "POST /v1/campaigns?dry_run=true: the predicted cost of a spec on talusd's workers, nothing stored (orchestrator/cost_model.h). A job's particle-steps = grains x fraction x run.duration / dt, its wall = particle-steps / throughput (one worker slot)."
       properties:
         dry_run: { type: boolean, enum: [true] }
+        adaptive: { description: "Adaptive campaigns (else null): fewest_locations_bounce, fewest_locations_no_bounce (the fewest done locations at which a case's verdict can be significant), lowest {particle_steps, core_hours, wall_seconds, slot_seconds} (every case stopped at the smaller), note. `total` is every location run." }
+        fidelity: { description: "Fidelity mode auto only: tuned and pinned knobs, the pilot (cases, runs) and what the prediction is at (the pilot's reference, an upper bound)." }
         name: { type: string }
         hash: { type: string }
         dimension: { type: integer }

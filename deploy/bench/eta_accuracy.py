@@ -98,7 +98,7 @@ def main():
             _, c = call(url + "/v1/campaigns/" + cid)
             latencies.append(time.time() - asked)
             polls.append((time.time(), c["progress"]["fraction"], c.get("eta_seconds")))
-            if c["state"] not in ("queued", "running"):
+            if c["state"] not in ("queued", "running", "piloting"):
                 break
             time.sleep(a.interval)
         _, jobs = call(url + "/v1/campaigns/" + cid + "/jobs")

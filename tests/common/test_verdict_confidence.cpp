@@ -237,3 +237,21 @@ TEST(VerdictConfidence, SignificantAgreesWithTheFraction) {
         EXPECT_EQ(v.interval.low >= p_cri, double(x) / n >= p_cri) << x << "/" << n << " " << p_cri;
       }
 }
+
+// The fewest locations an adaptive case of 49 can stop at, at p_cri 0.6: the closed forms of the
+// exact interval at n of n, (a/2)^(1/n) >= 0.6, and at 0 of n, 1 - (a/2)^(1/n) < 0.6, with the
+// per-look a = 0.05 / 49 (15 and 9); of 7 (2D), neither can be before the 7th.
+TEST(VerdictConfidence, FewestDecisiveLocationsAreTheClosedForms) {
+  const double half = 0.05 / 49 / 2;
+  int bounce = 1, none = 1;
+  while (std::pow(half, 1.0 / bounce) < 0.6) ++bounce;
+  while (!(1 - std::pow(half, 1.0 / none) < 0.6)) ++none;
+  EXPECT_EQ(bounce, 15);
+  EXPECT_EQ(none, 9);
+  EXPECT_EQ(fewest_decisive(49, 0.6, true), bounce);
+  EXPECT_EQ(fewest_decisive(49, 0.6, false), none);
+  EXPECT_EQ(fewest_decisive(7, 0.6, true), 7);
+  EXPECT_EQ(fewest_decisive(7, 0.6, false), 7);
+  // One location planned: no earlier count exists.
+  EXPECT_EQ(fewest_decisive(1, 0.6, false), 1);
+}

@@ -172,3 +172,22 @@ TEST(CostModel, PredictsTheParticleStepsOfAHeldOutCampaign) {
   std::printf("[ held-out ] predicted %.4g particle-steps, actual %.4g (%+.1f %%)\n", predicted, actual,
               100 * (predicted / actual - 1));
 }
+
+// An adaptive campaign's dry run also says what it costs at best: every case stopped at the
+// fewest locations its verdict can be significant at (49 planned, p_cri 0.6: 15 all bouncing, 9
+// none; common/verdict_confidence.h), so the lowest particle-steps are 9/49 of the total, each
+// case's jobs costing alike in the model.
+TEST(CostModel, AdaptiveDryRunGivesTheFewestLocationsBound) {
+  Daemon d(fresh("cost-adaptive"));
+  json spec = tiny_campaign("adaptive");
+  spec["locations"] = {{"area", 1.0}, {"per_side", 49}, {"adaptive", true}};
+  const Reply r = d.post("/v1/campaigns?dry_run=true", spec.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  const json dry = r.doc();
+  EXPECT_EQ(dry["adaptive"]["fewest_locations_bounce"], 15);
+  EXPECT_EQ(dry["adaptive"]["fewest_locations_no_bounce"], 9);
+  EXPECT_NEAR(dry["adaptive"]["lowest"]["particle_steps"].get<double>(),
+              dry["total"]["particle_steps"].get<double>() * 9 / 49, 1e-9 * dry["total"]["particle_steps"].get<double>());
+  spec["locations"]["adaptive"] = false;
+  EXPECT_TRUE(d.post("/v1/campaigns?dry_run=true", spec.dump()).doc()["adaptive"].is_null());
+}

@@ -151,11 +151,22 @@ TEST(Pilot, BoundingCasesAtTheCandidatesOfTheKnobsNotPinned) {
   // Three locations, the first nearest the centre.
   ASSERT_EQ(sp.reference().locations.size(), 3u);
   EXPECT_NEAR(std::abs(sp.reference().locations[0].dx), 1.0 / 6, 1e-12);
-  // The pilot's scenes carry no pilot fields: they are ordinary impact scenes.
+  // The pilot's scenes carry no pilot fields: they are ordinary impact scenes, and all of a case
+  // are on one bed (the fixed box and the auto domain cut from it: one sample, one deposition).
+  std::set<std::string> samples;
   for (const auto& [hash, scene] : sp.scenes) {
     EXPECT_FALSE(scene["fidelity"].contains("mode"));
     EXPECT_FALSE(scene["fidelity"].contains("auto"));
+    samples.insert(sample_key(2, scene["medium"], scene["medium"]["thickness_rm"].get<double>(), json::object()));
   }
+  EXPECT_EQ(samples.size(), 1u);
+  // So is a study's fixed box written as 4.0 on a base of 4: the same number, the same sample.
+  json study = p.cases.front().study;
+  study["axes"]["domain"] = {4.0, "auto"};
+  std::set<std::string> keys;
+  for (const auto& [hash, scene] : common::plan_study(study).scenes)
+    keys.insert(sample_key(2, scene["medium"], scene["medium"]["thickness_rm"].get<double>(), json::object()));
+  EXPECT_EQ(keys.size(), 1u);
 
   // A knob written in the spec is pinned: not tuned, and every pilot scene has it.
   json pinned = spec;
