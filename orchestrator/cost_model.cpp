@@ -125,7 +125,7 @@ void CostModel::learn(const DoneRun& r) {
     const double f = std::min(1.0, simulated / duration);
     case_fraction_[{r.campaign, r.case_index}].add(f);
     campaign_fraction_[r.campaign].add(f);
-    if (early_stop(r.scene)) store_fraction_.add(f);
+    if (early_stop(r.scene) && positive(radius_rm)) store_fraction_[radius_rm].add(f);
   }
 }
 
@@ -137,15 +137,25 @@ Estimate CostModel::throughput(const std::string& campaign) const {
   return {kPriorThroughput, Basis::prior};
 }
 
-Estimate CostModel::fraction(const json& normalized, int case_index, const std::string& campaign) const {
+Estimate CostModel::fraction(const json& normalized, const CaseSpec& cs, const std::string& campaign) const {
   if (!early_stop(normalized)) return {1.0, Basis::spec};
   if (!campaign.empty()) {
-    const auto c = case_fraction_.find({campaign, case_index});
+    const auto c = case_fraction_.find({campaign, cs.index});
     if (c != case_fraction_.end()) return {mean(c->second.sum, c->second.n), Basis::case_jobs};
     const auto k = campaign_fraction_.find(campaign);
     if (k != campaign_fraction_.end()) return {mean(k->second.sum, k->second.n), Basis::campaign_jobs};
   }
-  if (store_fraction_.n > 0) return {mean(store_fraction_.sum, store_fraction_.n), Basis::store_jobs};
+  // The store's runs of the nearest boulder radius by ratio (ties: the smaller radius).
+  const Mean* nearest = nullptr;
+  double distance = std::numeric_limits<double>::infinity();
+  for (const auto& [radius, m] : store_fraction_) {
+    const double d = std::abs(std::log(radius / cs.radius_rm));
+    if (d < distance) {
+      distance = d;
+      nearest = &m;
+    }
+  }
+  if (nearest) return {mean(nearest->sum, nearest->n), Basis::store_jobs};
   return {kPriorFraction, Basis::prior};
 }
 
@@ -166,7 +176,7 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
   const auto d = dt_ratio_.find(step_law_key(n));
   j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
                               : Estimate{prior, Basis::prior};
-  j.fraction = fraction(n, c.index, campaign);
+  j.fraction = fraction(n, c, campaign);
   j.throughput = throughput(campaign);
   j.steps = j.fraction.value * number(n, "/run/duration") / j.dt.value;
   j.particle_steps = j.grains.value * j.steps;

@@ -14,7 +14,9 @@
 //               of done jobs with the same step law (grain radius law and density, stiffnesses,
 //               f, boulder density), else times 1
 //   fraction    run.simulated / run.duration (early stop ends runs early): the mean over the
-//               case's done jobs, else the campaign's, else the store's jobs with early stop,
+//               case's done jobs, else the campaign's, else the store's jobs with early stop and
+//               the case's boulder radius (R_b / R_m; the nearest radius the store has, by
+//               ratio: a large boulder rebounds and settles late, a small one stops at once),
 //               else 1; always 1 when the spec turns early stop off
 //   throughput  particle-steps per second of worker-slot time from claim to result, so that it
 //               carries the deposition of new samples and each job's overheads: over the
@@ -94,12 +96,12 @@ class CostModel {
   struct Work {
     double particle_steps = 0, seconds = 0;
   };
-  Estimate fraction(const nlohmann::json& normalized, int case_index, const std::string& campaign) const;
+  Estimate fraction(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
   void learn(const DoneRun& r);
 
   std::map<std::pair<std::string, int>, Mean> case_fraction_;  // (campaign, case)
   std::map<std::string, Mean> campaign_fraction_;
-  Mean store_fraction_;                  // done jobs that ran with early stop
+  std::map<double, Mean> store_fraction_;  // done jobs that ran with early stop, by R_b / R_m
   std::map<std::string, Mean> grains_;   // by grains_key
   std::map<std::string, Mean> dt_ratio_; // measured dt / step_prior, by step-law key
   std::map<std::string, Work> campaign_work_;
