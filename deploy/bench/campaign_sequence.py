@@ -6,8 +6,8 @@ how two of them compare, and what the store then predicts for another spec.
         [--keep] [--compare REF:CAND ...] [--dry-run FILE ...] CAMPAIGN.json ...
 
 Each campaign is submitted once the previous one is over (queued, running and piloting no more)
-and printed with its wall from submission to its last job's end, its jobs done and failed, its
-particle-steps, and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
+and printed with its wall from submission to its last job's end, its jobs done and failed, the
+sum of its jobs' walls, and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
 its basis and reason, each pilot case's locations and, per candidate, whether it was accepted,
 its cost ratio to the reference and its reasons. --compare 1:2 then runs fidelity_compare.py on
 the 1st (reference) and 2nd campaign of the sequence; --dry-run FILE asks
@@ -20,13 +20,12 @@ Only the Python standard library.
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
 import time
 
-from eta_accuracy import ROOT, call, start_talusd
+from eta_accuracy import ROOT, call, start_talusd, stop_talusd
 
 
 def wait_over(url, cid, interval):
@@ -84,10 +83,10 @@ def main():
             _, jobs = call(f"{url}/v1/campaigns/{cid}/jobs")
             ends = [j["finished_at"] for j in jobs["jobs"] if j["finished_at"] is not None]
             p = c["progress"]
-            steps = sum(j.get("particle_steps") or 0 for j in jobs["jobs"])
+            job_wall = sum(j.get("wall") or 0 for j in jobs["jobs"])
             print(f"{path}: {cid} {c['state']}, {(max(ends) if ends else time.time()) - t0:.1f} s from submission "
                   f"to the last job's end; {p['done']} done, {p['failed']} failed, {p['cancelled']} cancelled; "
-                  f"{steps:.4g} particle-steps")
+                  f"{job_wall:.1f} s of job wall")
             _, f = call(f"{url}/v1/campaigns/{cid}/fidelity")
             print_fidelity(f)
         for pair in a.compare:
@@ -105,13 +104,13 @@ def main():
             print(f"\ndry run {path} (model {d['model']['source']}, {d['model']['done_jobs']} done jobs): {d['jobs']} jobs, "
                   f"{t['particle_steps']:.3g} particle-steps, {t['core_hours']:.3g} core-hours, "
                   f"{t['wall_seconds'] / 3600:.3g} h wall on {d['workers']} workers")
+            if d.get("adaptive"):
+                low = d["adaptive"]["lowest"]
+                print(f"  adaptive, every case at its fewest locations ({d['adaptive']['fewest_locations_no_bounce']} or "
+                      f"{d['adaptive']['fewest_locations_bounce']}): {low['particle_steps']:.3g} particle-steps, "
+                      f"{low['wall_seconds'] / 3600:.3g} h")
     finally:
-        proc.terminate()
-        proc.wait()
-        if a.keep:
-            print("data kept in", data)
-        else:
-            shutil.rmtree(data, ignore_errors=True)
+        stop_talusd(proc, data, a.keep)
 
 
 if __name__ == "__main__":

@@ -59,6 +59,15 @@ def start_talusd(build, data, cache, workers):
     return proc, "http://127.0.0.1:" + open(port_file).read().strip()
 
 
+def stop_talusd(proc, data, keep):
+    proc.terminate()
+    proc.wait()
+    if keep:
+        print("data kept in", data)
+    else:
+        shutil.rmtree(data, ignore_errors=True)
+
+
 def clock(seconds):
     return "--" if seconds is None else f"{seconds:7.1f}"
 
@@ -128,12 +137,7 @@ def main():
             w = worst(lo, hi)
             print(f"worst relative error {label}: " + ("--" if w is None else f"{100 * w:+.1f} %"))
     finally:
-        proc.terminate()
-        proc.wait()
-        if a.keep:
-            print("data kept in", data)
-        else:
-            shutil.rmtree(data, ignore_errors=True)
+        stop_talusd(proc, data, a.keep)
 
 
 if __name__ == "__main__":
