@@ -66,6 +66,8 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   const orch::Plan plan = orch::plan_campaign(spec, options_.limits);
   const bool automatic = orch::auto_fidelity(plan.normalized);
   const orch::Pilot pilot = automatic ? orch::plan_pilot(plan, spec) : orch::Pilot{};
+  std::vector<std::pair<std::string, common::StudyPlan>> studies;  // the pilot's, planned once
+  for (const orch::PilotCase& pc : pilot.cases) studies.emplace_back(pc.study.dump(), common::plan_study(pc.study));
   if (dry_run) {
     const orch::CostModel model(store_.done_runs("", kCalibrationJobs));
     const int workers = backend_ ? backend_->size() : 1;
@@ -77,14 +79,12 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
                   : plan;
     const orch::PlanCost cost = orch::plan_cost(model, priced, "", workers, threads);
     json body = plan_cost_json(plan, cost, model, workers, threads);
-    if (automatic) body["fidelity"] = pilot_cost_json(plan.normalized, pilot);
+    if (automatic) body["fidelity"] = pilot_cost_json(plan.normalized, pilot, studies);
     send_json(res, 200, body);
     return;
   }
   orch::Submitted s;
   if (automatic) {
-    std::vector<std::pair<std::string, common::StudyPlan>> studies;
-    for (const orch::PilotCase& pc : pilot.cases) studies.emplace_back(pc.study.dump(), common::plan_study(pc.study));
     s = store_.queue().submit_piloted(req.body, plan, studies);
   } else {
     s = store_.submit(req.body, plan);

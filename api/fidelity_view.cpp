@@ -1,7 +1,6 @@
 #include "fidelity_view.h"
 
 #include "campaign.h"
-#include "common/study.h"
 #include "views.h"
 
 namespace talus::api {
@@ -54,11 +53,13 @@ json fidelity_json(const orch::CampaignRow& c, const std::vector<orch::CampaignR
   return j;
 }
 
-json pilot_cost_json(const json& normalized, const orch::Pilot& pilot) {
+json pilot_cost_json(const json& normalized, const orch::Pilot& pilot,
+                     const std::vector<std::pair<std::string, common::StudyPlan>>& studies) {
   double runs = 0;
   json cases = json::array();
-  for (const orch::PilotCase& pc : pilot.cases) {
-    const common::StudyPlan plan = common::plan_study(pc.study);
+  for (std::size_t i = 0; i < pilot.cases.size() && i < studies.size(); ++i) {
+    const orch::PilotCase& pc = pilot.cases[i];
+    const common::StudyPlan& plan = studies[i].second;
     runs += double(plan.runs.size());
     cases.push_back({{"radius_rm", pc.radius_rm}, {"thickness_rm", pc.thickness_rm}, {"runs", plan.runs.size()},
                      {"variants", plan.variants.size()}});

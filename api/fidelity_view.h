@@ -3,8 +3,11 @@
 // choice with its evidence: every candidate with its cost and its error on each pilot case.
 #pragma once
 #include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include "common/study.h"
 #include "pilot.h"
 #include "records.h"
 
@@ -22,7 +25,8 @@ json fidelity_json(const orch::CampaignRow& c, const std::vector<orch::CampaignR
 json fidelity_brief(const orch::CampaignRow& c);
 
 // A dry run in mode auto: the pilot (its cases, tuned and pinned knobs, runs) and what the
-// prediction is at.
-json pilot_cost_json(const json& normalized, const orch::Pilot& pilot);
+// prediction is at; `studies` are the pilot cases' studies (verbatim spec and plan), in order.
+json pilot_cost_json(const json& normalized, const orch::Pilot& pilot,
+                     const std::vector<std::pair<std::string, common::StudyPlan>>& studies);
 
 }  // namespace talus::api

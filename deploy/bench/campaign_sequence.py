@@ -3,16 +3,19 @@
 how two of them compare, and what the store then predicts for another spec.
 
     python3 deploy/bench/campaign_sequence.py [--build build] [--workers N] [--cache-dir DIR]
-        [--keep] [--compare REF:CAND ...] [--dry-run FILE ...] CAMPAIGN.json ...
+        [--keep] [--compare REF:CAND ...] [--patch N:JSON ...] [--dry-run FILE ...]
+        [--dry-run-patch JSON ...] CAMPAIGN.json ...
 
 Each campaign is submitted once the previous one is over (queued, running and piloting no more)
 and printed with its wall from submission to its last job's end, its jobs done and failed, the
 sum of its jobs' walls, and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
 its basis and reason, each pilot case's locations and, per candidate, whether it was accepted,
 its cost ratio to the reference and its reasons. --compare 1:2 then runs fidelity_compare.py on
-the 1st (reference) and 2nd campaign of the sequence; --dry-run FILE asks
-POST /v1/campaigns?dry_run=true for FILE on the store as the sequence left it (the cost model
-calibrated on every run above). talusd runs on a temporary data directory and, unless
+the 1st (reference) and 2nd campaign of the sequence; --patch N:JSON merges a JSON object into
+the N-th campaign's spec before it is submitted (objects merged key by key, other values
+replaced: the same file at other knobs); --dry-run FILE asks POST /v1/campaigns?dry_run=true
+for FILE on the store as the sequence left it (the cost model calibrated on every run above),
+as it is and once more with each --dry-run-patch JSON merged in. talusd runs on a temporary data directory and, unless
 --cache-dir, a temporary sample cache (samples deposited afresh). No assertion: it prints figures.
 
 Only the Python standard library.
@@ -26,6 +29,13 @@ import tempfile
 import time
 
 from eta_accuracy import ROOT, call, start_talusd, stop_talusd
+
+
+def merged(spec, patch):
+    out = dict(spec)
+    for k, v in patch.items():
+        out[k] = merged(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
 
 
 def wait_over(url, cid, interval):
@@ -61,7 +71,9 @@ def main():
     ap.add_argument("--workers", type=int, default=0, help="talusd --workers (default: talusd's, one per core)")
     ap.add_argument("--cache-dir", help="sample cache (default: a fresh temporary one)")
     ap.add_argument("--compare", action="append", default=[], help="REF:CAND, 1-based positions in the sequence")
+    ap.add_argument("--patch", action="append", default=[], help="N:JSON merged into the N-th campaign (1-based)")
     ap.add_argument("--dry-run", action="append", default=[], help="a spec to price on the store at the end")
+    ap.add_argument("--dry-run-patch", action="append", default=[], help="JSON merged into each --dry-run spec, priced too")
     ap.add_argument("--interval", type=float, default=2.0, help="seconds between polls")
     ap.add_argument("--keep", action="store_true", help="keep the temporary data directory")
     a = ap.parse_args()
@@ -71,8 +83,14 @@ def main():
     proc, url = start_talusd(a.build, data, cache, a.workers)
     ids = []
     try:
-        for path in a.campaigns:
-            spec = json.load(open(path))
+        patches = {}
+        for p in a.patch:
+            n, text = p.split(":", 1)
+            patches[int(n)] = merged(patches.get(int(n), {}), json.loads(text))
+        for k, path in enumerate(a.campaigns, 1):
+            spec = merged(json.load(open(path)), patches.get(k, {}))
+            if k in patches:
+                path += " + " + json.dumps(patches[k])
             t0 = time.time()
             status, c = call(url + "/v1/campaigns", spec)
             if status not in (200, 201):
@@ -95,8 +113,10 @@ def main():
             sys.stdout.flush()
             subprocess.run([sys.executable, os.path.join(os.path.dirname(os.path.abspath(__file__)), "fidelity_compare.py"),
                             "--url", url, ref, cand], check=False)
-        for path in a.dry_run:
-            status, d = call(url + "/v1/campaigns?dry_run=true", json.load(open(path)))
+        priced = [(path, json.load(open(path))) for path in a.dry_run]
+        priced += [(f"{path} + {text}", merged(spec, json.loads(text))) for path, spec in list(priced) for text in a.dry_run_patch]
+        for path, spec in priced:
+            status, d = call(url + "/v1/campaigns?dry_run=true", spec)
             if status != 200:
                 print(f"{path}: dry run refused ({status}): {d}")
                 continue
