@@ -102,3 +102,35 @@ TEST(SampleCache, RoundTripReuseAndCorruptionDetected) {
   std::ofstream(path) << "not a sample";
   EXPECT_FALSE(load_sample(path).has_value());
 }
+
+// A worker serves a campaign location by location across its cases, so it cycles over all the
+// diagram's beds (the 3D diagram has 9 thicknesses): each is read from disk once, not once a job.
+TEST(SampleCache, AWorkerCyclingOverNineBedsReadsEachFromDiskOnce) {
+  const std::string dir = ::testing::TempDir() + "/talus-cache-cycle";
+  std::filesystem::remove_all(dir);
+  const Medium base = small_medium(2);
+  DepositionOptions o;
+  o.thickness = 1.0;
+  std::vector<Medium> beds;
+  for (int seed = 1; seed <= 9; ++seed) {
+    Medium m = base;
+    m.seed = seed;
+    beds.push_back(m);
+  }
+  {
+    SampleStore preparer(dir);
+    for (const Medium& m : beds) preparer.get(m, o);
+    ASSERT_EQ(preparer.prepared(), beds.size());
+  }
+  SampleStore worker(dir);
+  for (int pass = 0; pass < 3; ++pass)
+    for (const Medium& m : beds) {
+      bool reused = false;
+      const Sample& s = worker.get(m, o, &reused);
+      EXPECT_TRUE(reused);
+      EXPECT_EQ(s.medium.seed, m.seed);  // the bed asked for, whatever the memory moved
+    }
+  EXPECT_EQ(worker.prepared(), 0u);
+  EXPECT_EQ(worker.loaded(), beds.size());
+  EXPECT_EQ(worker.memory_hits(), 2 * beds.size());
+}

@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <iterator>
@@ -137,11 +138,12 @@ std::optional<Sample> load_sample(const std::string& path) {
 
 const Sample& SampleStore::get(const Medium& m, const DepositionOptions& o, bool* reused) {
   const std::string key = sample_key(m, o);
-  for (auto& [k, s] : memory_)
-    if (k == key) {
+  for (auto it = memory_.begin(); it != memory_.end(); ++it)
+    if (it->first == key) {
       ++hits_;
       if (reused) *reused = true;
-      return s;
+      std::rotate(it, it + 1, memory_.end());  // now the most recently used
+      return memory_.back().second;
     }
   Sample s;
   bool from_disk = false;
@@ -158,7 +160,7 @@ const Sample& SampleStore::get(const Medium& m, const DepositionOptions& o, bool
     if (!dir_.empty()) save_sample(dir_ + "/" + key + ".sample", s);
   }
   if (reused) *reused = from_disk;
-  if (memory_.size() >= 4) memory_.erase(memory_.begin());
+  if (memory_.size() >= kSamplesInMemory) memory_.erase(memory_.begin());
   memory_.emplace_back(key, std::move(s));
   return memory_.back().second;
 }

@@ -22,6 +22,15 @@ bool save_sample(const std::string& path, const Sample& sample);
 // nullopt when missing, truncated, foreign, of another version or failing its checksum.
 std::optional<Sample> load_sample(const std::string& path);
 
+// Samples a process keeps in memory, least recently used dropped first. A campaign's jobs come
+// location by location across its cases (location_order.h; the claim prefers the worker's bed
+// within a location), so a worker moves over all of a diagram's beds at every location: the 3D
+// diagram's 9 thicknesses, more with the automatic domain's boxes. A load from disk recomputes
+// the bed's quality (bed_quality.h: 1.6 s for the 19 000 grains of H = 15 R_m on 20 m, more for
+// the tallest bed), which a memory of 4 paid at most of those moves. A sample is 32 bytes a
+// grain: 16 beds of the tallest (64 000 grains) hold 33 MB.
+inline constexpr std::size_t kSamplesInMemory = 16;
+
 // Samples of a process: kept in memory after first use, backed by the disk cache (a worker
 // serves many runs in a row on the same sample).
 class SampleStore {
@@ -35,7 +44,7 @@ class SampleStore {
 
  private:
   std::string dir_;
-  std::vector<std::pair<std::string, Sample>> memory_;    // small: most recent last
+  std::vector<std::pair<std::string, Sample>> memory_;    // at most kSamplesInMemory, most recently used last
   std::size_t prepared_ = 0, loaded_ = 0, hits_ = 0;
 };
 
