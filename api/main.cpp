@@ -1,11 +1,14 @@
 // talusd: the Talus daemon (SERVICE.md). Holds the HTTP API and the orchestrator: campaigns in
-// SQLite under the data directory, a supervised pool of `talus-engine worker` processes.
+// SQLite under the data directory, and a backend that runs the jobs: a supervised pool of
+// `talus-engine worker` processes (--backend local, the default) or Slurm job arrays
+// (--backend slurm --spool DIR ...).
 //
 //   talusd [--listen 127.0.0.1:8080] [--data-dir ./var] [--workers N] [--engine PATH]
 //          [--token T | --token-file F] [--log-level info] [--config talusd.toml] ...
 //
 // SIGTERM / SIGINT: stop accepting requests, shut the workers down (their jobs go back to the
-// queue), exit 0. SIGKILL at any moment loses nothing: the next start requeues what was running.
+// queue; on Slurm the tasks go on and the next start re-adopts them), exit 0. SIGKILL at any
+// moment loses nothing: the next start requeues what was running (re-adopts it on Slurm).
 #include <fcntl.h>
 #include <httplib.h>
 #include <signal.h>
@@ -20,13 +23,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <thread>
 
-#include "worker_pool.h"
-#include "server.h"
+#include "common/hash.h"
 #include "pilot_store.h"
+#include "server.h"
+#include "slurm_backend.h"
 #include "store.h"
+#include "worker_pool.h"
 
 namespace fs = std::filesystem;
 
@@ -96,6 +102,7 @@ struct DaemonOptions {
   std::string log_level = "info";
   std::string port_file;
   int http_threads = 16;
+  std::string backend = "local";          // local | slurm
 };
 
 // HTTP server settings that are no options. cpp-httplib's own defaults close a kept-alive
@@ -112,6 +119,7 @@ constexpr int kExitUsage = 2;    // refused to start: bad option, data directory
 struct Options {
   DaemonOptions daemon;
   talus::orch::PoolOptions pool;
+  talus::orch::SlurmOptions slurm;
   talus::api::ApiOptions api;
 };
 
@@ -148,6 +156,24 @@ void declare_options(CLI::App& app, Options& o, unsigned cores) {
   app.add_option("--http-threads", d.http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
   app.add_option("--confidence", a.confidence, "default confidence C of the stats CI")
       ->capture_default_str()->check(CLI::Range(0.5, 0.9999));
+  // The Slurm backend (orchestrator/slurm_backend.h).
+  talus::orch::SlurmOptions& s = o.slurm;
+  app.add_option("--backend", d.backend, "where jobs run: local (worker processes) or slurm (job arrays)")
+      ->capture_default_str()->check(CLI::IsMember({"local", "slurm"}));
+  app.add_option("--spool", s.spool, "slurm: directory shared with the compute nodes (arrays/, cache/)");
+  app.add_option("--partition", s.slurm.partition, "slurm: partition (default: the cluster's)");
+  app.add_option("--account", s.slurm.account, "slurm: account");
+  app.add_option("--qos", s.slurm.qos, "slurm: quality of service");
+  app.add_option("--cpus-per-task", s.slurm.cpus_per_task, "slurm: CPUs of a task (the engine's threads)")
+      ->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--time-limit", s.slurm.time_limit_minutes, "slurm: time limit of a task [min] (0: the partition's)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--max-array", s.max_array, "slurm: most tasks in one array")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--max-in-flight", s.max_in_flight, "slurm: most tasks submitted and not yet answered (also the %N throttle)")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--sbatch-arg", s.slurm.sbatch_args, "slurm: an sbatch argument passed through (repeatable)");
+  app.add_option("--poll-interval", s.poll_interval, "slurm: seconds between squeue calls (at least 1)")
+      ->capture_default_str()->check(CLI::Range(talus::orch::kMinPollInterval, 3600.0));
 }
 
 void start_logging(const std::string& level) {
@@ -216,6 +242,27 @@ bool resolve(Options& o, unsigned cores) {
   o.pool.cache_dir = cache.string();
   o.pool.log_dir = (data / "logs").string();
   o.pool.threads_per_worker = d.worker_threads > 0 ? d.worker_threads : std::max(1, int(cores) / o.pool.workers);
+  if (d.backend == "slurm") {
+    if (o.slurm.spool.empty()) {
+      spdlog::critical("--backend slurm needs --spool (a directory shared with the compute nodes)");
+      return false;
+    }
+    std::error_code ec;
+    fs::create_directories(o.slurm.spool, ec);
+    if (ec) {
+      spdlog::critical("--spool {}: {}", o.slurm.spool, ec.message());
+      return false;
+    }
+    o.slurm.spool = fs::absolute(o.slurm.spool).string();
+    // The tasks' sample cache: --cache-dir when given (it must be shared too), else in the spool.
+    o.slurm.cache_dir = d.cache_dir.empty() ? (fs::path(o.slurm.spool) / "cache").string() : cache.string();
+    o.slurm.engine = o.pool.engine;
+    o.slurm.max_attempts = o.pool.max_attempts;
+    o.slurm.backoff = o.pool.backoff;
+    o.slurm.backoff_max = o.pool.backoff_max;
+    // One job name per data directory: this talusd's squeue finds its arrays and no one else's.
+    o.slurm.slurm.job_name = "talus-" + talus::common::hash_text(data.string()).substr(0, 8);
+  }
   return true;
 }
 
@@ -263,11 +310,16 @@ void write_port_file(const std::string& path, int port) {
 // workers (their jobs go back to the queue).
 int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
   talus::orch::Store store((fs::path(o.daemon.data_dir) / "talus.db").string());
-  const int requeued = store.recover();
+  const bool slurm = o.daemon.backend == "slurm";
+  // On Slurm, what the previous daemon submitted runs on: the backend re-adopts it.
+  const int requeued = store.recover(slurm);
   if (requeued > 0) spdlog::warn("recovery: {} jobs left running by the previous daemon requeued", requeued);
   // A daemon killed between a pilot's last result and the choice it leads to makes it now.
   for (const std::string& id : talus::orch::start_piloted_campaigns(store)) spdlog::info("campaign {}: pilot over, jobs queued", id);
-  talus::orch::WorkerPool pool(store, o.pool);
+  std::unique_ptr<talus::orch::Backend> backend;
+  if (slurm) backend = std::make_unique<talus::orch::SlurmBackend>(store, o.slurm);
+  else backend = std::make_unique<talus::orch::WorkerPool>(store, o.pool);
+  talus::orch::Backend& pool = *backend;
   talus::api::Api api(store, &pool, o.api);
   httplib::Server server;
   configure_http(server, o.daemon.http_threads);
@@ -276,9 +328,14 @@ int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
   if (bound < 0) return kExitUsage;
   write_port_file(o.daemon.port_file, bound);
   pool.start();
-  spdlog::info("talusd {} listening on http://{}:{} (data {}, {} workers x {} threads, engine {}{})", o.api.version,
-               at.host, bound, o.daemon.data_dir, o.pool.workers, o.pool.threads_per_worker, o.pool.engine,
-               o.api.token.empty() ? "" : ", token required for POST");
+  if (slurm)
+    spdlog::info("talusd {} listening on http://{}:{} (data {}, Slurm backend: spool {}, at most {} tasks in flight, "
+                 "engine {}{})", o.api.version, at.host, bound, o.daemon.data_dir, o.slurm.spool, o.slurm.max_in_flight,
+                 o.pool.engine, o.api.token.empty() ? "" : ", token required for POST");
+  else
+    spdlog::info("talusd {} listening on http://{}:{} (data {}, {} workers x {} threads, engine {}{})", o.api.version,
+                 at.host, bound, o.daemon.data_dir, o.pool.workers, o.pool.threads_per_worker, o.pool.engine,
+                 o.api.token.empty() ? "" : ", token required for POST");
   std::thread signals([&] {
     int sig = 0;
     sigwait(&stop_signals, &sig);

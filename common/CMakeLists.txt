@@ -38,6 +38,7 @@ add_library(talus_common STATIC
   scene_rules.cpp
   schemas.cpp
   series.cpp
+  task_files.cpp
   validity.cpp
   verdict_confidence.cpp
   study.cpp study_errors.cpp study_knobs.cpp study_report.cpp study_scene.cpp pareto.cpp axis_boundary.cpp

@@ -10,6 +10,7 @@ PACKAGES=(
   libjs-chart.js   # the dashboard's charts, served by talusd
   python3
   chromium         # the dashboard's end-to-end test (headless)
+  slurm-wlm munge  # the Slurm backend's integration test (a private single-node cluster)
 )
 PACKAGES+=("$@")   # callers may ask for more (e.g. yade liggghts for the peer benchmark)
 

@@ -29,7 +29,7 @@ target_include_directories(talus_engine_app PUBLIC app)
 target_link_libraries(talus_engine_app PUBLIC talus_engine talus_common nlohmann_json::nlohmann_json)
 
 add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp app/worker_channel.cpp
-               app/job_runner.cpp app/run.cpp app/study.cpp)
+               app/job_runner.cpp app/run.cpp app/study.cpp app/task.cpp)
 target_compile_definitions(talus-engine PRIVATE TALUS_VERSION="${PROJECT_VERSION}"
                            TALUS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(talus-engine PRIVATE talus_engine_app CLI11::CLI11)

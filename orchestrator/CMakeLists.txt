@@ -7,6 +7,9 @@ add_library(talus_orchestrator STATIC
   aggregate.cpp
   campaign.cpp
   compression.cpp
+  answer.cpp
+  batch_tasks.cpp
+  command.cpp
   cost_model.cpp
   database.cpp
   job_state.cpp
@@ -18,6 +21,8 @@ add_library(talus_orchestrator STATIC
   records.cpp
   retry_policy.cpp
   schema.cpp
+  slurm.cpp
+  slurm_backend.cpp
   sqlite.cpp
   stats.cpp
   store.cpp

@@ -10,7 +10,10 @@
 //     itself): one result per attempt, and an attempt is never abandoned while talusd lives;
 //   - stop() ends every running attempt with Store::requeue before it returns (the attempt does
 //     not count), so a clean shutdown leaves no job `running`; what a killed talusd leaves
-//     running, Store::recover requeues at the next start;
+//     running, Store::recover requeues at the next start. The exception is a backend whose runs
+//     outlive talusd (Slurm, slurm_backend.h): stop() leaves them running, their attempts stay
+//     `running` with their batch tasks recorded (batch_tasks.h), Store::recover(true) keeps
+//     them and the next start() re-adopts them;
 //   - cancel_jobs() makes the named running jobs end soon (Store::fail with `cancelled`, or a
 //     kill after the cancel grace);
 //   - notify() is cheap and may be called from any thread (the API calls it after a submit);

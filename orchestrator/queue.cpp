@@ -361,7 +361,7 @@ std::optional<std::vector<std::string>> Queue::cancel(const std::string& campaig
   return running;
 }
 
-int Queue::recover() {
+int Queue::recover(bool adopt_batch) {
   auto db = db_.write();
   sql::Transaction t(*db);
   const double now = now_seconds();
@@ -375,8 +375,9 @@ int Queue::recover() {
   std::vector<Row> rows;
   {
     auto q = db->prepare("SELECT j.id, j.attempts, j.started_at, j.worker, c.cancelled FROM jobs j "
-                         "JOIN campaigns c ON c.id = j.campaign WHERE j.state = ?");
-    q.bind_all(name(JobState::running));
+                         "JOIN campaigns c ON c.id = j.campaign WHERE j.state = ? AND NOT (? AND EXISTS "
+                         "(SELECT 1 FROM batch_tasks b WHERE b.job = j.id AND b.attempt = j.attempts))");
+    q.bind_all(name(JobState::running), adopt_batch ? 1 : 0);
     while (q.step())
       rows.push_back({q.text(0), int(q.integer(1)), q.real(2), q.optional_text(3), q.integer(4) != 0});
   }

@@ -66,8 +66,10 @@ class Queue {
   // pilot studies no other live campaign waits on (their running jobs returned).
   std::optional<std::vector<std::string>> cancel(const std::string& campaign);
   // Startup: jobs left `running` by a dead daemon go back to the queue (the interrupted attempt
-  // does not count) or, for a cancelled campaign, to `cancelled`. Returns how many.
-  int recover();
+  // does not count) or, for a cancelled campaign, to `cancelled`. Returns how many. With
+  // `adopt_batch` (the Slurm backend), an attempt with a batch task (batch_tasks.h) stays
+  // running: the backend re-adopts it.
+  int recover(bool adopt_batch = false);
   // queued --claim--> running: the next queued job whose backoff has passed, on a sample not in
   // `busy` (being prepared or run by another worker) before any other; then by campaign, then
   // rank first: every case's first location before any case's second (the cost model learns

@@ -107,6 +107,17 @@ CREATE TABLE IF NOT EXISTS pilots (
   study    TEXT NOT NULL REFERENCES campaigns(id),
   PRIMARY KEY (campaign, study)
 );
+-- The batch-scheduler task of an attempt (orchestrator/batch_tasks.h): a restarted talusd on the
+-- Slurm backend re-adopts what is still queued or running there instead of requeueing it.
+CREATE TABLE IF NOT EXISTS batch_tasks (
+  job       TEXT NOT NULL REFERENCES jobs(id),
+  attempt   INTEGER NOT NULL,
+  batch_job TEXT NOT NULL,
+  task      INTEGER NOT NULL,
+  dir       TEXT NOT NULL,
+  submitted REAL NOT NULL,
+  PRIMARY KEY (job, attempt)
+);
 CREATE TABLE IF NOT EXISTS samples (
   key          TEXT PRIMARY KEY,
   dimension    INTEGER NOT NULL,
@@ -166,6 +177,7 @@ void migrate_from_2(sql::Connection& db) {
 // Version 3 -> 4: campaigns get the automatic fidelity's choice (NULL: none, every earlier
 // campaign ran at its fixed knobs); the pilots table is created by the DDL.
 void migrate_from_3(sql::Connection& db) { db.exec("ALTER TABLE campaigns ADD COLUMN fidelity TEXT"); }
+// Version 4 -> 5: batch_tasks, created by the DDL; nothing to change in the other tables.
 
 }  // namespace
 
@@ -182,7 +194,7 @@ void install(sql::Connection& db, const std::string& path) {
   if (found && *found <= 3 && *found >= 1) migrate_from_3(db);
   if (found && (*found < 1 || *found > kVersion))
     throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
-                             std::to_string(kVersion) + " (and migrates versions 1 to 3)");
+                             std::to_string(kVersion) + " (and migrates versions 1 to 4)");
   db.exec(ddl());
   db.prepare("INSERT INTO meta(key, value) VALUES ('schema_version', ?) "
              "ON CONFLICT(key) DO UPDATE SET value = excluded.value")

@@ -3,7 +3,7 @@
 // queue: state, attempts, backoff, timings, worker, error, the content hash of the scene), results
 // (one row per job at most: its primary key is the job), attempts (the history of every attempt),
 // the runs of each study (the job of each distinct scene), the pilot studies of the campaigns in
-// fidelity mode auto, and prepared samples.
+// fidelity mode auto, the batch-scheduler tasks of attempts (Slurm backend), and prepared samples.
 //
 // Invariants the DDL itself keeps: a job's state is one of job_state.h's names (CHECK); a job has
 // at most one result (results.job is the primary key, so a second insert fails the transaction
@@ -21,7 +21,7 @@
 namespace talus::orch::schema {
 
 // Kept in meta.schema_version; bump it with any change of the tables below.
-inline constexpr int kVersion = 4;
+inline constexpr int kVersion = 5;
 
 // The DDL (every statement IF NOT EXISTS, so it runs on a new or an existing file).
 const std::string& ddl();

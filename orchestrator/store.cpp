@@ -6,7 +6,7 @@
 namespace talus::orch {
 
 Store::Store(const std::string& path, int read_connections)
-    : db_(std::make_unique<Database>(path, read_connections)), queue_(*db_), reads_(*db_) {}
+    : db_(std::make_unique<Database>(path, read_connections)), queue_(*db_), reads_(*db_), batch_(*db_) {}
 
 Store::~Store() = default;
 

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "batch_tasks.h"
 #include "campaign.h"
 #include "compression.h"
 #include "job_state.h"
@@ -48,7 +49,8 @@ class Store {
     return queue_.submit_study(verbatim, plan);
   }
   std::optional<std::vector<std::string>> cancel(const std::string& campaign) { return queue_.cancel(campaign); }
-  int recover() { return queue_.recover(); }
+  int recover(bool adopt_batch = false) { return queue_.recover(adopt_batch); }
+  BatchTasks& batch() { return batch_; }
   std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
                              const std::set<std::string>& busy, double now) {
     return queue_.claim(worker, held_sample, busy, now);
@@ -87,6 +89,7 @@ class Store {
   std::unique_ptr<Database> db_;
   Queue queue_;
   Reads reads_;
+  BatchTasks batch_;
 };
 
 }  // namespace talus::orch

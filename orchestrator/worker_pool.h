@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "answer.h"
 #include "backend.h"
 #include "common/protocol.h"
 #include "retry_policy.h"
@@ -84,6 +85,7 @@ class WorkerPool final : public Backend {
   void on_result(const Run& run, const json& msg);
   void on_error(const Run& run, const json& msg);
   void record_failure(const Claim& claim, protocol::ErrorCode code, const std::string& message);
+  void tally(Ended ended);
   void finish(Slot& slot);
   void retire_worker(Slot& slot);
 

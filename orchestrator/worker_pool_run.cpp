@@ -4,6 +4,7 @@
 // Store::complete, Store::fail or Store::requeue (backend.h).
 #include <spdlog/spdlog.h>
 
+#include "answer.h"
 #include "worker_pool.h"
 #include "worker_pool_slot.h"
 
@@ -127,45 +128,24 @@ void WorkerPool::on_progress(Slot& slot, const Run& run, const json& msg) {
   slot.live.wall = seconds_since(run.started);
 }
 
-void WorkerPool::on_result(const Run& run, const json& msg) {
-  const Claim& c = run.claim;
-  try {
-    const bool stored = store_.complete(c.job, c.attempt, msg.value("metrics", json::object()),
-                                        msg.value("run", json::object()), msg.value("series", json::object()),
-                                        now_seconds());
-    if (stored) count(&PoolCounters::done);
-    else spdlog::warn("job {} attempt {}: result not stored (no longer the running attempt)", c.job, c.attempt);
-  } catch (const std::exception& e) {
-    spdlog::error("job {}: storing the result: {}", c.job, e.what());
-    record_failure(c, ErrorCode::internal, std::string("storing the result: ") + e.what());
-  }
-}
+void WorkerPool::on_result(const Run& run, const json& msg) { tally(store_answer(store_, retry_, run.claim.job, run.claim.attempt, msg, false)); }
 
 void WorkerPool::on_error(const Run& run, const json& msg) {
-  // A code this talusd does not know counts as internal (retried).
-  const ErrorCode code = protocol::parse_error_code(msg.value("code", "")).value_or(ErrorCode::internal);
-  const std::string message = msg.value("message", "");
-  if (code == ErrorCode::cancelled && run.cancel_sent) {
-    store_.fail(run.claim.job, run.claim.attempt, protocol::name(code), message, std::nullopt, now_seconds());
-    count(&PoolCounters::cancelled);
-  } else if (code == ErrorCode::cancelled) {
-    record_failure(run.claim, ErrorCode::internal, "cancelled without a request: " + message);
-  } else {
-    record_failure(run.claim, code, message);
-  }
+  tally(store_answer(store_, retry_, run.claim.job, run.claim.attempt, msg, bool(run.cancel_sent)));
 }
 
 // Stores a failed attempt: queued again after the backoff, or failed for good (RetryPolicy).
 void WorkerPool::record_failure(const Claim& c, ErrorCode error, const std::string& message) {
-  const double now = now_seconds();
-  const std::string code = protocol::name(error);
-  const RetryPolicy::Decision d = retry_.after_failure(error, c.attempt, message);
-  if (d.delay) {
-    spdlog::warn("job {} attempt {}: {}: {}; retry in {:.1f} s", c.job, c.attempt, code, d.message, *d.delay);
-    if (store_.fail(c.job, c.attempt, code, d.message, now + *d.delay, now)) count(&PoolCounters::retried);
-  } else {
-    spdlog::warn("job {} attempt {}: {}: {}; failed", c.job, c.attempt, code, d.message);
-    if (store_.fail(c.job, c.attempt, code, d.message, std::nullopt, now)) count(&PoolCounters::failed);
+  tally(store_failure(store_, retry_, c.job, c.attempt, error, message));
+}
+
+void WorkerPool::tally(Ended e) {
+  switch (e) {
+    case Ended::done: count(&PoolCounters::done); break;
+    case Ended::retried: count(&PoolCounters::retried); break;
+    case Ended::failed: count(&PoolCounters::failed); break;
+    case Ended::cancelled: count(&PoolCounters::cancelled); break;
+    case Ended::not_stored: break;
   }
 }
 

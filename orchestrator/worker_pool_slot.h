@@ -8,6 +8,7 @@
 #include <string>
 #include <thread>
 
+#include "common/task_files.h"
 #include "worker_pool.h"
 #include "worker_process.h"
 
@@ -48,7 +49,7 @@ struct WorkerPool::Slot {
 
 // The attempt a slot runs, as run_job follows it.
 struct WorkerPool::Run {
-  explicit Run(const Claim& c) : claim(c), wire_id(c.job + "#" + std::to_string(c.attempt)) {}
+  explicit Run(const Claim& c) : claim(c), wire_id(common::attempt_wire_id(c.job, c.attempt)) {}
   const Claim& claim;
   std::string wire_id;  // "<job>#<attempt>": a late answer of an earlier attempt is not ours
   PoolClock::time_point started = PoolClock::now();

@@ -6,6 +6,7 @@
 #include "bench.h"
 #include "run.h"
 #include "study.h"
+#include "task.h"
 #include "failure.h"
 #include "worker.h"
 
@@ -48,7 +49,16 @@ int main(int argc, char** argv) {
   w->add_option("--threads", worker.threads, "threads per run (overrides the scenes' run.threads)")
       ->check(CLI::NonNegativeNumber);
 
+  talus::app::TaskOptions task;
+  CLI::App* t = app.add_subcommand("task", "one task of a job array: a manifest line run, its answer written atomically (Slurm backend)");
+  t->add_option("manifest", task.manifest, "manifest (JSON lines: job, attempt, scene)")->required();
+  t->add_option("--results", task.results, "directory of the answers (<job>.<attempt>.json)")->required();
+  t->add_option("--index", task.index, "manifest line, from 0 (default: $SLURM_ARRAY_TASK_ID)")->check(CLI::NonNegativeNumber);
+  t->add_option("--cache", task.cache, "sample cache directory")->capture_default_str();
+  t->add_option("--threads", task.threads, "threads (overrides the scene's run.threads)")->check(CLI::NonNegativeNumber);
+
   CLI11_PARSE(app, argc, argv);
+  if (*t) return talus::app::run_task(task);
   if (*r) return talus::app::run_scene_file(run);
   if (*w) return talus::app::run_worker(worker);
   if (*st) return talus::app::run_study_file(study);

@@ -32,6 +32,7 @@ add_executable(daemon_integration_tests
   test_daemon_requests.cpp
   test_daemon_study.cpp
   test_daemon_pilot.cpp
+  test_daemon_slurm.cpp
 )
 target_link_libraries(daemon_integration_tests PRIVATE talus_common PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)

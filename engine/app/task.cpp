@@ -1,0 +1,172 @@
+// `talus-engine task` (task.h): one task of a job array, its answer written atomically.
+#include "task.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "common/json_schema.h"
+#include "common/protocol.h"
+#include "common/task_files.h"
+#include "job_runner.h"
+#include "scene.h"
+#include "scenes/sample_io.h"
+#include "worker_channel.h"
+
+namespace talus::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+// How often the progress file is rewritten [s]: talusd reads it at its poll interval (30 s by
+// default), so a few seconds keep its view fresh at no cost to the run.
+constexpr double kProgressEvery = 5;
+constexpr int kExitInterrupted = 130;
+constexpr int kExitUnusable = 1;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_stop(int) { g_stop = true; }
+
+void fail_line(const char* what, const std::string& detail) {
+  std::fprintf(stderr, "talus-engine task: %s: %s\n", what, detail.c_str());
+}
+
+// Writes `text` to `path` through a temporary file: fsync, rename, fsync of the directory when
+// `durable` (the answer); a plain replace for the progress file.
+bool write_atomically(const fs::path& path, const std::string& text, bool durable) {
+  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return false;
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n <= 0) {
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      return false;
+    }
+    done += std::size_t(n);
+  }
+  if ((durable && ::fsync(fd) != 0) || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  if (durable) {
+    const int dir = ::open(path.parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir >= 0) {
+      ::fsync(dir);
+      ::close(dir);
+    }
+  }
+  return true;
+}
+
+// Line `index` of the manifest, or nullopt (reported).
+std::optional<common::TaskLine> read_line(const std::string& manifest, int index) {
+  std::ifstream f(manifest);
+  if (!f) {
+    fail_line("manifest", manifest + ": cannot read");
+    return std::nullopt;
+  }
+  std::string line;
+  for (int i = 0; i <= index; ++i)
+    if (!std::getline(f, line)) {
+      fail_line("manifest", manifest + ": no line " + std::to_string(index));
+      return std::nullopt;
+    }
+  std::string why;
+  std::optional<common::TaskLine> task = common::parse_task_line(line, &why);
+  if (!task) fail_line("manifest", manifest + " line " + std::to_string(index) + ": " + why);
+  return task;
+}
+
+int task_index(int given) {
+  if (given >= 0) return given;
+  const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+  if (!id) return -1;
+  try {
+    return std::stoi(id);
+  } catch (...) {
+    return -1;
+  }
+}
+
+}  // namespace
+
+int run_task(const TaskOptions& o) {
+  const int index = task_index(o.index);
+  if (index < 0) {
+    fail_line("--index", "not given and SLURM_ARRAY_TASK_ID is not set");
+    return kExitUnusable;
+  }
+  const std::optional<common::TaskLine> task = read_line(o.manifest, index);
+  if (!task) return kExitUnusable;
+  const fs::path dir(o.results);
+  const fs::path answer = dir / common::task_answer_name(task->job, task->attempt);
+  const fs::path progress_file = dir / common::task_progress_name(task->job, task->attempt);
+  std::error_code ec;
+  if (fs::exists(answer, ec)) return 0;  // a rerun of a task that already answered
+  fs::create_directories(dir, ec);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_stop;
+  ::sigaction(SIGTERM, &sa, nullptr);
+  ::sigaction(SIGINT, &sa, nullptr);
+
+  const std::string wire = common::attempt_wire_id(task->job, task->attempt);
+  json reply;
+  Scene scene;
+  bool parsed = false;
+  try {
+    scene = parse_scene(task->scene);
+    parsed = true;
+  } catch (const InvalidScene& e) {
+    reply = error_message(wire, protocol::ErrorCode::invalid_scene, common::violations_text(e.violations()),
+                          e.violations());
+  } catch (const std::exception& e) {
+    reply = error_message(wire, protocol::ErrorCode::internal, std::string("reading the scene: ") + e.what());
+  }
+  if (parsed) {
+    SampleStore samples(o.cache);
+    const auto started = Clock::now();
+    auto last = started - std::chrono::hours(1);
+    reply = run_job(
+        wire, scene, o.threads, samples,
+        [&](const char* phase, double time, double fraction, double rate) {
+          const auto now = Clock::now();
+          if (std::chrono::duration<double>(now - last).count() < kProgressEvery) return;
+          last = now;
+          const json p = {{"type", protocol::kProgress},
+                          {"job", wire},
+                          {"phase", phase},
+                          {"time", std::max(0.0, time)},
+                          {"fraction", std::clamp(fraction, 0.0, 1.0)},
+                          {"particle_steps_per_s", std::max(0.0, rate)},
+                          {"wall", std::chrono::duration<double>(now - started).count()}};
+          write_atomically(progress_file, p.dump(), false);
+        },
+        g_stop);
+  }
+  fs::remove(progress_file, ec);
+  // Stopped by a signal: no answer, talusd knows why it stopped the task (or Slurm says).
+  if (g_stop && reply.value("code", "") == protocol::name(protocol::ErrorCode::cancelled)) return kExitInterrupted;
+  if (!write_atomically(answer, reply.dump(), true)) {
+    fail_line("answer", answer.string() + ": cannot write");
+    return kExitUnusable;
+  }
+  return 0;
+}
+
+}  // namespace talus::app

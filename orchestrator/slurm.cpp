@@ -1,0 +1,96 @@
+// Slurm's commands (slurm.h).
+#include "slurm.h"
+
+#include <sstream>
+
+#include "command.h"
+
+namespace talus::orch {
+
+namespace {
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  return s;
+}
+
+std::string what_failed(const char* command, const CommandResult& r) {
+  if (!r.failure.empty()) return r.failure;
+  return std::string(command) + " exited with " + std::to_string(r.status) + ": " + trimmed(r.err);
+}
+
+}  // namespace
+
+std::string slurm_task_id(const std::string& array_job, int task) { return array_job + "_" + std::to_string(task); }
+
+std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
+                                        const std::string& log_pattern, std::string* error) {
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + s.job_name,
+                                   "--array=0-" + std::to_string(tasks - 1) +
+                                       (throttle > 0 ? "%" + std::to_string(throttle) : ""),
+                                   "--output=" + log_pattern, "--cpus-per-task=" + std::to_string(s.cpus_per_task)};
+  if (!s.partition.empty()) argv.push_back("--partition=" + s.partition);
+  if (!s.account.empty()) argv.push_back("--account=" + s.account);
+  if (!s.qos.empty()) argv.push_back("--qos=" + s.qos);
+  if (s.time_limit_minutes > 0) argv.push_back("--time=" + std::to_string(s.time_limit_minutes));
+  argv.insert(argv.end(), s.sbatch_args.begin(), s.sbatch_args.end());
+  argv.push_back(script);
+  const CommandResult r = run_command(argv, s.command_timeout);
+  if (!r.ok()) {
+    if (error) *error = what_failed("sbatch", r);
+    return std::nullopt;
+  }
+  // --parsable: "<job id>" or "<job id>;<cluster>".
+  std::string id = trimmed(r.out);
+  id = id.substr(0, id.find(';'));
+  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos) {
+    if (error) *error = "sbatch answered no job id: " + trimmed(r.out);
+    return std::nullopt;
+  }
+  return id;
+}
+
+std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out) {
+  std::map<std::string, SlurmTaskState> tasks;
+  std::istringstream lines(out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    line = trimmed(line);
+    std::vector<std::string> f;
+    std::size_t start = 0;
+    for (int i = 0; i < 3; ++i) {
+      const std::size_t bar = line.find('|', start);
+      if (bar == std::string::npos) break;
+      f.push_back(line.substr(start, bar - start));
+      start = bar + 1;
+    }
+    if (f.size() != 3) continue;
+    f.push_back(line.substr(start));
+    tasks[f[0]] = {f[1], f[2] == "(null)" ? "" : f[2], f[3] == "None" ? "" : f[3]};
+  }
+  return tasks;
+}
+
+std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSettings& s, std::string* error) {
+  const CommandResult r =
+      run_command({"squeue", "--noheader", "--array", "--name=" + s.job_name, "--format=%i|%T|%N|%r"}, s.command_timeout);
+  if (!r.ok()) {
+    if (error) *error = what_failed("squeue", r);
+    return std::nullopt;
+  }
+  return parse_squeue(r.out);
+}
+
+bool scancel_tasks(const SlurmSettings& s, const std::vector<std::string>& tasks, std::string* error) {
+  if (tasks.empty()) return true;
+  std::vector<std::string> argv = {"scancel"};
+  argv.insert(argv.end(), tasks.begin(), tasks.end());
+  const CommandResult r = run_command(argv, s.command_timeout);
+  if (!r.ok()) {
+    if (error) *error = what_failed("scancel", r);
+    return false;
+  }
+  return true;
+}
+
+}  // namespace talus::orch

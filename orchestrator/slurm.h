@@ -1,0 +1,51 @@
+// Slurm as talusd's Slurm backend uses it (slurm_backend.h): the three commands, run as
+// processes (command.h), their arguments built and their output parsed here and nowhere else.
+//   sbatch  one job array per batch of attempts (a script that runs `talus-engine task` on its
+//           manifest line, engine/app/task.h), named so that one squeue finds all of ours;
+//   squeue  the state of every task of ours, one call per poll (never one per job);
+//   scancel the tasks of a cancelled campaign, one call per batch.
+// Without accounting (no slurmdbd, so no sacct) a task Slurm no longer lists is resolved from
+// the files it leaves (its answer, its exit file): slurm_backend.h.
+#pragma once
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace talus::orch {
+
+struct SlurmSettings {
+  std::string partition, account, qos;     // "" : the cluster's default
+  int cpus_per_task = 1;
+  int time_limit_minutes = 0;              // 0: the partition's default
+  std::vector<std::string> sbatch_args;    // passed through, in order, before the script
+  double command_timeout = 60;             // [s] for one sbatch / squeue / scancel
+  std::string job_name = "talus";          // every array of this talusd (squeue finds them by it)
+};
+
+// What one squeue line says of one task.
+struct SlurmTaskState {
+  std::string state;  // PENDING, RUNNING, COMPLETING, ... (squeue %T)
+  std::string node;   // "" while pending
+  std::string reason; // why pending, or the node failure reason
+};
+
+// "<array job id>_<task index>": how Slurm names one task of an array.
+std::string slurm_task_id(const std::string& array_job, int task);
+
+// Submits the array of `tasks` tasks (indices 0 .. tasks - 1) running `script`, at most
+// `throttle` at once (0: no limit), its output in `log_pattern`. The array's job id, or nullopt
+// with the reason in `error`.
+std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
+                                        const std::string& log_pattern, std::string* error);
+
+// Every task of our arrays Slurm lists now, by slurm_task_id (pending ranges expanded). nullopt
+// (reason in `error`) when squeue could not answer: nothing is known then, nothing is resolved.
+std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSettings& s, std::string* error);
+// Parses squeue's output for the format squeue_tasks asks for ("%i|%T|%N|%r", one line a task).
+std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out);
+
+// scancel of these tasks (slurm_task_id), in one call. False with the reason in `error`.
+bool scancel_tasks(const SlurmSettings& s, const std::vector<std::string>& tasks, std::string* error);
+
+}  // namespace talus::orch

@@ -1,0 +1,398 @@
+// The Slurm backend (slurm_backend.h).
+#include "slurm_backend.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "answer.h"
+#include "common/task_files.h"
+#include "pilot_store.h"
+#include "records.h"
+
+namespace talus::orch {
+
+namespace fs = std::filesystem;
+using protocol::ErrorCode;
+
+namespace {
+
+constexpr const char* kAnswers = "answers";
+constexpr const char* kManifest = "manifest.jsonl";
+constexpr const char* kScript = "task.sh";
+// The worker name of a claim (jobs.worker): the backend, then the task once submitted.
+constexpr const char* kClaimer = "slurm";
+
+std::string read_file(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A path inside single quotes for sh.
+std::string quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+fs::path answer_path(const BatchTask& t) { return fs::path(t.dir) / kAnswers / common::task_answer_name(t.job, t.attempt); }
+fs::path exit_path(const BatchTask& t) { return fs::path(t.dir) / kAnswers / ("exit-" + std::to_string(t.task)); }
+
+// The script every task of an array runs: its manifest line through `talus-engine task`, then
+// its exit status into exit-<index> (absent when the task was killed: a node failure, scancel
+// or the time limit).
+std::string task_script(const SlurmOptions& o, const std::string& dir, const std::string& cache) {
+  const std::string answers = dir + "/" + kAnswers;
+  std::ostringstream s;
+  s << "#!/bin/sh\n"
+    << "# One task of a talusd job array: manifest line $SLURM_ARRAY_TASK_ID (talus-engine task).\n"
+    << quoted(o.engine) << " task " << quoted(dir + "/" + kManifest) << " --results " << quoted(answers)
+    << " --cache " << quoted(cache) << " --threads " << o.slurm.cpus_per_task << "\n"
+    << "status=$?\n"
+    << "echo $status > " << quoted(answers) << "/exit-$SLURM_ARRAY_TASK_ID.tmp && mv " << quoted(answers)
+    << "/exit-$SLURM_ARRAY_TASK_ID.tmp " << quoted(answers) << "/exit-$SLURM_ARRAY_TASK_ID\n"
+    << "exit $status\n";
+  return s.str();
+}
+
+}  // namespace
+
+SlurmBackend::SlurmBackend(Store& store, SlurmOptions options)
+    : store_(store), options_(std::move(options)), retry_{options_.max_attempts, options_.backoff, options_.backoff_max} {
+  if (options_.cache_dir.empty()) options_.cache_dir = (fs::path(options_.spool) / "cache").string();
+  options_.poll_interval = std::max(options_.poll_interval, kMinPollInterval);
+}
+
+SlurmBackend::~SlurmBackend() { stop(); }
+
+void SlurmBackend::start() {
+  fs::create_directories(fs::path(options_.spool) / "arrays");
+  fs::create_directories(options_.cache_dir);
+  // Re-adoption: the attempts a previous talusd submitted and that are still running in the store.
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const BatchTask& t : store_.batch().running()) {
+    Flight f;
+    f.task = t;
+    if (const auto row = store_.job(t.job)) f.campaign = row->campaign;
+    f.live = {t.job, f.campaign, "queued", 0, 0, 0, 0, t.attempt};
+    flight_[t.job] = f;
+  }
+  if (!flight_.empty()) spdlog::info("slurm: {} tasks of the previous talusd re-adopted", flight_.size());
+  thread_ = std::thread([this] { loop(); });
+}
+
+void SlurmBackend::stop() {
+  stopping_ = true;
+  notify();
+  if (thread_.joinable()) thread_.join();
+}
+
+void SlurmBackend::notify() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    notified_ = true;
+  }
+  cv_.notify_all();
+}
+
+void SlurmBackend::cancel_jobs(const std::vector<std::string>& jobs) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    wanted_cancels_.insert(jobs.begin(), jobs.end());
+  }
+  notify();
+}
+
+std::vector<SlotStatus> SlurmBackend::status() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<SlotStatus> out;
+  int i = 0;
+  for (const auto& [job, f] : flight_) {
+    SlotStatus s;
+    s.slot = i++;
+    s.busy = true;
+    s.engine = "slurm " + slurm_task_id(f.task.batch_job, f.task.task) + " " +
+               (f.seen.state.empty() ? "SUBMITTED" : f.seen.state) + (f.seen.node.empty() ? "" : " on " + f.seen.node);
+    s.live = f.live;
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::map<std::string, Live> SlurmBackend::live() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::map<std::string, Live> out;
+  for (const auto& [job, f] : flight_)
+    if (f.seen.state == "RUNNING") out[job] = f.live;
+  return out;
+}
+
+PoolCounters SlurmBackend::counters() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return counters_;
+}
+
+void SlurmBackend::count(std::uint64_t PoolCounters::*field) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++(counters_.*field);
+}
+
+void SlurmBackend::loop() {
+  while (!stopping_) {
+    try {
+      ingest();
+      const double now = now_seconds();
+      if (now >= next_poll_) {
+        poll();
+        next_poll_ = now_seconds() + options_.poll_interval;
+      }
+      send_cancels();
+      if (now >= next_submit_) submit();
+    } catch (const std::exception& e) {
+      spdlog::error("slurm backend: {}", e.what());
+    }
+    // Answers are files: looked for every second; squeue at the poll interval.
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait_for(lock, std::chrono::seconds(1), [&] { return notified_ || stopping_.load(); });
+    notified_ = false;
+  }
+}
+
+void SlurmBackend::ingest() {
+  std::vector<Flight> snapshot;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& [job, f] : flight_) snapshot.push_back(f);
+  }
+  bool ended = false;
+  for (Flight& f : snapshot) {
+    const fs::path p = answer_path(f.task);
+    std::error_code ec;
+    if (!fs::exists(p, ec)) {
+      read_progress(f);
+      continue;
+    }
+    if (!ingest_answer(f, p.string())) continue;
+    ended = true;
+    std::lock_guard<std::mutex> lock(mutex_);
+    flight_.erase(f.task.job);
+  }
+  if (ended) after_end();
+}
+
+// Stores the answer of one attempt; true once it is dealt with (the file is then removed).
+bool SlurmBackend::ingest_answer(Flight& f, const std::string& path) {
+  nlohmann::json msg;
+  try {
+    msg = nlohmann::json::parse(read_file(path));
+  } catch (const std::exception& e) {
+    // The task renames a whole file into place, so this is not a partial write: a foreign file.
+    spdlog::warn("slurm: {}: not an answer ({}); the task is resolved without it", path, e.what());
+    return false;
+  }
+  const std::string wire = common::attempt_wire_id(f.task.job, f.task.attempt);
+  if (msg.value("job", "") != wire) {
+    spdlog::warn("slurm: {}: answers {}, not {}", path, msg.value("job", ""), wire);
+    return false;
+  }
+  bool cancel_asked;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cancel_asked = flight_.count(f.task.job) && flight_[f.task.job].cancel_asked;
+  }
+  switch (store_answer(store_, retry_, f.task.job, f.task.attempt, msg, cancel_asked)) {
+    case Ended::done: count(&PoolCounters::done); break;
+    case Ended::retried: count(&PoolCounters::retried); break;
+    case Ended::failed: count(&PoolCounters::failed); break;
+    case Ended::cancelled: count(&PoolCounters::cancelled); break;
+    case Ended::not_stored: break;
+  }
+  std::error_code ec;
+  fs::remove(path, ec);
+  return true;
+}
+
+void SlurmBackend::read_progress(Flight& f) {
+  const fs::path p = fs::path(f.task.dir) / kAnswers / common::task_progress_name(f.task.job, f.task.attempt);
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return;
+  try {
+    const nlohmann::json m = nlohmann::json::parse(read_file(p));
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = flight_.find(f.task.job);
+    if (it == flight_.end()) return;
+    Live& l = it->second.live;
+    l.phase = m.value("phase", "");
+    l.fraction = m.value("fraction", 0.0);
+    l.time = m.value("time", 0.0);
+    l.rate = m.value("particle_steps_per_s", 0.0);
+    l.wall = m.value("wall", 0.0);
+  } catch (const std::exception&) {
+    // rewritten while read (the progress file is replaced, not synced): the next round reads it
+  }
+}
+
+void SlurmBackend::poll() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (flight_.empty()) return;
+  }
+  std::string error;
+  const auto tasks = squeue_tasks(options_.slurm, &error);
+  if (!tasks) {
+    spdlog::warn("slurm: squeue: {} (nothing resolved this poll)", error);
+    return;
+  }
+  const double now = now_seconds();
+  std::vector<Flight> missing;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [job, f] : flight_) {
+      const auto it = tasks->find(slurm_task_id(f.task.batch_job, f.task.task));
+      if (it != tasks->end()) {
+        f.seen = it->second;
+        f.missing_since = -1;
+        if (f.seen.state == "RUNNING" && f.live.phase == "queued") f.live.phase = "started";
+        continue;
+      }
+      if (f.missing_since < 0) f.missing_since = now;
+      if (now - f.missing_since >= options_.answer_grace) missing.push_back(f);
+    }
+  }
+  for (Flight& f : missing) resolve_missing(f, now);
+  if (!missing.empty()) after_end();
+}
+
+// Slurm no longer lists the task and no answer came within the grace.
+void SlurmBackend::resolve_missing(Flight& f, double) {
+  std::error_code ec;
+  if (fs::exists(answer_path(f.task), ec)) return;  // it came after all: the next ingest stores it
+  std::string exit_status = read_file(exit_path(f.task));
+  while (!exit_status.empty() && (exit_status.back() == '\n' || exit_status.back() == ' ')) exit_status.pop_back();
+  const std::string id = slurm_task_id(f.task.batch_job, f.task.task);
+  const std::string last = f.seen.state.empty() ? "never seen by squeue" : "last seen " + f.seen.state +
+                                                                                (f.seen.node.empty() ? "" : " on " + f.seen.node);
+  const std::string how = exit_status.empty() ? "no exit file: the task was killed (node failure, scancel or time limit)"
+                                              : "talus-engine task exited with " + exit_status;
+  bool cancel_asked;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cancel_asked = flight_.count(f.task.job) && flight_[f.task.job].cancel_asked;
+  }
+  const std::string message = "Slurm task " + id + " ended without an answer (" + last + "; " + how + ")";
+  if (cancel_asked) {
+    if (store_.fail(f.task.job, f.task.attempt, protocol::name(ErrorCode::cancelled), "scancelled: " + message,
+                    std::nullopt, now_seconds()))
+      count(&PoolCounters::cancelled);
+  } else {
+    count(&PoolCounters::crashed);
+    record_failure(f, ErrorCode::worker_crashed, message);
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  flight_.erase(f.task.job);
+}
+
+void SlurmBackend::record_failure(const Flight& f, ErrorCode code, const std::string& message) {
+  switch (store_failure(store_, retry_, f.task.job, f.task.attempt, code, message)) {
+    case Ended::retried: count(&PoolCounters::retried); break;
+    case Ended::failed: count(&PoolCounters::failed); break;
+    default: break;
+  }
+}
+
+void SlurmBackend::send_cancels() {
+  std::vector<std::string> ids;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const std::string& job : wanted_cancels_) {
+      auto it = flight_.find(job);
+      if (it == flight_.end() || it->second.cancel_sent) continue;
+      it->second.cancel_asked = true;
+      ids.push_back(slurm_task_id(it->second.task.batch_job, it->second.task.task));
+    }
+    wanted_cancels_.clear();
+  }
+  if (ids.empty()) return;
+  std::string error;
+  if (!scancel_tasks(options_.slurm, ids, &error)) {
+    spdlog::warn("slurm: scancel of {} tasks: {} (tried again)", ids.size(), error);
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto& [job, f] : flight_)
+      if (f.cancel_asked && !f.cancel_sent) wanted_cancels_.insert(job);
+    return;
+  }
+  spdlog::info("slurm: scancel of {} tasks", ids.size());
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& [job, f] : flight_)
+    if (f.cancel_asked) f.cancel_sent = true;
+}
+
+void SlurmBackend::submit() {
+  int room;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    room = std::min(options_.max_array, options_.max_in_flight - int(flight_.size()));
+  }
+  std::vector<Claim> claims;
+  while (int(claims.size()) < room) {
+    std::optional<Claim> c = store_.claim(kClaimer, "", {}, now_seconds());
+    if (!c) break;
+    claims.push_back(std::move(*c));
+  }
+  if (claims.empty()) return;
+  const double now = now_seconds();
+  const std::string name = "a" + std::to_string(std::int64_t(now * 1000)) + "-" + std::to_string(::getpid()) + "-" +
+                           std::to_string(arrays_++);
+  const fs::path dir = fs::path(options_.spool) / "arrays" / name;
+  std::string error;
+  try {
+    fs::create_directories(dir / kAnswers);
+    std::ofstream manifest(dir / kManifest, std::ios::binary);
+    for (const Claim& c : claims) manifest << common::task_line_json({c.job, c.attempt, c.scene}).dump() << "\n";
+    std::ofstream(dir / kScript) << task_script(options_, dir.string(), options_.cache_dir);
+    manifest.close();
+    if (!manifest) error = (dir / kManifest).string() + ": cannot write";
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  std::optional<std::string> array;
+  if (error.empty())
+    array = sbatch_array(options_.slurm, (dir / kScript).string(), int(claims.size()), options_.max_in_flight,
+                         (dir / "task-%a.log").string(), &error);
+  if (!array) {
+    spdlog::error("slurm: submitting {} jobs: {}; requeued, next try in {:.0f} s", claims.size(), error,
+                  options_.submit_backoff);
+    for (const Claim& c : claims) store_.requeue(c.job, c.attempt, "sbatch failed: " + error, now_seconds());
+    next_submit_ = now_seconds() + options_.submit_backoff;
+    return;
+  }
+  std::vector<BatchTask> tasks;
+  for (std::size_t i = 0; i < claims.size(); ++i)
+    tasks.push_back({claims[i].job, claims[i].attempt, *array, int(i), dir.string(), now});
+  store_.batch().record(tasks);
+  spdlog::info("slurm: array {} of {} jobs ({})", *array, claims.size(), dir.string());
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (std::size_t i = 0; i < claims.size(); ++i) {
+    Flight f;
+    f.task = tasks[i];
+    f.campaign = claims[i].campaign;
+    f.live = {claims[i].job, claims[i].campaign, "queued", 0, 0, 0, 0, claims[i].attempt};
+    flight_[claims[i].job] = f;
+  }
+}
+
+void SlurmBackend::after_end() {
+  // The job may have been the last run of a campaign's pilot (fidelity mode auto).
+  try {
+    for (const std::string& id : start_piloted_campaigns(store_)) spdlog::info("campaign {}: pilot over, jobs queued", id);
+  } catch (const std::exception& e) {
+    spdlog::error("starting the campaigns whose pilot is over: {}", e.what());
+  }
+}
+
+}  // namespace talus::orch

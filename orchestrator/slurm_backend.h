@@ -1,0 +1,109 @@
+// The Slurm backend (backend.h): talusd's jobs as tasks of Slurm job arrays, Slurm doing the
+// distribution. One thread runs the same steps each round:
+//   - ingest: an attempt's answer file (common/task_files.h, written atomically by the task) is
+//     stored with Store::complete, or Store::fail through RetryPolicy as a worker's `error`
+//     would be, then removed: one result per attempt, since only the running attempt is stored;
+//   - poll (every poll interval, never more often than kMinPollInterval): one squeue for all our
+//     tasks. A task Slurm no longer lists and whose answer has not come within the grace is
+//     resolved from its exit file: cancelled when talusd asked for it, else retried
+//     (worker_crashed, the last state Slurm showed and the task's exit status in the message);
+//   - cancel: one scancel for the tasks of the cancelled campaigns;
+//   - submit: claims up to --max-array attempts (within --max-in-flight), writes their manifest
+//     and the task script under the spool, sbatch's one array, records its tasks
+//     (batch_tasks.h). An sbatch that fails requeues the attempts (not counted) and backs off.
+// Unlike the local pool, stop() leaves the tasks to Slurm (they go on running): their attempts
+// stay `running` in the store, and the next talusd on this backend re-adopts them
+// (Store::recover(true) keeps them; start() follows them again), so a talusd killed or stopped
+// at any moment loses nothing and resubmits nothing that Slurm still holds.
+#pragma once
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "backend.h"
+#include "batch_tasks.h"
+#include "retry_policy.h"
+#include "slurm.h"
+#include "store.h"
+
+namespace talus::orch {
+
+// squeue never more often than this [s], whatever --poll-interval says: the controller serves
+// every user of the cluster.
+inline constexpr double kMinPollInterval = 1;
+
+struct SlurmOptions {
+  std::string engine = "talus-engine";  // absolute path, as the compute nodes see it
+  std::string spool;                    // shared with the compute nodes: arrays/, cache/
+  std::string cache_dir;                // "" : <spool>/cache
+  SlurmSettings slurm;
+  int max_array = 1000;                 // tasks of one array
+  int max_in_flight = 1000;             // attempts submitted and not yet answered; also the %N throttle
+  double poll_interval = 30;            // [s] between squeue calls
+  double answer_grace = 10;             // [s] after Slurm stops listing a task for its answer to show
+  int max_attempts = 3;
+  double backoff = 1;
+  double backoff_max = 60;
+  double submit_backoff = 30;           // [s] after a failed sbatch
+};
+
+class SlurmBackend final : public Backend {
+ public:
+  SlurmBackend(Store& store, SlurmOptions options);
+  ~SlurmBackend() override;
+  SlurmBackend(const SlurmBackend&) = delete;
+  SlurmBackend& operator=(const SlurmBackend&) = delete;
+
+  void start() override;
+  void stop() override;
+  void notify() override;
+  void cancel_jobs(const std::vector<std::string>& jobs) override;
+
+  std::vector<SlotStatus> status() const override;
+  std::map<std::string, Live> live() const override;
+  PoolCounters counters() const override;
+  int size() const override { return options_.max_in_flight; }
+
+ private:
+  struct Flight {
+    BatchTask task;
+    std::string campaign;
+    SlurmTaskState seen;        // what squeue said last ("" : not yet seen)
+    double missing_since = -1;  // when squeue first stopped listing it
+    bool cancel_asked = false, cancel_sent = false;
+    Live live;
+  };
+
+  void loop();
+  void ingest();
+  bool ingest_answer(Flight& f, const std::string& path);
+  void read_progress(Flight& f);
+  void poll();
+  void resolve_missing(Flight& f, double now);
+  void send_cancels();
+  void submit();
+  void record_failure(const Flight& f, protocol::ErrorCode code, const std::string& message);
+  void after_end();
+  void count(std::uint64_t PoolCounters::*field);
+
+  Store& store_;
+  SlurmOptions options_;
+  RetryPolicy retry_;
+  std::thread thread_;
+  std::atomic<bool> stopping_{false};
+  mutable std::mutex mutex_;  // guards flight_, wanted_cancels_, counters_, notified_
+  std::condition_variable cv_;
+  bool notified_ = false;
+  std::map<std::string, Flight> flight_;  // by job id
+  std::set<std::string> wanted_cancels_;  // job ids
+  PoolCounters counters_;
+  double next_poll_ = 0, next_submit_ = 0;
+  std::uint64_t arrays_ = 0;
+};
+
+}  // namespace talus::orch

@@ -1,0 +1,181 @@
+// talusd on the Slurm backend (orchestrator/slurm_backend.h), against a private single-node
+// Slurm started for these tests (deploy/slurm/private-cluster.sh) and stopped after them: the
+// tiny campaign gives the local backend's results; a talusd killed mid-campaign re-adopts its
+// tasks (one result per job, nothing requeued); a campaign's cancel scancels its tasks; a task
+// killed on its node, or scancelled behind talusd's back, is retried.
+#include <cstdlib>
+
+#include "daemon_harness.h"
+
+using namespace talus::test;
+
+namespace {
+
+fs::path cluster_dir() { return fs::path(::testing::TempDir()) / ("talus-slurm-" + std::to_string(::getpid())); }
+
+std::string run(const std::string& command) {
+  std::string out;
+  if (FILE* p = ::popen(command.c_str(), "r")) {
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    ::pclose(p);
+  }
+  return out;
+}
+
+class Slurm : public ::testing::Test {
+ protected:
+  // One cluster for the suite: its daemons start in seconds, but not in no time.
+  static void SetUpTestSuite() {
+    fs::remove_all(cluster_dir());
+    fs::create_directories(cluster_dir());
+    const std::string script = std::string(TALUS_SOURCE_DIR) + "/deploy/slurm/private-cluster.sh";
+    std::string line = run(script + " start " + cluster_dir().string() + " 2>" + (cluster_dir() / "start.log").string());
+    while (!line.empty() && line.back() == '\n') line.pop_back();
+    const std::string prefix = "SLURM_CONF=";
+    if (line.rfind(prefix, 0) == 0) {
+      ::setenv("SLURM_CONF", line.substr(prefix.size()).c_str(), 1);  // talusd and its sbatch inherit it
+      started_ = true;
+    } else {
+      start_error_ = line + read_text(cluster_dir() / "start.log");
+    }
+  }
+  static void TearDownTestSuite() {
+    run(std::string(TALUS_SOURCE_DIR) + "/deploy/slurm/private-cluster.sh stop " + cluster_dir().string() + " 2>&1");
+  }
+  void SetUp() override { ASSERT_TRUE(started_) << "the private Slurm did not start:\n" << start_error_; }
+
+  // A talusd on the Slurm backend, polling every second.
+  static std::vector<std::string> slurm_flags(const fs::path& data) {
+    return {"--backend", "slurm", "--spool", (data / "spool").string(), "--poll-interval", "1"};
+  }
+  // What squeue lists of every job on the cluster.
+  static std::string squeue() { return run("squeue --noheader --array --format='%i|%T|%j' 2>&1"); }
+
+  static inline bool started_ = false;
+  static inline std::string start_error_;
+};
+
+std::map<std::string, json> metrics_by_job(const Daemon& d, const std::string& id) {
+  std::map<std::string, json> out;
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+  for (const json& j : jobs["jobs"]) {
+    const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    out[j["id"].get<std::string>()] = full["metrics"];
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
+  std::map<std::string, json> local;
+  {
+    Daemon d(fresh("slurm-local"));
+    const std::string id = submit(d, tiny_campaign("same"));
+    EXPECT_EQ(d.wait_completed(id)["state"], "completed");
+    local = metrics_by_job(d, id);
+  }
+  const fs::path data = fresh("slurm-tiny");
+  Daemon d(data, slurm_flags(data));
+  const std::string id = submit(d, tiny_campaign("same"));
+  const json c = d.wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
+  EXPECT_EQ(c["progress"]["done"], 16);
+  const std::map<std::string, json> slurm = metrics_by_job(d, id);
+  ASSERT_EQ(slurm.size(), local.size());
+  for (const auto& [job, m] : local) {
+    ASSERT_TRUE(slurm.count(job)) << job;
+    EXPECT_EQ(slurm.at(job), m) << job;  // the same engine on the same scene: the same numbers
+  }
+  // Each job ran as a Slurm task, named in its history.
+  const json j = d.get("/v1/jobs/" + local.begin()->first).doc();
+  ASSERT_EQ(j["history"].size(), 1u) << j.dump();
+  EXPECT_EQ(j["history"][0]["worker"].get<std::string>().rfind("slurm ", 0), 0u) << j.dump();
+}
+
+TEST_F(Slurm, KilledDaemonReadoptsItsTasksWithOneResultPerJob) {
+  const fs::path data = fresh("slurm-readopt");
+  auto d = std::make_unique<Daemon>(data, slurm_flags(data));
+  const std::string id = submit(*d, slow_campaign("readopt", 2, 4.0));
+  // Killed once its tasks run in Slurm (a kill between a claim and its sbatch is the requeue of
+  // Store::recover, tested with the local backend).
+  ASSERT_TRUE(wait_until([&] { return squeue().find("RUNNING") != std::string::npos; }, kCompleteDeadline))
+      << squeue() << d->log_tail();
+  EXPECT_TRUE(WIFSIGNALED(d->stop(SIGKILL)));
+  d->keep_data();
+  d = std::make_unique<Daemon>(data, slurm_flags(data));
+  EXPECT_NE(d->log().find("re-adopted"), std::string::npos) << d->log_tail();
+  const json c = d->wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << c.dump() << d->log_tail();
+  EXPECT_EQ(c["progress"]["done"], 4);
+  const json jobs = d->get("/v1/campaigns/" + id + "/jobs").doc();
+  for (const json& j : jobs["jobs"]) {
+    const json full = d->get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    EXPECT_EQ(outcomes(full, "done"), 1) << full["history"].dump();
+    EXPECT_EQ(outcomes(full, "interrupted"), 0) << full["history"].dump();  // adopted, not requeued
+  }
+}
+
+TEST_F(Slurm, CancelScancelsTheCampaignsTasks) {
+  const fs::path data = fresh("slurm-cancel");
+  Daemon d(data, slurm_flags(data));
+  const std::string id = submit(d, slow_campaign("cancel", 4, 60.0));
+  ASSERT_TRUE(wait_until([&] { return squeue().find("RUNNING") != std::string::npos; }, kCompleteDeadline))
+      << squeue() << d.log_tail();
+  const Reply r = d.post("/v1/campaigns/" + id + "/cancel", "");
+  EXPECT_EQ(r.status, 200) << r.body;
+  // Every task leaves Slurm, and every job ends cancelled.
+  EXPECT_TRUE(wait_until([&] { return squeue().find("talus-") == std::string::npos; }, kCompleteDeadline)) << squeue();
+  EXPECT_TRUE(wait_until([&] {
+    const json c = d.campaign(id);
+    return c["progress"]["running"] == 0 && c["progress"]["queued"] == 0;
+  }, kCompleteDeadline)) << d.campaign(id).dump() << d.log_tail();
+  const json c = d.campaign(id);
+  EXPECT_EQ(c["state"], "cancelled");
+  EXPECT_EQ(c["progress"]["cancelled"], 8) << c.dump();
+  EXPECT_NE(d.log().find("scancel of"), std::string::npos);
+}
+
+TEST_F(Slurm, TaskKilledOnItsNodeOrScancelledElsewhereIsRetried) {
+  const fs::path data = fresh("slurm-retry");
+  Daemon d(data, slurm_flags(data));
+  const std::string id = submit(d, slow_campaign("retry", 1, 20.0));
+  // The engine of one running task dies (as on a failed node), and the other task is scancelled
+  // by someone else than talusd.
+  std::string engine;
+  ASSERT_TRUE(wait_until([&] {
+    // ([t]: the pattern does not match the shell that runs pgrep)
+    engine = run("pgrep -f '[t]alus-engine task .*" + (data / "spool").string() + "' | head -1");
+    return !engine.empty();
+  }, kCompleteDeadline)) << squeue() << d.log_tail();
+  run("kill -9 " + engine);
+  std::string other;
+  ASSERT_TRUE(wait_until([&] {
+    const std::string q = squeue();
+    for (std::size_t at = q.find("|RUNNING|talus-"); at != std::string::npos; at = q.find("|RUNNING|talus-", at + 1)) {
+      const std::size_t start = q.rfind('\n', at) == std::string::npos ? 0 : q.rfind('\n', at) + 1;
+      other = q.substr(start, at - start);
+      return true;
+    }
+    return false;
+  }, kCompleteDeadline)) << squeue();
+  run("scancel " + other);
+  const json c = d.wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
+  EXPECT_EQ(c["progress"]["done"], 2);
+  int retried = 0;
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+  for (const json& j : jobs["jobs"]) {
+    const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    EXPECT_EQ(outcomes(full, "done"), 1) << full["history"].dump();
+    for (const json& h : full["history"])
+      if (h["outcome"] == "retry") {
+        ++retried;
+        EXPECT_EQ(h["code"], "worker_crashed") << h.dump();
+        EXPECT_NE(h["message"].get<std::string>().find("Slurm task"), std::string::npos) << h.dump();
+      }
+  }
+  EXPECT_GE(retried, 1) << d.log_tail();
+}
