@@ -46,7 +46,19 @@ void store_families(Exposition& e, const orch::StoreStats& st) {
   e.sample("talus_particle_steps_total", st.particle_steps);
 }
 
+// A batch scheduler's tasks (Slurm): they are no worker slots of ours.
+void scheduler_families(Exposition& e, const orch::SchedulerGauges& g) {
+  e.family("talus_scheduler_tasks", "gauge", "Tasks submitted to the batch scheduler and not yet answered, by its state.");
+  e.sample("talus_scheduler_tasks{state=\"pending\"}", std::int64_t(g.pending));
+  e.sample("talus_scheduler_tasks{state=\"running\"}", std::int64_t(g.running));
+  e.sample("talus_scheduler_tasks{state=\"other\"}", std::int64_t(g.submitted - g.pending - g.running));
+  e.family("talus_scheduler_poll_seconds", "gauge", "Latency of the last state poll of the scheduler (squeue).");
+  e.sample("talus_scheduler_poll_seconds", g.poll_seconds);
+}
+
 void backend_families(Exposition& e, const orch::Backend& backend) {
+  const orch::SchedulerGauges g = backend.scheduler();
+  if (g.present) scheduler_families(e, g);
   std::int64_t alive = 0, busy = 0;
   double rate = 0;
   for (const auto& s : backend.status()) {
@@ -55,12 +67,14 @@ void backend_families(Exposition& e, const orch::Backend& backend) {
     if (s.busy) rate += s.live.rate;
   }
   const std::int64_t slots = backend.size();
-  e.family("talus_workers", "gauge", "Worker slots by state.");
-  e.sample("talus_workers{state=\"busy\"}", busy);
-  e.sample("talus_workers{state=\"idle\"}", alive - busy);
-  e.sample("talus_workers{state=\"down\"}", slots - alive);
-  e.family("talus_workers_total", "gauge", "Worker slots configured.");
-  e.sample("talus_workers_total", slots);
+  if (!g.present) {  // worker slots of our own (the local pool)
+    e.family("talus_workers", "gauge", "Worker slots by state.");
+    e.sample("talus_workers{state=\"busy\"}", busy);
+    e.sample("talus_workers{state=\"idle\"}", alive - busy);
+    e.sample("talus_workers{state=\"down\"}", slots - alive);
+    e.family("talus_workers_total", "gauge", "Worker slots configured.");
+    e.sample("talus_workers_total", slots);
+  }
   e.family("talus_particle_steps_per_second", "gauge", "Current throughput of the busy workers.");
   e.sample("talus_particle_steps_per_second", rate);
   const orch::PoolCounters c = backend.counters();

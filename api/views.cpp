@@ -239,7 +239,10 @@ json worker_json(const orch::SlotStatus& s) {
           {"attempt", if_busy(s.live.attempt)},
           {"phase", if_busy(s.live.phase)},
           {"fraction", if_busy(s.live.fraction)},
-          {"particle_steps_per_s", if_busy(s.live.rate)}};
+          {"particle_steps_per_s", if_busy(s.live.rate)},
+          {"slurm", s.task.empty() ? json(nullptr)
+                                   : json{{"task", s.task}, {"state", s.task_state},
+                                          {"node", s.node.empty() ? json(nullptr) : json(s.node)}}}};
 }
 
 json case_row(const orch::CaseResult& r, const std::vector<orch::JobRow>& jobs) {

@@ -44,12 +44,21 @@ struct SlotStatus {
   std::string engine;     // from hello
   int restarts = 0;
   Live live;
+  // A batch scheduler's task (Slurm: "<array>_<task>", squeue's state, its node); "" locally.
+  std::string task, task_state, node;
 };
 
 // Totals since start (GET /metrics).
 struct PoolCounters {
   std::uint64_t spawned = 0, crashed = 0, hung = 0, retried = 0, failed = 0, done = 0, cancelled = 0,
                 spawn_failures = 0;
+};
+
+// What a batch scheduler holds of ours (the Slurm backend; not there for the local pool).
+struct SchedulerGauges {
+  bool present = false;
+  int submitted = 0, pending = 0, running = 0;  // our tasks: not yet answered; of them, as squeue last said
+  double poll_seconds = 0;                       // how long the last squeue took
 };
 
 class Backend {
@@ -68,6 +77,7 @@ class Backend {
   virtual std::map<std::string, Live> live() const = 0;  // job id -> progress of the running ones
   virtual PoolCounters counters() const = 0;
   virtual int size() const = 0;  // how many jobs may run at once
+  virtual SchedulerGauges scheduler() const { return {}; }
 };
 
 }  // namespace talus::orch

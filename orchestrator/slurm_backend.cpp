@@ -116,8 +116,10 @@ std::vector<SlotStatus> SlurmBackend::status() const {
     SlotStatus s;
     s.slot = i++;
     s.busy = true;
-    s.engine = "slurm " + slurm_task_id(f.task.batch_job, f.task.task) + " " +
-               (f.seen.state.empty() ? "SUBMITTED" : f.seen.state) + (f.seen.node.empty() ? "" : " on " + f.seen.node);
+    s.engine = "slurm";
+    s.task = slurm_task_id(f.task.batch_job, f.task.task);
+    s.task_state = f.seen.state.empty() ? "SUBMITTED" : f.seen.state;  // submitted, not yet seen by squeue
+    s.node = f.seen.node;
     s.live = f.live;
     out.push_back(s);
   }
@@ -130,6 +132,19 @@ std::map<std::string, Live> SlurmBackend::live() const {
   for (const auto& [job, f] : flight_)
     if (f.seen.state == "RUNNING") out[job] = f.live;
   return out;
+}
+
+SchedulerGauges SlurmBackend::scheduler() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  SchedulerGauges g;
+  g.present = true;
+  g.submitted = int(flight_.size());
+  for (const auto& [job, f] : flight_) {
+    g.pending += f.seen.state == "PENDING";
+    g.running += f.seen.state == "RUNNING";
+  }
+  g.poll_seconds = poll_seconds_;
+  return g;
 }
 
 PoolCounters SlurmBackend::counters() const {
@@ -243,7 +258,12 @@ void SlurmBackend::poll() {
     if (flight_.empty()) return;
   }
   std::string error;
+  const double t0 = now_seconds();
   const auto tasks = squeue_tasks(options_.slurm, &error);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    poll_seconds_ = now_seconds() - t0;
+  }
   if (!tasks) {
     spdlog::warn("slurm: squeue: {} (nothing resolved this poll)", error);
     return;

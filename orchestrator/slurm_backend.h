@@ -68,6 +68,7 @@ class SlurmBackend final : public Backend {
   std::map<std::string, Live> live() const override;
   PoolCounters counters() const override;
   int size() const override { return options_.max_in_flight; }
+  SchedulerGauges scheduler() const override;
 
  private:
   struct Flight {
@@ -103,6 +104,7 @@ class SlurmBackend final : public Backend {
   std::set<std::string> wanted_cancels_;  // job ids
   PoolCounters counters_;
   double next_poll_ = 0, next_submit_ = 0;
+  double poll_seconds_ = 0;  // the last squeue's latency (guarded by mutex_)
   std::uint64_t arrays_ = 0;
 };
 

@@ -75,7 +75,15 @@ std::vector<SlotStatus> WorkerPool::status() const {
   std::vector<SlotStatus> out;
   for (const auto& s : slots_) {
     std::lock_guard<std::mutex> lock(s->mutex);
-    out.push_back({s->index, s->process.pid(), s->busy, s->held_sample, s->engine, s->restarts, s->live});
+    SlotStatus st;
+    st.slot = s->index;
+    st.pid = s->process.pid();
+    st.busy = s->busy;
+    st.sample = s->held_sample;
+    st.engine = s->engine;
+    st.restarts = s->restarts;
+    st.live = s->live;
+    out.push_back(st);
   }
   return out;
 }

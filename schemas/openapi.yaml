@@ -559,6 +559,6 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/workers:
     get:
-      summary: The worker slots - pid, busy, held sample, current job and its progress.
+      summary: "The worker slots - pid, busy, held sample, current job and its progress; on the Slurm backend the tasks in flight, each with slurm {task, state, node}."
       responses:
         "200": { description: Workers, content: { application/json: {} } }

@@ -89,6 +89,11 @@ TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
     ASSERT_TRUE(slurm.count(job)) << job;
     EXPECT_EQ(slurm.at(job), m) << job;  // the same engine on the same scene: the same numbers
   }
+  // The scheduler's gauges replace the worker slots in /metrics; nothing is left in flight.
+  const std::string prom = d.get("/metrics").body;
+  EXPECT_NE(prom.find("talus_scheduler_tasks{state=\"running\"} 0\n"), std::string::npos) << prom;
+  EXPECT_NE(prom.find("talus_worker_events_total{event=\"done\"} 16\n"), std::string::npos) << prom;
+  EXPECT_EQ(prom.find("talus_workers{"), std::string::npos) << prom;
   // Each job ran as a Slurm task, named in its history.
   const json j = d.get("/v1/jobs/" + local.begin()->first).doc();
   ASSERT_EQ(j["history"].size(), 1u) << j.dump();
