@@ -260,6 +260,7 @@ bool resolve(Options& o, unsigned cores) {
     o.slurm.max_attempts = o.pool.max_attempts;
     o.slurm.backoff = o.pool.backoff;
     o.slurm.backoff_max = o.pool.backoff_max;
+    o.slurm.progress_timeout = o.pool.progress_timeout;
     // One job name per data directory: this talusd's squeue finds its arrays and no one else's.
     o.slurm.slurm.job_name = "talus-" + talus::common::hash_text(data.string()).substr(0, 8);
   }

@@ -13,6 +13,12 @@
 
 namespace talus::common {
 
+// How often a running task rewrites its progress file [s]. talusd's hang rule for a task (no new
+// progress within its progress timeout) needs a timeout well above it: it takes at least
+// kTaskProgressTimeoutFloor.
+inline constexpr double kTaskProgressEvery = 5;
+inline constexpr double kTaskProgressTimeoutFloor = 3 * kTaskProgressEvery;
+
 struct TaskLine {
   std::string job;
   int attempt = 0;

@@ -21,6 +21,13 @@ std::string what_failed(const char* command, const CommandResult& r) {
 
 }  // namespace
 
+bool slurm_final(const std::string& state) {
+  for (const char* f : {"COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "NODE_FAIL", "PREEMPTED", "BOOT_FAIL",
+                        "OUT_OF_MEMORY", "DEADLINE"})
+    if (state == f) return true;
+  return false;
+}
+
 std::string slurm_task_id(const std::string& array_job, int task) { return array_job + "_" + std::to_string(task); }
 
 std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
@@ -73,7 +80,8 @@ std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out) {
 
 std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSettings& s, std::string* error) {
   const CommandResult r =
-      run_command({"squeue", "--noheader", "--array", "--name=" + s.job_name, "--format=%i|%T|%N|%r"}, s.command_timeout);
+      run_command({"squeue", "--noheader", "--array", "--states=all", "--name=" + s.job_name, "--format=%i|%T|%N|%r"},
+                  s.command_timeout);
   if (!r.ok()) {
     if (error) *error = what_failed("squeue", r);
     return std::nullopt;

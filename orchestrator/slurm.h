@@ -30,6 +30,11 @@ struct SlurmTaskState {
   std::string reason; // why pending, or the node failure reason
 };
 
+// Whether a task in this squeue state is over (COMPLETED, FAILED, CANCELLED, TIMEOUT, NODE_FAIL,
+// PREEMPTED, BOOT_FAIL, OUT_OF_MEMORY, DEADLINE): squeue --states=all lists such a task until
+// Slurm forgets it (MinJobAge, 300 s by default).
+bool slurm_final(const std::string& state);
+
 // "<array job id>_<task index>": how Slurm names one task of an array.
 std::string slurm_task_id(const std::string& array_job, int task);
 
@@ -39,7 +44,8 @@ std::string slurm_task_id(const std::string& array_job, int task);
 std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
                                         const std::string& log_pattern, std::string* error);
 
-// Every task of our arrays Slurm lists now, by slurm_task_id (pending ranges expanded). nullopt
+// Every task of our arrays Slurm lists now, ended ones included, by slurm_task_id (pending ranges
+// expanded). nullopt
 // (reason in `error`) when squeue could not answer: nothing is known then, nothing is resolved.
 std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSettings& s, std::string* error);
 // Parses squeue's output for the format squeue_tasks asks for ("%i|%T|%N|%r", one line a task).

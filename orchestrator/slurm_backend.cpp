@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -66,6 +67,7 @@ SlurmBackend::SlurmBackend(Store& store, SlurmOptions options)
     : store_(store), options_(std::move(options)), retry_{options_.max_attempts, options_.backoff, options_.backoff_max} {
   if (options_.cache_dir.empty()) options_.cache_dir = (fs::path(options_.spool) / "cache").string();
   options_.poll_interval = std::max(options_.poll_interval, kMinPollInterval);
+  options_.progress_timeout = std::max(options_.progress_timeout, common::kTaskProgressTimeoutFloor);
 }
 
 SlurmBackend::~SlurmBackend() { stop(); }
@@ -242,6 +244,11 @@ void SlurmBackend::read_progress(Flight& f) {
     auto it = flight_.find(f.task.job);
     if (it == flight_.end()) return;
     Live& l = it->second.live;
+    const std::string mark = m.value("phase", "") + "/" + m.value("time", nlohmann::json(0)).dump();
+    if (mark != it->second.progress_mark) {
+      it->second.progress_mark = mark;
+      it->second.progress_at = now_seconds();
+    }
     l.phase = m.value("phase", "");
     l.fraction = m.value("fraction", 0.0);
     l.time = m.value("time", 0.0);
@@ -270,18 +277,40 @@ void SlurmBackend::poll() {
   }
   const double now = now_seconds();
   std::vector<Flight> missing;
+  std::vector<std::string> hung;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [job, f] : flight_) {
       const auto it = tasks->find(slurm_task_id(f.task.batch_job, f.task.task));
-      if (it != tasks->end()) {
-        f.seen = it->second;
-        f.missing_since = -1;
-        if (f.seen.state == "RUNNING" && f.live.phase == "queued") f.live.phase = "started";
+      const bool listed = it != tasks->end();
+      if (listed) f.seen = it->second;
+      if (listed && !slurm_final(f.seen.state)) {  // pending, running, requeued: wait
+        f.over_since = -1;
+        if (f.seen.state != "RUNNING") {
+          f.running_since = -1;  // a requeued task starts over
+          continue;
+        }
+        if (f.live.phase == "queued") f.live.phase = "started";
+        if (f.running_since < 0) f.running_since = now;
+        if (!f.hung && now - std::max(f.running_since, f.progress_at) > options_.progress_timeout) {
+          f.hung = true;
+          hung.push_back(slurm_task_id(f.task.batch_job, f.task.task));
+        }
         continue;
       }
-      if (f.missing_since < 0) f.missing_since = now;
-      if (now - f.missing_since >= options_.answer_grace) missing.push_back(f);
+      // Ended (or forgotten): its answer, written before the task ends, normally is there already;
+      // the grace covers a shared filesystem that shows it late.
+      if (f.over_since < 0) f.over_since = now;
+      if (now - f.over_since >= options_.answer_grace) missing.push_back(f);
+    }
+  }
+  if (!hung.empty()) {
+    spdlog::warn("slurm: {} tasks without progress for {:.0f} s: scancelled", hung.size(), options_.progress_timeout);
+    if (!scancel_tasks(options_.slurm, hung, &error)) {
+      spdlog::warn("slurm: scancel: {} (tried again at the next poll)", error);
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto& [job, f] : flight_)
+        if (std::find(hung.begin(), hung.end(), slurm_task_id(f.task.batch_job, f.task.task)) != hung.end()) f.hung = false;
     }
   }
   for (Flight& f : missing) resolve_missing(f, now);
@@ -295,8 +324,12 @@ void SlurmBackend::resolve_missing(Flight& f, double) {
   std::string exit_status = read_file(exit_path(f.task));
   while (!exit_status.empty() && (exit_status.back() == '\n' || exit_status.back() == ' ')) exit_status.pop_back();
   const std::string id = slurm_task_id(f.task.batch_job, f.task.task);
-  const std::string last = f.seen.state.empty() ? "never seen by squeue" : "last seen " + f.seen.state +
-                                                                                (f.seen.node.empty() ? "" : " on " + f.seen.node);
+  const bool final = slurm_final(f.seen.state);
+  const std::string where = f.seen.node.empty() ? "" : " on " + f.seen.node;
+  const std::string last = f.seen.state.empty() ? "never seen by squeue"
+                           : final              ? "Slurm: " + f.seen.state + where +
+                                         (f.seen.reason.empty() ? "" : " (" + f.seen.reason + ")")
+                                                : "last seen " + f.seen.state + where + ", then forgotten by Slurm";
   const std::string how = exit_status.empty() ? "no exit file: the task was killed (node failure, scancel or time limit)"
                                               : "talus-engine task exited with " + exit_status;
   bool cancel_asked;
@@ -305,13 +338,18 @@ void SlurmBackend::resolve_missing(Flight& f, double) {
     cancel_asked = flight_.count(f.task.job) && flight_[f.task.job].cancel_asked;
   }
   const std::string message = "Slurm task " + id + " ended without an answer (" + last + "; " + how + ")";
-  if (cancel_asked) {
+  if (f.hung) {
+    count(&PoolCounters::hung);
+    record_failure(f, ErrorCode::timeout,
+                   "no progress from Slurm task " + id + " within " + std::to_string(int(options_.progress_timeout)) +
+                       " s: scancelled (" + last + "; " + how + ")");
+  } else if (cancel_asked) {
     if (store_.fail(f.task.job, f.task.attempt, protocol::name(ErrorCode::cancelled), "scancelled: " + message,
                     std::nullopt, now_seconds()))
       count(&PoolCounters::cancelled);
   } else {
     count(&PoolCounters::crashed);
-    record_failure(f, ErrorCode::worker_crashed, message);
+    record_failure(f, f.seen.state == "TIMEOUT" ? ErrorCode::timeout : ErrorCode::worker_crashed, message);
   }
   std::lock_guard<std::mutex> lock(mutex_);
   flight_.erase(f.task.job);

@@ -4,9 +4,15 @@
 //     stored with Store::complete, or Store::fail through RetryPolicy as a worker's `error`
 //     would be, then removed: one result per attempt, since only the running attempt is stored;
 //   - poll (every poll interval, never more often than kMinPollInterval): one squeue for all our
-//     tasks. A task Slurm no longer lists and whose answer has not come within the grace is
-//     resolved from its exit file: cancelled when talusd asked for it, else retried
-//     (worker_crashed, the last state Slurm showed and the task's exit status in the message);
+//     tasks, ended ones included. A task that ended in Slurm (slurm_final) or that Slurm no
+//     longer lists, and whose answer has not come within the grace, is resolved: cancelled when
+//     talusd asked for it, else retried with Slurm's final state named (TIMEOUT as `timeout`,
+//     NODE_FAIL, PREEMPTED, BOOT_FAIL, OUT_OF_MEMORY, FAILED, a CANCELLED nobody here asked for
+//     as `worker_crashed`), or, once Slurm has forgotten it, the last state it showed and the
+//     exit status from the task's exit file. A task Slurm shows RUNNING whose progress file
+//     shows no new simulated time within --progress-timeout is hung (a stopped engine; a node
+//     whose step daemon died, which Slurm keeps RUNNING until the node registers again): it is
+//     scancelled and retried as `timeout`;
 //   - cancel: one scancel for the tasks of the cancelled campaigns;
 //   - submit: claims up to --max-array attempts (within --max-in-flight), writes their manifest
 //     and the task script under the spool, sbatch's one array, records its tasks
@@ -46,6 +52,8 @@ struct SlurmOptions {
   int max_in_flight = 1000;             // attempts submitted and not yet answered; also the %N throttle
   double poll_interval = 30;            // [s] between squeue calls
   double answer_grace = 10;             // [s] after Slurm stops listing a task for its answer to show
+  double progress_timeout = 60;         // [s] without new progress from a RUNNING task: hung (at
+                                        // least common::kTaskProgressTimeoutFloor)
   int max_attempts = 3;
   double backoff = 1;
   double backoff_max = 60;
@@ -75,8 +83,11 @@ class SlurmBackend final : public Backend {
     BatchTask task;
     std::string campaign;
     SlurmTaskState seen;        // what squeue said last ("" : not yet seen)
-    double missing_since = -1;  // when squeue first stopped listing it
+    double over_since = -1;     // when squeue first showed it ended, or stopped listing it
     bool cancel_asked = false, cancel_sent = false;
+    double running_since = -1, progress_at = -1;  // first seen RUNNING; last new progress
+    std::string progress_mark;                    // phase and simulated time of the last progress
+    bool hung = false;                            // scancelled for want of progress
     Live live;
   };
 

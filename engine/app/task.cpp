@@ -30,9 +30,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// How often the progress file is rewritten [s]: talusd reads it at its poll interval (30 s by
-// default), so a few seconds keep its view fresh at no cost to the run.
-constexpr double kProgressEvery = 5;
 constexpr int kExitInterrupted = 130;
 constexpr int kExitUnusable = 1;
 
@@ -146,7 +143,7 @@ int run_task(const TaskOptions& o) {
         wire, scene, o.threads, samples,
         [&](const char* phase, double time, double fraction, double rate) {
           const auto now = Clock::now();
-          if (std::chrono::duration<double>(now - last).count() < kProgressEvery) return;
+          if (std::chrono::duration<double>(now - last).count() < common::kTaskProgressEvery) return;
           last = now;
           const json p = {{"type", protocol::kProgress},
                           {"job", wire},

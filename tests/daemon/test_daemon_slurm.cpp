@@ -184,3 +184,33 @@ TEST_F(Slurm, TaskKilledOnItsNodeOrScancelledElsewhereIsRetried) {
   }
   EXPECT_GE(retried, 1) << d.log_tail();
 }
+
+TEST_F(Slurm, TaskWithoutProgressIsScancelledAndRetried) {
+  const fs::path data = fresh("slurm-hang");
+  std::vector<std::string> flags = slurm_flags(data);
+  flags.insert(flags.end(), {"--progress-timeout", "15"});  // the floor: 3 progress writes
+  Daemon d(data, flags);
+  const std::string id = submit(d, slow_campaign("hang", 1, 20.0));
+  // One task's engine stops (SIGSTOP): Slurm still shows it RUNNING, its progress file stops.
+  std::string engine;
+  ASSERT_TRUE(wait_until([&] {
+    engine = run("pgrep -f '[t]alus-engine task .*" + (data / "spool").string() + "' | head -1");
+    return !engine.empty();
+  }, kCompleteDeadline)) << squeue() << d.log_tail();
+  run("kill -STOP " + engine);
+  const json c = d.wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
+  EXPECT_EQ(c["progress"]["done"], 2);
+  int hung = 0;
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+  for (const json& j : jobs["jobs"]) {
+    const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    EXPECT_EQ(outcomes(full, "done"), 1) << full["history"].dump();
+    for (const json& h : full["history"])
+      if (h["outcome"] == "retry" && h["code"] == "timeout" &&
+          h["message"].get<std::string>().find("no progress from Slurm task") != std::string::npos)
+        ++hung;
+  }
+  EXPECT_EQ(hung, 1) << d.log_tail();
+  EXPECT_NE(d.get("/metrics").body.find("talus_worker_events_total{event=\"hung\"} 1\n"), std::string::npos);
+}
