@@ -43,12 +43,13 @@ def call(url, body=None):
         return e.code, json.load(e)
 
 
-def start_talusd(build, data, cache, workers):
+def start_talusd(build, data, cache, workers, extra=()):
     port_file = os.path.join(data, "port")
     args = [os.path.join(build, "api", "talusd"), "--listen", "127.0.0.1:0", "--port-file", port_file,
             "--data-dir", data, "--cache-dir", cache, "--engine", os.path.join(build, "engine", "talus-engine")]
     if workers:
         args += ["--workers", str(workers)]
+    args += list(extra)
     log = open(os.path.join(data, "talusd.log"), "w")
     proc = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT)
     deadline = time.time() + 60
