@@ -30,18 +30,21 @@ bool slurm_final(const std::string& state) {
 
 std::string slurm_task_id(const std::string& array_job, int task) { return array_job + "_" + std::to_string(task); }
 
-std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
-                                        const std::string& log_pattern, std::string* error) {
-  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + s.job_name,
-                                   "--array=0-" + std::to_string(tasks - 1) +
-                                       (throttle > 0 ? "%" + std::to_string(throttle) : ""),
-                                   "--output=" + log_pattern, "--cpus-per-task=" + std::to_string(s.cpus_per_task)};
+namespace {
+
+// sbatch with our settings, `extra` options, the script and its arguments: the job id, or nullopt.
+std::optional<std::string> sbatch(const SlurmSettings& s, const std::vector<std::string>& extra, const std::string& script,
+                                  const std::vector<std::string>& args, const std::string& log, std::string* error) {
+  std::vector<std::string> argv = {"sbatch", "--parsable", "--job-name=" + s.job_name, "--output=" + log,
+                                   "--cpus-per-task=" + std::to_string(s.cpus_per_task)};
+  argv.insert(argv.end(), extra.begin(), extra.end());
   if (!s.partition.empty()) argv.push_back("--partition=" + s.partition);
   if (!s.account.empty()) argv.push_back("--account=" + s.account);
   if (!s.qos.empty()) argv.push_back("--qos=" + s.qos);
   if (s.time_limit_minutes > 0) argv.push_back("--time=" + std::to_string(s.time_limit_minutes));
   argv.insert(argv.end(), s.sbatch_args.begin(), s.sbatch_args.end());
   argv.push_back(script);
+  argv.insert(argv.end(), args.begin(), args.end());
   const CommandResult r = run_command(argv, s.command_timeout);
   if (!r.ok()) {
     if (error) *error = what_failed("sbatch", r);
@@ -55,6 +58,27 @@ std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::strin
     return std::nullopt;
   }
   return id;
+}
+
+}  // namespace
+
+std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
+                                        const std::string& log_pattern, const std::vector<std::string>& after_ok,
+                                        std::string* error) {
+  std::vector<std::string> extra = {"--array=0-" + std::to_string(tasks - 1) +
+                                    (throttle > 0 ? "%" + std::to_string(throttle) : "")};
+  if (!after_ok.empty()) {
+    std::string dep = "--dependency=afterok";
+    for (const std::string& id : after_ok) dep += ":" + id;
+    extra.push_back(dep);
+    extra.push_back("--kill-on-invalid-dep=yes");
+  }
+  return sbatch(s, extra, script, {}, log_pattern, error);
+}
+
+std::optional<std::string> sbatch_job(const SlurmSettings& s, const std::string& script,
+                                      const std::vector<std::string>& args, const std::string& log, std::string* error) {
+  return sbatch(s, {}, script, args, log, error);
 }
 
 std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out) {

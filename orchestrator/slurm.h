@@ -39,10 +39,15 @@ bool slurm_final(const std::string& state);
 std::string slurm_task_id(const std::string& array_job, int task);
 
 // Submits the array of `tasks` tasks (indices 0 .. tasks - 1) running `script`, at most
-// `throttle` at once (0: no limit), its output in `log_pattern`. The array's job id, or nullopt
-// with the reason in `error`.
+// `throttle` at once (0: no limit), its output in `log_pattern`, after the jobs `after_ok`
+// succeeded (a failed one cancels the array: --kill-on-invalid-dep). The array's job id, or
+// nullopt with the reason in `error`.
 std::optional<std::string> sbatch_array(const SlurmSettings& s, const std::string& script, int tasks, int throttle,
-                                        const std::string& log_pattern, std::string* error);
+                                        const std::string& log_pattern, const std::vector<std::string>& after_ok,
+                                        std::string* error);
+// Submits one job running `script` with `args`, its output in `log`. Its job id, or nullopt.
+std::optional<std::string> sbatch_job(const SlurmSettings& s, const std::string& script,
+                                      const std::vector<std::string>& args, const std::string& log, std::string* error);
 
 // Every task of our arrays Slurm lists now, ended ones included, by slurm_task_id (pending ranges
 // expanded). nullopt

@@ -276,6 +276,8 @@ void SlurmBackend::poll() {
     return;
   }
   const double now = now_seconds();
+  last_seen_ = *tasks;
+  last_seen_at_ = now;
   std::vector<Flight> missing;
   std::vector<std::string> hung;
   {
@@ -419,9 +421,11 @@ void SlurmBackend::submit() {
     error = e.what();
   }
   std::optional<std::string> array;
-  if (error.empty())
+  if (error.empty()) {
+    const std::vector<std::string> after = prepare_samples(claims, dir.string());
     array = sbatch_array(options_.slurm, (dir / kScript).string(), int(claims.size()), options_.max_in_flight,
-                         (dir / "task-%a.log").string(), &error);
+                         (dir / "task-%a.log").string(), after, &error);
+  }
   if (!array) {
     spdlog::error("slurm: submitting {} jobs: {}; requeued, next try in {:.0f} s", claims.size(), error,
                   options_.submit_backoff);
@@ -442,6 +446,46 @@ void SlurmBackend::submit() {
     f.live = {claims[i].job, claims[i].campaign, "queued", 0, 0, 0, 0, claims[i].attempt};
     flight_[claims[i].job] = f;
   }
+}
+
+// The preparation jobs the array must wait for: one per sample of the claims that no done job has
+// used yet, the one already submitted while Slurm shows it pending or running (or has not been
+// polled since), else a new one. A preparation that ended COMPLETED, or that Slurm has forgotten,
+// left the sample in the cache; one that failed is submitted again.
+std::vector<std::string> SlurmBackend::prepare_samples(const std::vector<Claim>& claims, const std::string& dir) {
+  std::map<std::string, int> first;  // sample -> its first line in the manifest
+  for (std::size_t i = 0; i < claims.size(); ++i) first.emplace(claims[i].sample, int(i));
+  std::vector<std::string> after;
+  for (const auto& [sample, line] : first) {
+    const std::optional<SampleRow> row = store_.sample(sample);
+    if (row && row->runs > 0) continue;  // a done job ran on it: it is in the cache
+    if (auto p = preparations_.find(sample); p != preparations_.end()) {
+      const auto seen = last_seen_.find(p->second.job);
+      if (seen == last_seen_.end() && last_seen_at_ > p->second.submitted + options_.poll_interval) continue;  // forgotten: done
+      if (seen == last_seen_.end() || !slurm_final(seen->second.state)) {
+        after.push_back(p->second.job);
+        continue;
+      }
+      if (seen->second.state == "COMPLETED") continue;
+    }
+    const std::string script = dir + "/prepare.sh";
+    std::ofstream(script) << "#!/bin/sh\n"
+                          << "# The sample of manifest line $1, into the cache (talus-engine task --prepare).\n"
+                          << "exec " << quoted(options_.engine) << " task " << quoted(dir + "/" + kManifest)
+                          << " --index \"$1\" --prepare --results " << quoted(dir + "/" + kAnswers) << " --cache "
+                          << quoted(options_.cache_dir) << " --threads " << options_.slurm.cpus_per_task << "\n";
+    std::string error;
+    const std::optional<std::string> id = sbatch_job(options_.slurm, script, {std::to_string(line)},
+                                                     dir + "/prepare-" + std::to_string(line) + ".log", &error);
+    if (!id) {
+      spdlog::warn("slurm: preparing sample {}: {} (its tasks prepare it themselves)", sample, error);
+      continue;
+    }
+    spdlog::info("slurm: sample {} prepared by job {} before array of {}", sample, *id, dir);
+    preparations_[sample] = {*id, now_seconds()};
+    after.push_back(*id);
+  }
+  return after;
 }
 
 void SlurmBackend::after_end() {

@@ -17,6 +17,11 @@
 //   - submit: claims up to --max-array attempts (within --max-in-flight), writes their manifest
 //     and the task script under the spool, sbatch's one array, records its tasks
 //     (batch_tasks.h). An sbatch that fails requeues the attempts (not counted) and backs off.
+//     A sample no done job has used yet is prepared first by one job of its own
+//     (`talus-engine task --prepare` on the first line that needs it, into the shared cache), and
+//     the array runs after it (--dependency=afterok; a failed preparation cancels the array, its
+//     tasks are retried and the next array prepares the sample again): a thousand tasks on a new
+//     bed never deposit it a thousand times.
 // Unlike the local pool, stop() leaves the tasks to Slurm (they go on running): their attempts
 // stay `running` in the store, and the next talusd on this backend re-adopts them
 // (Store::recover(true) keeps them; start() follows them again), so a talusd killed or stopped
@@ -100,6 +105,7 @@ class SlurmBackend final : public Backend {
   void send_cancels();
   void submit();
   void record_failure(const Flight& f, protocol::ErrorCode code, const std::string& message);
+  std::vector<std::string> prepare_samples(const std::vector<Claim>& claims, const std::string& dir);
   void after_end();
   void count(std::uint64_t PoolCounters::*field);
 
@@ -116,6 +122,15 @@ class SlurmBackend final : public Backend {
   PoolCounters counters_;
   double next_poll_ = 0, next_submit_ = 0;
   double poll_seconds_ = 0;  // the last squeue's latency (guarded by mutex_)
+  // The preparation jobs submitted (loop thread only): sample -> job id and when; what the last
+  // squeue said of every job of ours, and when it answered.
+  struct Preparation {
+    std::string job;
+    double submitted = 0;
+  };
+  std::map<std::string, Preparation> preparations_;
+  std::map<std::string, SlurmTaskState> last_seen_;
+  double last_seen_at_ = 0;
   std::uint64_t arrays_ = 0;
 };
 

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   t->add_option("--index", task.index, "manifest line, from 0 (default: $SLURM_ARRAY_TASK_ID)")->check(CLI::NonNegativeNumber);
   t->add_option("--cache", task.cache, "sample cache directory")->capture_default_str();
   t->add_option("--threads", task.threads, "threads (overrides the scene's run.threads)")->check(CLI::NonNegativeNumber);
+  t->add_flag("--prepare", task.prepare, "only prepare the line's sample into the cache (an array's dependency job)");
 
   CLI11_PARSE(app, argc, argv);
   if (*t) return talus::app::run_task(task);

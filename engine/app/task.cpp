@@ -100,6 +100,24 @@ int task_index(int given) {
   }
 }
 
+// The line's sample into the cache (a deposition scene prepares nothing else either way).
+int prepare_sample(const common::TaskLine& task, const TaskOptions& o) {
+  try {
+    const Scene scene = parse_scene(task.scene);
+    if (scene.kind != SceneKind::impact) return 0;
+    DepositionOptions deposition = scene.spec.deposition;
+    if (o.threads > 0) deposition.threads = o.threads;
+    bool reused = false;
+    SampleStore(o.cache).get(scene.spec.medium, deposition, &reused);
+    std::fprintf(stderr, "talus-engine task: the sample of %s is in %s (%s)\n", task.job.c_str(), o.cache.c_str(),
+                 reused ? "found there" : "prepared");
+    return 0;
+  } catch (const std::exception& e) {
+    fail_line("preparing the sample", e.what());
+    return kExitUnusable;
+  }
+}
+
 }  // namespace
 
 int run_task(const TaskOptions& o) {
@@ -110,6 +128,7 @@ int run_task(const TaskOptions& o) {
   }
   const std::optional<common::TaskLine> task = read_line(o.manifest, index);
   if (!task) return kExitUnusable;
+  if (o.prepare) return prepare_sample(*task, o);
   const fs::path dir(o.results);
   const fs::path answer = dir / common::task_answer_name(task->job, task->attempt);
   const fs::path progress_file = dir / common::task_progress_name(task->job, task->attempt);

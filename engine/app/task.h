@@ -6,6 +6,10 @@
 // rename, fsync of DIR): a reader sees a whole answer or none. While it runs, the task rewrites
 // DIR/<job>.<attempt>.progress (the `progress` message) every few seconds.
 //
+// With --prepare, the dependency job of an array (slurm_backend.h): the line's sample is prepared
+// into the cache (deposited, or found there) and nothing else is done; exit 0 once it is there,
+// 1 when the scene or the deposition fails.
+//
 // Safe to rerun (Slurm's requeue reruns the script from the start with the same ids): an answer
 // already there is kept and the task exits at once.
 // Exit: 0 once an answer is written or found (a failed run is an answer: `error`); 130 on
@@ -24,6 +28,7 @@ struct TaskOptions {
   int index = -1;                        // < 0: $SLURM_ARRAY_TASK_ID
   std::string cache = kDefaultCacheDir;  // sample cache directory
   int threads = 0;                       // > 0: overrides the scene's run.threads
+  bool prepare = false;                  // only the line's sample, into the cache
 };
 
 int run_task(const TaskOptions& options);

@@ -94,6 +94,8 @@ TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
   EXPECT_NE(prom.find("talus_scheduler_tasks{state=\"running\"} 0\n"), std::string::npos) << prom;
   EXPECT_NE(prom.find("talus_worker_events_total{event=\"done\"} 16\n"), std::string::npos) << prom;
   EXPECT_EQ(prom.find("talus_workers{"), std::string::npos) << prom;
+  // The 2 samples (one per thickness) were each prepared by a job of its own first.
+  EXPECT_NE(d.log().find("prepared by job"), std::string::npos) << d.log_tail();
   // Each job ran as a Slurm task, named in its history.
   const json j = d.get("/v1/jobs/" + local.begin()->first).doc();
   ASSERT_EQ(j["history"].size(), 1u) << j.dump();
@@ -213,4 +215,24 @@ TEST_F(Slurm, TaskWithoutProgressIsScancelledAndRetried) {
   }
   EXPECT_EQ(hung, 1) << d.log_tail();
   EXPECT_NE(d.get("/metrics").body.find("talus_worker_events_total{event=\"hung\"} 1\n"), std::string::npos);
+}
+
+TEST_F(Slurm, ANewSampleIsPreparedOnceBeforeItsTasks) {
+  const fs::path data = fresh("slurm-prepare");
+  Daemon d(data, slurm_flags(data));
+  json spec = slow_campaign("prepare", 4, 0.5);
+  spec["medium"]["seed"] = 100000 + ::getpid();  // a bed no earlier run has cached
+  spec["grid"]["boulder_radius_rm"] = {1};
+  const std::string id = submit(d, spec);
+  const json c = d.wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
+  EXPECT_EQ(c["progress"]["done"], 4);
+  EXPECT_NE(d.log().find("prepared by job"), std::string::npos) << d.log_tail();
+  // The tasks, two at a time on the node, all found the bed in the cache: its preparation job
+  // deposited it, once, before any of them started.
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+  for (const json& j : jobs["jobs"]) {
+    const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    EXPECT_EQ(full["run"]["sample"]["reused"], true) << full["run"].dump();
+  }
 }
