@@ -49,4 +49,14 @@ Ended store_answer(Store& store, const RetryPolicy& retry, const std::string& jo
   return store_failure(store, retry, job, attempt, code, message);
 }
 
+void tally(PoolCounters& c, Ended e) {
+  switch (e) {
+    case Ended::done: ++c.done; break;
+    case Ended::retried: ++c.retried; break;
+    case Ended::failed: ++c.failed; break;
+    case Ended::cancelled: ++c.cancelled; break;
+    case Ended::not_stored: break;
+  }
+}
+
 }  // namespace talus::orch

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "backend.h"
 #include "common/protocol.h"
 #include "retry_policy.h"
 
@@ -23,5 +24,7 @@ Ended store_answer(Store& store, const RetryPolicy& retry, const std::string& jo
                    const nlohmann::json& message, bool cancel_asked);
 Ended store_failure(Store& store, const RetryPolicy& retry, const std::string& job, int attempt,
                     protocol::ErrorCode code, const std::string& message);
+// The counter of /metrics an ending adds to (none for not_stored).
+void tally(PoolCounters& counters, Ended ended);
 
 }  // namespace talus::orch

@@ -154,6 +154,11 @@ PoolCounters SlurmBackend::counters() const {
   return counters_;
 }
 
+void SlurmBackend::tally_locked(Ended e) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  tally(counters_, e);
+}
+
 void SlurmBackend::count(std::uint64_t PoolCounters::*field) {
   std::lock_guard<std::mutex> lock(mutex_);
   ++(counters_.*field);
@@ -222,13 +227,7 @@ bool SlurmBackend::ingest_answer(Flight& f, const std::string& path) {
     std::lock_guard<std::mutex> lock(mutex_);
     cancel_asked = flight_.count(f.task.job) && flight_[f.task.job].cancel_asked;
   }
-  switch (store_answer(store_, retry_, f.task.job, f.task.attempt, msg, cancel_asked)) {
-    case Ended::done: count(&PoolCounters::done); break;
-    case Ended::retried: count(&PoolCounters::retried); break;
-    case Ended::failed: count(&PoolCounters::failed); break;
-    case Ended::cancelled: count(&PoolCounters::cancelled); break;
-    case Ended::not_stored: break;
-  }
+  tally_locked(store_answer(store_, retry_, f.task.job, f.task.attempt, msg, cancel_asked));
   std::error_code ec;
   fs::remove(path, ec);
   return true;
@@ -358,11 +357,7 @@ void SlurmBackend::resolve_missing(Flight& f, double) {
 }
 
 void SlurmBackend::record_failure(const Flight& f, ErrorCode code, const std::string& message) {
-  switch (store_failure(store_, retry_, f.task.job, f.task.attempt, code, message)) {
-    case Ended::retried: count(&PoolCounters::retried); break;
-    case Ended::failed: count(&PoolCounters::failed); break;
-    default: break;
-  }
+  tally_locked(store_failure(store_, retry_, f.task.job, f.task.attempt, code, message));
 }
 
 void SlurmBackend::send_cancels() {

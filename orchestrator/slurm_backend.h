@@ -36,6 +36,7 @@
 #include <thread>
 #include <vector>
 
+#include "answer.h"
 #include "backend.h"
 #include "batch_tasks.h"
 #include "retry_policy.h"
@@ -108,6 +109,7 @@ class SlurmBackend final : public Backend {
   std::vector<std::string> prepare_samples(const std::vector<Claim>& claims, const std::string& dir);
   void after_end();
   void count(std::uint64_t PoolCounters::*field);
+  void tally_locked(Ended ended);
 
   Store& store_;
   SlurmOptions options_;

@@ -140,13 +140,8 @@ void WorkerPool::record_failure(const Claim& c, ErrorCode error, const std::stri
 }
 
 void WorkerPool::tally(Ended e) {
-  switch (e) {
-    case Ended::done: count(&PoolCounters::done); break;
-    case Ended::retried: count(&PoolCounters::retried); break;
-    case Ended::failed: count(&PoolCounters::failed); break;
-    case Ended::cancelled: count(&PoolCounters::cancelled); break;
-    case Ended::not_stored: break;
-  }
+  std::lock_guard<std::mutex> lock(counters_mutex_);
+  orch::tally(counters_, e);
 }
 
 }  // namespace talus::orch

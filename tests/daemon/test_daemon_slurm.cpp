@@ -57,6 +57,20 @@ class Slurm : public ::testing::Test {
   static inline std::string start_error_;
 };
 
+// The pid of a running task's engine under talusd's spool in `data` ("" if none came); not a
+// sample's preparation job.
+std::string running_engine(const fs::path& data) {
+  std::string pid;
+  wait_until([&] {
+    // ([t]: the pattern does not match the shell that runs pgrep)
+    pid = run("pgrep -af '[t]alus-engine task .*" + (data / "spool").string() +
+              "' | grep -v -e --prepare | head -1 | cut -d' ' -f1");
+    while (!pid.empty() && pid.back() == '\n') pid.pop_back();
+    return !pid.empty();
+  }, kCompleteDeadline);
+  return pid;
+}
+
 std::map<std::string, json> metrics_by_job(const Daemon& d, const std::string& id) {
   std::map<std::string, json> out;
   const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
@@ -151,12 +165,8 @@ TEST_F(Slurm, TaskKilledOnItsNodeOrScancelledElsewhereIsRetried) {
   const std::string id = submit(d, slow_campaign("retry", 1, 20.0));
   // The engine of one running task dies (as on a failed node), and the other task is scancelled
   // by someone else than talusd.
-  std::string engine;
-  ASSERT_TRUE(wait_until([&] {
-    // ([t]: the pattern does not match the shell that runs pgrep)
-    engine = run("pgrep -f '[t]alus-engine task .*" + (data / "spool").string() + "' | head -1");
-    return !engine.empty();
-  }, kCompleteDeadline)) << squeue() << d.log_tail();
+  const std::string engine = running_engine(data);
+  ASSERT_FALSE(engine.empty()) << squeue() << d.log_tail();
   run("kill -9 " + engine);
   std::string other;
   ASSERT_TRUE(wait_until([&] {
@@ -194,11 +204,8 @@ TEST_F(Slurm, TaskWithoutProgressIsScancelledAndRetried) {
   Daemon d(data, flags);
   const std::string id = submit(d, slow_campaign("hang", 1, 20.0));
   // One task's engine stops (SIGSTOP): Slurm still shows it RUNNING, its progress file stops.
-  std::string engine;
-  ASSERT_TRUE(wait_until([&] {
-    engine = run("pgrep -f '[t]alus-engine task .*" + (data / "spool").string() + "' | head -1");
-    return !engine.empty();
-  }, kCompleteDeadline)) << squeue() << d.log_tail();
+  const std::string engine = running_engine(data);
+  ASSERT_FALSE(engine.empty()) << squeue() << d.log_tail();
   run("kill -STOP " + engine);
   const json c = d.wait_completed(id);
   EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
