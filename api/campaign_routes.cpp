@@ -26,11 +26,6 @@ namespace {
 // whose jobs is done yet.
 constexpr int kRecentJobs = 50;
 
-// The store's last finished done jobs the cost model calibrates on besides the campaign's own:
-// enough to cover several small campaigns' samples and laws, few enough that a poll of a large
-// store stays cheap (the fields are read by SQLite, Reads::done_runs).
-constexpr int kCalibrationJobs = 1000;
-
 // No model rate (a campaign with nothing left to run: none is asked).
 const orch::Estimate kNoEstimate{std::numeric_limits<double>::quiet_NaN(), orch::Basis::prior};
 
@@ -45,7 +40,7 @@ int threads_per_worker(int workers) {
 json Api::campaign_json(const orch::CampaignRow& c, bool full) {
   // The cost model is only asked while jobs are left: a finished campaign's ETA is 0.
   std::optional<orch::CostModel> model;
-  if (c.counts.pending() > 0) model.emplace(store_.done_runs(c.id, kCalibrationJobs));
+  if (c.counts.pending() > 0) model.emplace(store_.done_runs(c.id, orch::kCalibrationJobs));
   CampaignActivity a = campaign_activity(c, backend_, model ? model->throughput(c.id) : kNoEstimate);
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
   if (model) {
@@ -69,7 +64,7 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   std::vector<std::pair<std::string, common::StudyPlan>> studies;  // the pilot's, planned once
   for (const orch::PilotCase& pc : pilot.cases) studies.emplace_back(pc.study.dump(), common::plan_study(pc.study));
   if (dry_run) {
-    const orch::CostModel model(store_.done_runs("", kCalibrationJobs));
+    const orch::CostModel model(store_.done_runs("", orch::kCalibrationJobs));
     const int workers = backend_ ? backend_->size() : 1;
     const int threads = threads_per_worker(workers);
     // Mode auto: predicted at the pilot's reference, the finest candidates (an upper bound).

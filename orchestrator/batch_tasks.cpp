@@ -16,6 +16,10 @@ BatchTask row(sql::Statement& q) {
 
 }  // namespace
 
+namespace {
+std::string worker_name(const BatchTask& b) { return "slurm " + b.batch_job + "_" + std::to_string(b.task); }
+}  // namespace
+
 void BatchTasks::record(const std::vector<BatchTask>& tasks) {
   auto db = db_.write();
   sql::Transaction t(*db);
@@ -26,10 +30,17 @@ void BatchTasks::record(const std::vector<BatchTask>& tasks) {
         .run();
     // The job's worker names the task (the attempt history keeps it).
     db->prepare("UPDATE jobs SET worker = ? WHERE id = ? AND attempts = ?")
-        .bind_all("slurm " + b.batch_job + "_" + std::to_string(b.task), b.job, b.attempt)
+        .bind_all(worker_name(b), b.job, b.attempt)
         .run();
   }
   t.commit();
+}
+
+void BatchTasks::note_node(const BatchTask& b, const std::string& node) {
+  auto db = db_.write();
+  db->prepare("UPDATE jobs SET worker = ? WHERE id = ? AND attempts = ? AND state = ?")
+      .bind_all(worker_name(b) + " on " + node, b.job, b.attempt, state_name(JobState::running))
+      .run();
 }
 
 std::vector<BatchTask> BatchTasks::running() {

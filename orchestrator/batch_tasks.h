@@ -31,6 +31,9 @@ class BatchTasks {
   // Records the tasks, and names each in its job's worker ("slurm <array>_<task>"), in one
   // transaction.
   void record(const std::vector<BatchTask>& tasks);
+  // The node the attempt's task runs on, into its job's worker ("slurm <array>_<task> on <node>",
+  // kept in the attempt history), while that attempt is the running one.
+  void note_node(const BatchTask& task, const std::string& node);
   // The tasks of the attempts that are running now (the current attempt of a running job).
   std::vector<BatchTask> running();
   // The task of one attempt, if it had one.

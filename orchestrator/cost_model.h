@@ -77,6 +77,11 @@ struct JobCost {
 // takes its sample's actual smallest grain, a little larger, hence the calibrated ratio.
 double step_prior(const nlohmann::json& spec, double radius_rm);
 
+// The store's last finished done jobs the cost model calibrates on besides the campaign's own:
+// enough to cover several small campaigns' samples and laws, few enough that a poll of a large
+// store stays cheap (the fields are read by SQLite, Reads::done_runs).
+inline constexpr int kCalibrationJobs = 1000;
+
 class CostModel {
  public:
   // Calibrated on these done jobs; none: the priors alone.

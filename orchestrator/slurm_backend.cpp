@@ -5,11 +5,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "answer.h"
+#include "cost_model.h"
 #include "common/task_files.h"
 #include "pilot_store.h"
 #include "records.h"
@@ -26,6 +28,9 @@ constexpr const char* kManifest = "manifest.jsonl";
 constexpr const char* kScript = "task.sh";
 // The worker name of a claim (jobs.worker): the backend, then the task once submitted.
 constexpr const char* kClaimer = "slurm";
+// In the message of an attempt whose task Slurm ended at its time limit: how the next attempt's
+// limit counts them (time_limits_hit).
+constexpr const char* kTimeLimitHit = "hit its time limit";
 
 std::string read_file(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
@@ -279,6 +284,7 @@ void SlurmBackend::poll() {
   last_seen_at_ = now;
   std::vector<Flight> missing;
   std::vector<std::string> hung;
+  std::vector<std::pair<BatchTask, std::string>> started_on;  // tasks first seen running, and their node
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [job, f] : flight_) {
@@ -292,7 +298,10 @@ void SlurmBackend::poll() {
           continue;
         }
         if (f.live.phase == "queued") f.live.phase = "started";
-        if (f.running_since < 0) f.running_since = now;
+        if (f.running_since < 0) {
+          f.running_since = now;
+          if (!f.seen.node.empty()) started_on.emplace_back(f.task, f.seen.node);
+        }
         if (!f.hung && now - std::max(f.running_since, f.progress_at) > options_.progress_timeout) {
           f.hung = true;
           hung.push_back(slurm_task_id(f.task.batch_job, f.task.task));
@@ -305,6 +314,7 @@ void SlurmBackend::poll() {
       if (now - f.over_since >= options_.answer_grace) missing.push_back(f);
     }
   }
+  for (const auto& [task, node] : started_on) store_.batch().note_node(task, node);
   if (!hung.empty()) {
     spdlog::warn("slurm: {} tasks without progress for {:.0f} s: scancelled", hung.size(), options_.progress_timeout);
     if (!scancel_tasks(options_.slurm, hung, &error)) {
@@ -348,9 +358,19 @@ void SlurmBackend::resolve_missing(Flight& f, double) {
     if (store_.fail(f.task.job, f.task.attempt, protocol::name(ErrorCode::cancelled), "scancelled: " + message,
                     std::nullopt, now_seconds()))
       count(&PoolCounters::cancelled);
+  } else if (f.seen.state == "TIMEOUT") {
+    // One retry at twice the limit (submit); a second time limit fails the job.
+    const std::string why = "Slurm task " + id + " " + kTimeLimitHit + " (" + last + ")";
+    if (time_limits_hit(f.task.job) >= 1) {
+      if (store_.fail(f.task.job, f.task.attempt, protocol::name(ErrorCode::timeout),
+                      why + "; it hit the doubled limit too: not retried", std::nullopt, now_seconds()))
+        count(&PoolCounters::failed);
+    } else {
+      record_failure(f, ErrorCode::timeout, why + "; retried at twice the limit");
+    }
   } else {
     count(&PoolCounters::crashed);
-    record_failure(f, f.seen.state == "TIMEOUT" ? ErrorCode::timeout : ErrorCode::worker_crashed, message);
+    record_failure(f, ErrorCode::worker_crashed, message);
   }
   std::lock_guard<std::mutex> lock(mutex_);
   flight_.erase(f.task.job);
@@ -400,6 +420,40 @@ void SlurmBackend::submit() {
     claims.push_back(std::move(*c));
   }
   if (claims.empty()) return;
+  // Group by time limit: one array each.
+  std::map<int, std::vector<Claim>> by_limit;
+  std::optional<CostModel> model;  // read only when a limit is to be predicted
+  std::map<std::string, std::pair<std::optional<CampaignRow>, std::vector<CaseSpec>>> campaigns;
+  for (Claim& c : claims) {
+    int limit = options_.slurm.time_limit_minutes;
+    if (limit <= 0) {
+      auto it = campaigns.find(c.campaign);
+      if (it == campaigns.end())
+        it = campaigns.emplace(c.campaign, std::make_pair(store_.campaign(c.campaign), store_.cases(c.campaign))).first;
+      const auto& [row, cases] = it->second;
+      const std::optional<JobRow> job = store_.job(c.job);
+      if (row && row->kind == kKindCampaign && job && job->case_index >= 0 && job->case_index < int(cases.size())) {
+        if (!model) model.emplace(store_.done_runs("", kCalibrationJobs));
+        const JobCost j = model->job(row->normalized, cases[std::size_t(job->case_index)], c.campaign);
+        const double full_wall = j.fraction.value > 0 ? j.wall / j.fraction.value : j.wall;  // no early stop
+        limit = std::max(kMinTimeLimit, int(std::ceil(kTimeLimitMargin * full_wall / 60)));
+      }
+    }
+    if (limit > 0) limit <<= std::min(time_limits_hit(c.job), 1);
+    by_limit[limit].push_back(std::move(c));
+  }
+  for (const auto& [limit, group] : by_limit) submit_array(group, limit);
+}
+
+// Times this job's attempts hit their Slurm time limit (the phrase resolve_missing writes).
+int SlurmBackend::time_limits_hit(const std::string& job) {
+  int n = 0;
+  for (const Attempt& a : store_.attempts(job)) n += a.message.find(kTimeLimitHit) != std::string::npos;
+  return n;
+}
+
+// One array of these claims at this time limit [min] (0: the partition's default).
+void SlurmBackend::submit_array(const std::vector<Claim>& claims, int time_limit) {
   const double now = now_seconds();
   const std::string name = "a" + std::to_string(std::int64_t(now * 1000)) + "-" + std::to_string(::getpid()) + "-" +
                            std::to_string(arrays_++);
@@ -418,7 +472,9 @@ void SlurmBackend::submit() {
   std::optional<std::string> array;
   if (error.empty()) {
     const std::vector<std::string> after = prepare_samples(claims, dir.string());
-    array = sbatch_array(options_.slurm, (dir / kScript).string(), int(claims.size()), options_.max_in_flight,
+    SlurmSettings settings = options_.slurm;
+    settings.time_limit_minutes = time_limit;
+    array = sbatch_array(settings, (dir / kScript).string(), int(claims.size()), options_.max_in_flight,
                          (dir / "task-%a.log").string(), after, &error);
   }
   if (!array) {
@@ -432,7 +488,8 @@ void SlurmBackend::submit() {
   for (std::size_t i = 0; i < claims.size(); ++i)
     tasks.push_back({claims[i].job, claims[i].attempt, *array, int(i), dir.string(), now});
   store_.batch().record(tasks);
-  spdlog::info("slurm: array {} of {} jobs ({})", *array, claims.size(), dir.string());
+  spdlog::info("slurm: array {} of {} jobs, time limit {} ({})", *array, claims.size(),
+               time_limit > 0 ? std::to_string(time_limit) + " min" : std::string("the partition's"), dir.string());
   std::lock_guard<std::mutex> lock(mutex_);
   for (std::size_t i = 0; i < claims.size(); ++i) {
     Flight f;

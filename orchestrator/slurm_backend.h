@@ -21,7 +21,10 @@
 //     (`talus-engine task --prepare` on the first line that needs it, into the shared cache), and
 //     the array runs after it (--dependency=afterok; a failed preparation cancels the array, its
 //     tasks are retried and the next array prepares the sample again): a thousand tasks on a new
-//     bed never deposit it a thousand times.
+//     bed never deposit it a thousand times. The tasks' time limit: --time-limit, else from the
+//     cost model (kTimeLimitMargin), doubled for an attempt after one that hit it (TIMEOUT); a
+//     job that hits the doubled limit too fails (one retry at twice the limit, not more).
+//     Claims of different limits go to different arrays.
 // Unlike the local pool, stop() leaves the tasks to Slurm (they go on running): their attempts
 // stay `running` in the store, and the next talusd on this backend re-adopts them
 // (Store::recover(true) keeps them; start() follows them again), so a talusd killed or stopped
@@ -48,6 +51,11 @@ namespace talus::orch {
 // squeue never more often than this [s], whatever --poll-interval says: the controller serves
 // every user of the cluster.
 inline constexpr double kMinPollInterval = 1;
+// A task's time limit without --time-limit: kTimeLimitMargin times the cost model's wall of the
+// job run to its full duration (no early stop) at the store's measured per-slot throughput (a
+// node may be slower than the machines that measured it), at least kMinTimeLimit minutes.
+inline constexpr double kTimeLimitMargin = 3;
+inline constexpr int kMinTimeLimit = 10;
 
 struct SlurmOptions {
   std::string engine = "talus-engine";  // absolute path, as the compute nodes see it
@@ -107,6 +115,8 @@ class SlurmBackend final : public Backend {
   void submit();
   void record_failure(const Flight& f, protocol::ErrorCode code, const std::string& message);
   std::vector<std::string> prepare_samples(const std::vector<Claim>& claims, const std::string& dir);
+  void submit_array(const std::vector<Claim>& claims, int time_limit);
+  int time_limits_hit(const std::string& job);
   void after_end();
   void count(std::uint64_t PoolCounters::*field);
   void tally_locked(Ended ended);

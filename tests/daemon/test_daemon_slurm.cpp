@@ -114,6 +114,7 @@ TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
   const json j = d.get("/v1/jobs/" + local.begin()->first).doc();
   ASSERT_EQ(j["history"].size(), 1u) << j.dump();
   EXPECT_EQ(j["history"][0]["worker"].get<std::string>().rfind("slurm ", 0), 0u) << j.dump();
+
 }
 
 TEST_F(Slurm, KilledDaemonReadoptsItsTasksWithOneResultPerJob) {
@@ -215,6 +216,9 @@ TEST_F(Slurm, TaskWithoutProgressIsScancelledAndRetried) {
   for (const json& j : jobs["jobs"]) {
     const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
     EXPECT_EQ(outcomes(full, "done"), 1) << full["history"].dump();
+    // Each attempt ran seconds: squeue saw it running, on this machine's node.
+    for (const json& h : full["history"])
+      EXPECT_NE(h["worker"].get<std::string>().find(" on "), std::string::npos) << h.dump();
     for (const json& h : full["history"])
       if (h["outcome"] == "retry" && h["code"] == "timeout" &&
           h["message"].get<std::string>().find("no progress from Slurm task") != std::string::npos)
@@ -242,4 +246,35 @@ TEST_F(Slurm, ANewSampleIsPreparedOnceBeforeItsTasks) {
     const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
     EXPECT_EQ(full["run"]["sample"]["reused"], true) << full["run"].dump();
   }
+}
+
+TEST_F(Slurm, ATimedOutTaskIsRetriedOnceAtTwiceTheLimit) {
+  const fs::path data = fresh("slurm-timeout");
+  std::vector<std::string> flags = slurm_flags(data);
+  flags.insert(flags.end(), {"--time-limit", "1"});  // Slurm's smallest: one minute
+  Daemon d(data, flags);
+  // 100 s (the schema's longest run) on a 60 m bed of 2 300 grains: far more than 3 minutes.
+  json spec = slow_campaign("timeout", 1, 100.0);
+  spec["medium"]["length"] = 60;
+  spec["grid"] = {{"boulder_radius_rm", {1}}, {"thickness_rm", {30}}};
+  const std::string id = submit(d, spec);
+  // The second attempt's task runs with twice the limit.
+  std::string limits;
+  ASSERT_TRUE(wait_until([&] {
+    limits = run("scontrol show job 2>/dev/null | grep -o 'TimeLimit=[0-9:]*' | sort -u | tr '\\n' ' '");
+    return limits.find("TimeLimit=00:02:00") != std::string::npos;
+  }, kCompleteDeadline)) << limits << squeue() << d.log_tail();
+  const json c = d.wait_completed(id);
+  EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
+  EXPECT_EQ(c["progress"]["failed"], 1) << c.dump();
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+  ASSERT_EQ(jobs["jobs"].size(), 1u);
+  const json full = d.get("/v1/jobs/" + jobs["jobs"][0]["id"].get<std::string>()).doc();
+  ASSERT_EQ(full["history"].size(), 2u) << full["history"].dump();  // once at 1 min, once at 2, no more
+  for (const json& h : full["history"]) {
+    EXPECT_EQ(h["code"], "timeout") << h.dump();
+    EXPECT_NE(h["message"].get<std::string>().find("TIMEOUT"), std::string::npos) << h.dump();
+  }
+  EXPECT_EQ(full["history"][0]["outcome"], "retry");
+  EXPECT_EQ(full["history"][1]["outcome"], "failed");
 }
