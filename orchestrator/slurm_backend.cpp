@@ -214,19 +214,22 @@ void SlurmBackend::ingest() {
 
 // Stores the answer of one attempt; true once it is dealt with (the file is then removed).
 bool SlurmBackend::ingest_answer(Flight& f, const std::string& path) {
+  // The task renames a whole file into place, so a file that is no answer of this attempt is a
+  // foreign one: set aside (<file>.rejected), and the task resolved as if it had left none.
+  auto reject = [&](const std::string& why) {
+    spdlog::warn("slurm: {}: {}; set aside, the task is resolved without it", path, why);
+    std::error_code ec;
+    fs::rename(path, path + ".rejected", ec);
+    return false;
+  };
   nlohmann::json msg;
   try {
     msg = nlohmann::json::parse(read_file(path));
   } catch (const std::exception& e) {
-    // The task renames a whole file into place, so this is not a partial write: a foreign file.
-    spdlog::warn("slurm: {}: not an answer ({}); the task is resolved without it", path, e.what());
-    return false;
+    return reject(std::string("not an answer (") + e.what() + ")");
   }
   const std::string wire = common::attempt_wire_id(f.task.job, f.task.attempt);
-  if (msg.value("job", "") != wire) {
-    spdlog::warn("slurm: {}: answers {}, not {}", path, msg.value("job", ""), wire);
-    return false;
-  }
+  if (!msg.is_object() || msg.value("job", "") != wire) return reject("answers another attempt than " + wire);
   bool cancel_asked;
   {
     std::lock_guard<std::mutex> lock(mutex_);
