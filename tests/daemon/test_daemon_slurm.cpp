@@ -251,19 +251,28 @@ TEST_F(Slurm, ANewSampleIsPreparedOnceBeforeItsTasks) {
 TEST_F(Slurm, ATimedOutTaskIsRetriedOnceAtTwiceTheLimit) {
   const fs::path data = fresh("slurm-timeout");
   std::vector<std::string> flags = slurm_flags(data);
-  flags.insert(flags.end(), {"--time-limit", "1"});  // Slurm's smallest: one minute
+  // Slurm's smallest limit, one minute; no hang rule before it.
+  flags.insert(flags.end(), {"--time-limit", "1", "--progress-timeout", "3600"});
   Daemon d(data, flags);
-  // 100 s (the schema's longest run) on a 60 m bed of 2 300 grains: far more than 3 minutes.
-  json spec = slow_campaign("timeout", 1, 100.0);
-  spec["medium"]["length"] = 60;
-  spec["grid"] = {{"boulder_radius_rm", {1}}, {"thickness_rm", {30}}};
+  json spec = slow_campaign("timeout", 1, 20.0);
+  spec["grid"]["boulder_radius_rm"] = {1};
   const std::string id = submit(d, spec);
-  // The second attempt's task runs with twice the limit.
+  // Each attempt's engine is stopped (SIGSTOP), so that only the time limit ends it, whatever
+  // the machine's speed: once at 1 minute, then, retried at twice the limit, at 2.
+  const std::string first = running_engine(data);
+  ASSERT_FALSE(first.empty()) << squeue() << d.log_tail();
+  run("kill -STOP " + first);
   std::string limits;
   ASSERT_TRUE(wait_until([&] {
-    limits = run("scontrol show job 2>/dev/null | grep -o 'TimeLimit=[0-9:]*' | sort -u | tr '\\n' ' '");
+    limits = run("scontrol show job 2>/dev/null | grep -o 'TimeLimit=[0-9:]*' | sort -u | tr '\n' ' '");
     return limits.find("TimeLimit=00:02:00") != std::string::npos;
   }, kCompleteDeadline)) << limits << squeue() << d.log_tail();
+  std::string second;
+  ASSERT_TRUE(wait_until([&] {
+    second = running_engine(data);
+    return !second.empty() && second != first;
+  }, kCompleteDeadline)) << squeue() << d.log_tail();
+  run("kill -STOP " + second);
   const json c = d.wait_completed(id);
   EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
   EXPECT_EQ(c["progress"]["failed"], 1) << c.dump();
