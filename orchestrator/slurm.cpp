@@ -113,6 +113,33 @@ std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSet
   return parse_squeue(r.out);
 }
 
+std::optional<int> sinfo_cpus(const SlurmSettings& s, std::string* error) {
+  std::vector<std::string> argv = {"sinfo", "--noheader", "--format=%C"};
+  if (!s.partition.empty()) argv.push_back("--partition=" + s.partition);
+  const CommandResult r = run_command(argv, s.command_timeout);
+  if (!r.ok()) {
+    if (error) *error = what_failed("sinfo", r);
+    return std::nullopt;
+  }
+  // One line per partition: allocated/idle/other/total.
+  int total = 0;
+  std::istringstream lines(r.out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const std::size_t slash = line.rfind('/');
+    if (slash == std::string::npos) continue;
+    try {
+      total += std::stoi(line.substr(slash + 1));
+    } catch (const std::exception&) {
+    }
+  }
+  if (total <= 0) {
+    if (error) *error = "sinfo listed no CPUs: " + trimmed(r.out);
+    return std::nullopt;
+  }
+  return total;
+}
+
 bool scancel_tasks(const SlurmSettings& s, const std::vector<std::string>& tasks, std::string* error) {
   if (tasks.empty()) return true;
   std::vector<std::string> argv = {"scancel"};

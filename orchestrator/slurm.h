@@ -56,6 +56,10 @@ std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSet
 // Parses squeue's output for the format squeue_tasks asks for ("%i|%T|%N|%r", one line a task).
 std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out);
 
+// The CPUs of the partition's nodes (sinfo %C's total; the default partition when none is set),
+// or nullopt (reason in `error`).
+std::optional<int> sinfo_cpus(const SlurmSettings& s, std::string* error);
+
 // scancel of these tasks (slurm_task_id), in one call. False with the reason in `error`.
 bool scancel_tasks(const SlurmSettings& s, const std::vector<std::string>& tasks, std::string* error);
 

@@ -77,9 +77,21 @@ SlurmBackend::SlurmBackend(Store& store, SlurmOptions options)
 
 SlurmBackend::~SlurmBackend() { stop(); }
 
+int SlurmBackend::size() const {
+  const int slots = slots_.load();
+  return slots > 0 ? std::min(slots, options_.max_in_flight) : options_.max_in_flight;
+}
+
 void SlurmBackend::start() {
   fs::create_directories(fs::path(options_.spool) / "arrays");
   fs::create_directories(options_.cache_dir);
+  std::string error;
+  if (const std::optional<int> cpus = sinfo_cpus(options_.slurm, &error)) {
+    slots_ = std::max(1, *cpus / std::max(1, options_.slurm.cpus_per_task));
+    spdlog::info("slurm: the partition has {} CPUs: {} tasks at once", *cpus, slots_.load());
+  } else {
+    spdlog::warn("slurm: sinfo: {} (the cost model assumes --max-in-flight tasks at once)", error);
+  }
   // Re-adoption: the attempts a previous talusd submitted and that are still running in the store.
   std::lock_guard<std::mutex> lock(mutex_);
   for (const BatchTask& t : store_.batch().running()) {

@@ -89,7 +89,9 @@ class SlurmBackend final : public Backend {
   std::vector<SlotStatus> status() const override;
   std::map<std::string, Live> live() const override;
   PoolCounters counters() const override;
-  int size() const override { return options_.max_in_flight; }
+  // How many tasks run at once: --max-in-flight, or fewer when the partition has fewer CPUs
+  // (sinfo at start: the dry run and the ETA share the work over this many slots).
+  int size() const override;
   SchedulerGauges scheduler() const override;
 
  private:
@@ -134,6 +136,7 @@ class SlurmBackend final : public Backend {
   PoolCounters counters_;
   double next_poll_ = 0, next_submit_ = 0;
   double poll_seconds_ = 0;  // the last squeue's latency (guarded by mutex_)
+  std::atomic<int> slots_{0};  // tasks the partition runs at once (sinfo); 0: unknown
   // The preparation jobs submitted (loop thread only): sample -> job id and when; what the last
   // squeue said of every job of ours, and when it answered.
   struct Preparation {

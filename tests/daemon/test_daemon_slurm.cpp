@@ -93,6 +93,12 @@ TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
   }
   const fs::path data = fresh("slurm-tiny");
   Daemon d(data, slurm_flags(data));
+  // The dry run shares the work over what the cluster runs at once: its node's CPUs.
+  const std::string conf = read_text(std::getenv("SLURM_CONF"));
+  const std::size_t at = conf.find(" CPUs=");
+  ASSERT_NE(at, std::string::npos) << conf;
+  const json dry = d.post("/v1/campaigns?dry_run=true", tiny_campaign("same").dump()).doc();
+  EXPECT_EQ(dry["workers"], std::stoi(conf.substr(at + 6))) << dry.dump();
   const std::string id = submit(d, tiny_campaign("same"));
   const json c = d.wait_completed(id);
   EXPECT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
