@@ -26,6 +26,9 @@ namespace {
 // whose jobs is done yet.
 constexpr int kRecentJobs = 50;
 
+// The most slots a dry run may be priced on (?slots=).
+constexpr int kMaxSlots = 1000000;
+
 // No model rate (a campaign with nothing left to run: none is asked).
 const orch::Estimate kNoEstimate{std::numeric_limits<double>::quiet_NaN(), orch::Basis::prior};
 
@@ -53,8 +56,10 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
 
 void Api::submit(const httplib::Request& req, httplib::Response& res) {
   require_json_content(req, "campaign");
-  check_params(req, {"dry_run"});
+  check_params(req, {"dry_run", "slots"});
   const bool dry_run = enum_param(req, "dry_run", {"false", "true"}) == "true";
+  // A dry run priced on this many jobs at once (e.g. a cluster's CPUs) instead of this talusd's.
+  const int slots = integer_param(req, "slots", backend_ ? backend_->size() : 1, 1, kMaxSlots);
   const json spec = json_body(req, "campaign");
   const std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);
   if (!violations.empty()) throw invalid_spec("invalid_campaign", "campaign", violations);
@@ -65,7 +70,7 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   for (const orch::PilotCase& pc : pilot.cases) studies.emplace_back(pc.study.dump(), common::plan_study(pc.study));
   if (dry_run) {
     const orch::CostModel model(store_.done_runs("", orch::kCalibrationJobs));
-    const int workers = backend_ ? backend_->size() : 1;
+    const int workers = slots;
     const int threads = threads_per_worker(workers);
     // Mode auto: predicted at the pilot's reference, the finest candidates (an upper bound).
     const orch::Plan priced =

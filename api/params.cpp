@@ -172,6 +172,14 @@ double number_param(const httplib::Request& req, const char* name, double fallba
   return v;
 }
 
+int integer_param(const httplib::Request& req, const char* name, int fallback, int lo, int hi) {
+  const double v = number_param(req, name, fallback, {double(lo), double(hi)});
+  if (v != std::floor(v))
+    throw invalid_parameter(name, std::string("query parameter '") + name + "' must be a whole number (got " +
+                                      shown(*param(req, name)) + ")");
+  return int(v);
+}
+
 std::string enum_param(const httplib::Request& req, const char* name, const std::vector<std::string>& values) {
   const auto s = param(req, name);
   if (!s) return values.front();

@@ -49,6 +49,8 @@ struct Range {
   bool open_lo = false, open_hi = false;
 };
 double number_param(const httplib::Request& req, const char* name, double fallback, const Range& range);
+// A whole number in [lo, hi]; `fallback` when not given.
+int integer_param(const httplib::Request& req, const char* name, int fallback, int lo, int hi);
 // One of `values`; the first when not given.
 std::string enum_param(const httplib::Request& req, const char* name, const std::vector<std::string>& values);
 

@@ -303,6 +303,10 @@ paths:
         - name: dry_run
           in: query
           schema: { type: string, enum: ["false", "true"], default: "false" }
+        - name: slots
+          in: query
+          description: "With dry_run=true: price the campaign on this many jobs at once (e.g. a cluster's CPUs over its CPUs per task) instead of this talusd's workers or Slurm tasks at once."
+          schema: { type: integer, minimum: 1, maximum: 1000000 }
       requestBody:
         required: true
         content:

@@ -93,6 +93,27 @@ TEST(CostModel, DryRunValidatesLikeASubmitAndStoresNothing) {
   EXPECT_TRUE(pointers.count("/locations/area")) << dry_semantic.body;
   // The parameter itself is checked like any other.
   EXPECT_EQ(d.post("/v1/campaigns?dry_run=maybe", calibration_campaign().dump()).status, 400);
+  // ?slots=N prices the jobs N at a time: one slot runs them one after the other (the sum of the
+  // jobs' walls), a thousand all at once (the longest job). (Each reply against its own per-case
+  // figures: the submitted campaign's jobs run meanwhile and recalibrate the model.)
+  auto sum_and_longest = [](const json& reply) {
+    double sum = 0, longest = 0;
+    for (const json& c : reply["per_case"]) {
+      sum += c["jobs"].get<double>() * c["job_wall_seconds"].get<double>();
+      longest = std::max(longest, c["job_wall_seconds"].get<double>());
+    }
+    return std::make_pair(sum, longest);
+  };
+  const json one = d.post("/v1/campaigns?dry_run=true&slots=1", calibration_campaign().dump()).doc();
+  const json many = d.post("/v1/campaigns?dry_run=true&slots=1000", calibration_campaign().dump()).doc();
+  EXPECT_EQ(one["workers"], 1);
+  const double sum = sum_and_longest(one).first, longest = sum_and_longest(many).second;
+  EXPECT_NEAR(one["total"]["wall_seconds"].get<double>(), sum, 1e-9 * sum) << one.dump();
+  EXPECT_NEAR(many["total"]["wall_seconds"].get<double>(), longest, 1e-9 * longest) << many.dump();
+  const Reply half = d.post("/v1/campaigns?dry_run=true&slots=2.5", calibration_campaign().dump());
+  EXPECT_EQ(half.status, 400) << half.body;
+  EXPECT_NE(half.body.find("whole number"), std::string::npos) << half.body;
+  EXPECT_EQ(d.post("/v1/campaigns?dry_run=true&slots=0", calibration_campaign().dump()).status, 400);
   EXPECT_EQ(d.get("/v1/campaigns").doc()["campaigns"].size(), 1u);
 }
 
