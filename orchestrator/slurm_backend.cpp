@@ -100,6 +100,8 @@ void SlurmBackend::start() {
     if (const auto row = store_.job(t.job)) f.campaign = row->campaign;
     f.live = {t.job, f.campaign, "queued", 0, 0, 0, 0, t.attempt};
     flight_[t.job] = f;
+    // Cancelled while no talusd was there to scancel: done now.
+    if (const auto c = store_.campaign(f.campaign); c && c->cancelled) wanted_cancels_.insert(t.job);
   }
   if (!flight_.empty()) spdlog::info("slurm: {} tasks of the previous talusd re-adopted", flight_.size());
   thread_ = std::thread([this] { loop(); });
