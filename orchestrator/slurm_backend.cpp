@@ -73,6 +73,14 @@ SlurmBackend::SlurmBackend(Store& store, SlurmOptions options)
   if (options_.cache_dir.empty()) options_.cache_dir = (fs::path(options_.spool) / "cache").string();
   options_.poll_interval = std::max(options_.poll_interval, kMinPollInterval);
   options_.progress_timeout = std::max(options_.progress_timeout, common::kTaskProgressTimeoutFloor);
+  // Before talusd serves: the first dry run already shares the work over the cluster's slots.
+  std::string error;
+  if (const std::optional<int> cpus = sinfo_cpus(options_.slurm, &error)) {
+    slots_ = std::max(1, *cpus / std::max(1, options_.slurm.cpus_per_task));
+    spdlog::info("slurm: the partition has {} CPUs: {} tasks at once", *cpus, slots_.load());
+  } else {
+    spdlog::warn("slurm: sinfo: {} (the cost model assumes --max-in-flight tasks at once)", error);
+  }
 }
 
 SlurmBackend::~SlurmBackend() { stop(); }
@@ -85,13 +93,7 @@ int SlurmBackend::size() const {
 void SlurmBackend::start() {
   fs::create_directories(fs::path(options_.spool) / "arrays");
   fs::create_directories(options_.cache_dir);
-  std::string error;
-  if (const std::optional<int> cpus = sinfo_cpus(options_.slurm, &error)) {
-    slots_ = std::max(1, *cpus / std::max(1, options_.slurm.cpus_per_task));
-    spdlog::info("slurm: the partition has {} CPUs: {} tasks at once", *cpus, slots_.load());
-  } else {
-    spdlog::warn("slurm: sinfo: {} (the cost model assumes --max-in-flight tasks at once)", error);
-  }
+
   // Re-adoption: the attempts a previous talusd submitted and that are still running in the store.
   std::lock_guard<std::mutex> lock(mutex_);
   for (const BatchTask& t : store_.batch().running()) {

@@ -90,7 +90,7 @@ class SlurmBackend final : public Backend {
   std::map<std::string, Live> live() const override;
   PoolCounters counters() const override;
   // How many tasks run at once: --max-in-flight, or fewer when the partition has fewer CPUs
-  // (sinfo at start: the dry run and the ETA share the work over this many slots).
+  // (sinfo when constructed: the dry run and the ETA share the work over this many slots).
   int size() const override;
   SchedulerGauges scheduler() const override;
 

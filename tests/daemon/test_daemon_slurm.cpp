@@ -134,7 +134,9 @@ TEST_F(Slurm, KilledDaemonReadoptsItsTasksWithOneResultPerJob) {
   EXPECT_TRUE(WIFSIGNALED(d->stop(SIGKILL)));
   d->keep_data();
   d = std::make_unique<Daemon>(data, slurm_flags(data));
-  EXPECT_NE(d->log().find("re-adopted"), std::string::npos) << d->log_tail();
+  // (logged by the backend's start, just after the port file the harness waits for)
+  EXPECT_TRUE(wait_until([&] { return d->log().find("re-adopted") != std::string::npos; }, kStartDeadline))
+      << d->log_tail();
   const json c = d->wait_completed(id);
   EXPECT_EQ(c["state"], "completed") << c.dump() << d->log_tail();
   EXPECT_EQ(c["progress"]["done"], 4);
