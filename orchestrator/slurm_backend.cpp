@@ -343,12 +343,12 @@ void SlurmBackend::poll() {
         if (std::find(hung.begin(), hung.end(), slurm_task_id(f.task.batch_job, f.task.task)) != hung.end()) f.hung = false;
     }
   }
-  for (Flight& f : missing) resolve_missing(f, now);
+  for (Flight& f : missing) resolve_missing(f);
   if (!missing.empty()) after_end();
 }
 
 // Slurm no longer lists the task and no answer came within the grace.
-void SlurmBackend::resolve_missing(Flight& f, double) {
+void SlurmBackend::resolve_missing(Flight& f) {
   std::error_code ec;
   if (fs::exists(answer_path(f.task), ec)) return;  // it came after all: the next ingest stores it
   std::string exit_status = read_file(exit_path(f.task));

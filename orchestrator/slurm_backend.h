@@ -112,7 +112,7 @@ class SlurmBackend final : public Backend {
   bool ingest_answer(Flight& f, const std::string& path);
   void read_progress(Flight& f);
   void poll();
-  void resolve_missing(Flight& f, double now);
+  void resolve_missing(Flight& f);
   void send_cancels();
   void submit();
   void record_failure(const Flight& f, protocol::ErrorCode code, const std::string& message);
