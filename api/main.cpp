@@ -102,7 +102,7 @@ struct DaemonOptions {
   std::string log_level = "info";
   std::string port_file;
   int http_threads = 16;
-  std::string backend = "local";          // local | slurm
+  std::string backend = talus::orch::kLocalBackend;  // kLocalBackend | kSlurmBackend
 };
 
 // HTTP server settings that are no options. cpp-httplib's own defaults close a kept-alive
@@ -159,7 +159,7 @@ void declare_options(CLI::App& app, Options& o, unsigned cores) {
   // The Slurm backend (orchestrator/slurm_backend.h).
   talus::orch::SlurmOptions& s = o.slurm;
   app.add_option("--backend", d.backend, "where jobs run: local (worker processes) or slurm (job arrays)")
-      ->capture_default_str()->check(CLI::IsMember({"local", "slurm"}));
+      ->capture_default_str()->check(CLI::IsMember({talus::orch::kLocalBackend, talus::orch::kSlurmBackend}));
   app.add_option("--spool", s.spool, "slurm: directory shared with the compute nodes (arrays/, cache/)");
   app.add_option("--partition", s.slurm.partition, "slurm: partition (default: the cluster's)");
   app.add_option("--account", s.slurm.account, "slurm: account");
@@ -242,7 +242,7 @@ bool resolve(Options& o, unsigned cores) {
   o.pool.cache_dir = cache.string();
   o.pool.log_dir = (data / "logs").string();
   o.pool.threads_per_worker = d.worker_threads > 0 ? d.worker_threads : std::max(1, int(cores) / o.pool.workers);
-  if (d.backend == "slurm") {
+  if (d.backend == talus::orch::kSlurmBackend) {
     if (o.slurm.spool.empty()) {
       spdlog::critical("--backend slurm needs --spool (a directory shared with the compute nodes)");
       return false;
@@ -311,7 +311,7 @@ void write_port_file(const std::string& path, int port) {
 // workers (their jobs go back to the queue).
 int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
   talus::orch::Store store((fs::path(o.daemon.data_dir) / "talus.db").string());
-  const bool slurm = o.daemon.backend == "slurm";
+  const bool slurm = o.daemon.backend == talus::orch::kSlurmBackend;
   // On Slurm, what the previous daemon submitted runs on: the backend re-adopts it.
   const int requeued = store.recover(slurm);
   if (requeued > 0) spdlog::warn("recovery: {} jobs left running by the previous daemon requeued", requeued);

@@ -11,6 +11,7 @@
 #include "common/protocol.h"
 #include "common/validity.h"
 #include "fidelity_view.h"
+#include "slurm.h"
 
 namespace talus::api {
 
@@ -189,6 +190,24 @@ json job_error_json(const orch::JobRow& j) {
   return {{"code", *j.error_code}, {"message", j.error_message.value_or("")}};
 }
 
+json batch_json(const std::optional<orch::BatchTask>& b) {
+  if (!b) return nullptr;
+  auto text = [](const std::string& v) { return v.empty() ? json(nullptr) : json(v); };
+  return {{"job_id", b->batch_job},
+          {"task", b->task},
+          {"id", orch::slurm_task_id(b->batch_job, b->task)},
+          {"submitted_at", json_number(b->submitted)},
+          {"node", text(b->node)},
+          {"state", text(b->state)},
+          {"seen_at", json_number(b->seen)}};
+}
+
+// The backend an attempt ran on: the one of its batch task, else the local pool once started.
+json backend_json(const std::optional<orch::BatchTask>& b, bool started) {
+  if (b) return orch::kSlurmBackend;
+  return started ? json(orch::kLocalBackend) : json(nullptr);
+}
+
 json job_json(const orch::JobRow& j) {
   return {{"id", j.id},
           {"campaign", j.campaign},
@@ -200,6 +219,8 @@ json job_json(const orch::JobRow& j) {
           {"state", orch::state_name(j.state)},
           {"attempts", j.attempts},
           {"worker", j.worker ? json(*j.worker) : json(nullptr)},
+          {"backend", backend_json(j.batch, j.worker.has_value())},
+          {"slurm", batch_json(j.batch)},
           {"queued_at", json_number(j.queued_at)},
           {"started_at", json_number(j.started_at)},
           {"finished_at", json_number(j.finished_at)},
@@ -219,7 +240,7 @@ json job_validity_json(const orch::JobRow& j) {
 json attempt_json(const orch::Attempt& a) {
   return {{"attempt", a.attempt},  {"started", json_number(a.started)}, {"finished", json_number(a.finished)},
           {"worker", a.worker},    {"outcome", a.outcome},              {"code", a.code},
-          {"message", a.message}};
+          {"message", a.message},  {"backend", backend_json(a.batch, true)}, {"slurm", batch_json(a.batch)}};
 }
 
 json live_json(const orch::Live& l) {

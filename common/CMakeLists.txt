@@ -27,6 +27,7 @@ find_package(Boost 1.74 REQUIRED GLOBAL)
 
 add_library(talus_common STATIC
   bouncing.cpp
+  file_replace.cpp
   grain_count.cpp
   hash.cpp
   json_pointer.cpp

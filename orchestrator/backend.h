@@ -28,6 +28,10 @@
 
 namespace talus::orch {
 
+// The backends' names (talusd --backend, and the jobs' and workers' "backend" in the API).
+inline constexpr const char* kLocalBackend = "local";
+inline constexpr const char* kSlurmBackend = "slurm";
+
 // The progress of one running job, as the backend last heard it.
 struct Live {
   std::string job, campaign, phase;

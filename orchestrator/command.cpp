@@ -16,6 +16,11 @@ extern char** environ;
 
 namespace talus::orch {
 
+std::string trimmed(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  return text;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;

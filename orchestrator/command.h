@@ -16,6 +16,9 @@ struct CommandResult {
 };
 
 // `env`: variables set for the command on top of talusd's environment.
+// `text` without its trailing newlines and spaces (a command's output, a one-line file).
+std::string trimmed(std::string text);
+
 CommandResult run_command(const std::vector<std::string>& argv, double timeout_seconds,
                           const std::map<std::string, std::string>& env = {});
 

@@ -18,8 +18,11 @@ namespace {
 const char* const kJobColumns =
     "j.id, j.campaign, j.case_idx, j.location, j.x, j.y, j.sample, j.state, j.attempts, j.queued_at, "
     "j.started_at, j.finished_at, j.not_before, j.worker, j.error_code, j.error_message, j.wall, "
-    "j.particle_steps";
-constexpr int kAfterJobColumns = 18;  // the first column after kJobColumns
+    "j.particle_steps, ";  // then kBatchTaskColumns, from kJobFrom's join
+constexpr int kBatchColumn = 18;
+constexpr int kAfterJobColumns = kBatchColumn + kBatchTaskColumnCount;  // the first column after them
+// The FROM of kJobColumns: the job and the batch task of its current attempt.
+const char* const kJobFrom = " FROM jobs j LEFT JOIN batch_tasks b ON b.job = j.id AND b.attempt = j.attempts";
 
 JobRow read_job(const Statement& s) {
   JobRow j;
@@ -41,6 +44,8 @@ JobRow read_job(const Statement& s) {
   j.error_message = s.optional_text(15);
   j.wall = s.real(16);
   j.particle_steps = s.real(17);
+  // A job requeued since (worker NULL) shows no task: the row found is an earlier attempt's.
+  if (j.worker && !s.is_null(kBatchColumn)) j.batch = read_batch_task(s, kBatchColumn);
   return j;
 }
 
@@ -223,9 +228,10 @@ std::vector<StudyRun> Reads::study_runs(const std::string& study) {
 std::vector<JobRow> Reads::jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics) {
   auto db = db_.read();
   sql::Transaction t(*db, false);
-  const std::string sql = std::string("SELECT ") + kJobColumns +
-                          (with_metrics ? ", r.metrics, r.run FROM jobs j LEFT JOIN results r ON r.job = j.id"
-                                        : " FROM jobs j") +
+  const std::string sql = std::string("SELECT ") + kJobColumns + kBatchTaskColumns +
+                          (with_metrics ? std::string(", r.metrics, r.run") + kJobFrom +
+                                              " LEFT JOIN results r ON r.job = j.id"
+                                        : std::string(kJobFrom)) +
                           " WHERE j.campaign = ?" + (case_index ? " AND j.case_idx = ?" : "") +
                           " ORDER BY j.case_idx, j.location";
   auto q = db->prepare(sql);
@@ -242,8 +248,8 @@ std::vector<JobRow> Reads::jobs(const std::string& campaign, std::optional<int> 
 
 std::optional<JobRow> Reads::job(const std::string& id) {
   auto db = db_.read();
-  auto q = db->prepare(std::string("SELECT ") + kJobColumns +
-                       ", r.metrics, r.run, j.scene FROM jobs j LEFT JOIN results r ON r.job = j.id WHERE j.id = ?");
+  auto q = db->prepare(std::string("SELECT ") + kJobColumns + kBatchTaskColumns + ", r.metrics, r.run, j.scene" +
+                       kJobFrom + " LEFT JOIN results r ON r.job = j.id WHERE j.id = ?");
   q.bind_all(id);
   if (!q.step()) return std::nullopt;
   JobRow j = read_job(q);
@@ -254,12 +260,16 @@ std::optional<JobRow> Reads::job(const std::string& id) {
 
 std::vector<Attempt> Reads::attempts(const std::string& job) {
   auto db = db_.read();
-  auto q = db->prepare("SELECT attempt, started, finished, worker, outcome, code, message FROM attempts "
-                       "WHERE job = ? ORDER BY rowid");
+  auto q = db->prepare(std::string("SELECT a.attempt, a.started, a.finished, a.worker, a.outcome, a.code, a.message, ") +
+                       kBatchTaskColumns +
+                       " FROM attempts a LEFT JOIN batch_tasks b ON b.job = a.job AND b.attempt = a.attempt "
+                       "WHERE a.job = ? ORDER BY a.rowid");
   q.bind_all(job);
   std::vector<Attempt> out;
-  while (q.step())
-    out.push_back({int(q.integer(0)), q.real(1), q.real(2), q.text(3), q.text(4), q.text(5), q.text(6)});
+  while (q.step()) {
+    out.push_back({int(q.integer(0)), q.real(1), q.real(2), q.text(3), q.text(4), q.text(5), q.text(6), std::nullopt});
+    if (!q.is_null(7)) out.back().batch = read_batch_task(q, 7);
+  }
   return out;
 }
 

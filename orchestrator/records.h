@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "batch_tasks.h"
 #include "campaign.h"
 #include "job_state.h"
 
@@ -63,12 +64,14 @@ struct JobRow {
   json metrics;  // null unless done (and asked for)
   json run;
   json scene;    // job() only
+  std::optional<BatchTask> batch;  // the batch-scheduler task of the current attempt, if any
 };
 
 struct Attempt {
   int attempt = 0;
   double started = 0, finished = 0;
   std::string worker, outcome, code, message;  // outcome: outcome_name() of job_state.h
+  std::optional<BatchTask> batch;              // its batch-scheduler task, if it had one
 };
 
 // A sample (campaign.h sample_key): what determines it, and what the engine reported of it.

@@ -116,6 +116,9 @@ CREATE TABLE IF NOT EXISTS batch_tasks (
   task      INTEGER NOT NULL,
   dir       TEXT NOT NULL,
   submitted REAL NOT NULL,
+  node      TEXT,           -- where Slurm ran it (NULL until seen running)
+  state     TEXT,           -- the scheduler's state of the task when last seen (squeue or sacct)
+  seen      REAL,           -- when that was
   PRIMARY KEY (job, attempt)
 );
 CREATE TABLE IF NOT EXISTS samples (
@@ -178,6 +181,12 @@ void migrate_from_2(sql::Connection& db) {
 // campaign ran at its fixed knobs); the pilots table is created by the DDL.
 void migrate_from_3(sql::Connection& db) { db.exec("ALTER TABLE campaigns ADD COLUMN fidelity TEXT"); }
 // Version 4 -> 5: batch_tasks, created by the DDL; nothing to change in the other tables.
+// Version 5 -> 6: batch_tasks get the node, the scheduler's last seen state and when.
+void migrate_from_5(sql::Connection& db) {
+  db.exec("ALTER TABLE batch_tasks ADD COLUMN node TEXT");
+  db.exec("ALTER TABLE batch_tasks ADD COLUMN state TEXT");
+  db.exec("ALTER TABLE batch_tasks ADD COLUMN seen REAL");
+}
 
 }  // namespace
 
@@ -192,9 +201,11 @@ void install(sql::Connection& db, const std::string& path) {
   if (found && *found == 1) migrate_from_1(db);
   if (found && *found <= 2 && *found >= 1) migrate_from_2(db);
   if (found && *found <= 3 && *found >= 1) migrate_from_3(db);
+  if (found && *found == 5) migrate_from_5(db);  // before 5 the DDL creates batch_tasks whole
   if (found && (*found < 1 || *found > kVersion))
     throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
-                             std::to_string(kVersion) + " (and migrates versions 1 to 4)");
+                             std::to_string(kVersion) + " (and migrates versions 1 to " +
+                             std::to_string(kVersion - 1) + ")");
   db.exec(ddl());
   db.prepare("INSERT INTO meta(key, value) VALUES ('schema_version', ?) "
              "ON CONFLICT(key) DO UPDATE SET value = excluded.value")

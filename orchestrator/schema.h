@@ -21,7 +21,7 @@
 namespace talus::orch::schema {
 
 // Kept in meta.schema_version; bump it with any change of the tables below.
-inline constexpr int kVersion = 5;
+inline constexpr int kVersion = 6;
 
 // The DDL (every statement IF NOT EXISTS, so it runs on a new or an existing file).
 const std::string& ddl();

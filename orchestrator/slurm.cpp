@@ -9,11 +9,6 @@ namespace talus::orch {
 
 namespace {
 
-std::string trimmed(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-  return s;
-}
-
 std::string what_failed(const char* command, const CommandResult& r) {
   if (!r.failure.empty()) return r.failure;
   return std::string(command) + " exited with " + std::to_string(r.status) + ": " + trimmed(r.err);
@@ -81,23 +76,48 @@ std::optional<std::string> sbatch_job(const SlurmSettings& s, const std::string&
   return sbatch(s, {}, script, args, log, error);
 }
 
+namespace {
+
+// The four '|'-separated fields of one line of squeue or sacct output (the last one may hold
+// bars), or fewer when the line has fewer.
+std::vector<std::string> four_fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::size_t start = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t bar = line.find('|', start);
+    if (bar == std::string::npos) return f;
+    f.push_back(line.substr(start, bar - start));
+    start = bar + 1;
+  }
+  f.push_back(line.substr(start));
+  return f;
+}
+
+}  // namespace
+
 std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out) {
   std::map<std::string, SlurmTaskState> tasks;
   std::istringstream lines(out);
   std::string line;
   while (std::getline(lines, line)) {
-    line = trimmed(line);
-    std::vector<std::string> f;
-    std::size_t start = 0;
-    for (int i = 0; i < 3; ++i) {
-      const std::size_t bar = line.find('|', start);
-      if (bar == std::string::npos) break;
-      f.push_back(line.substr(start, bar - start));
-      start = bar + 1;
-    }
-    if (f.size() != 3) continue;
-    f.push_back(line.substr(start));
+    const std::vector<std::string> f = four_fields(trimmed(line));
+    if (f.size() != 4) continue;
     tasks[f[0]] = {f[1], f[2] == "(null)" ? "" : f[2], f[3] == "None" ? "" : f[3]};
+  }
+  return tasks;
+}
+
+std::map<std::string, SlurmTaskState> parse_sacct(const std::string& out) {
+  std::map<std::string, SlurmTaskState> tasks;
+  std::istringstream lines(out);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const std::vector<std::string> f = four_fields(trimmed(line));
+    if (f.size() != 4 || f[0].find('.') != std::string::npos) continue;  // a step's line
+    // "CANCELLED by 1000": the state is the first word.
+    const std::string state = f[1].substr(0, f[1].find(' '));
+    const std::string node = f[2] == "None assigned" ? "" : f[2];
+    tasks[f[0]] = {state, node, f[3].empty() ? "" : "exit code " + f[3]};
   }
   return tasks;
 }
@@ -111,6 +131,24 @@ std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSet
     return std::nullopt;
   }
   return parse_squeue(r.out);
+}
+
+std::optional<std::map<std::string, SlurmTaskState>> sacct_tasks(const SlurmSettings& s,
+                                                                 const std::vector<std::string>& tasks,
+                                                                 bool* no_accounting, std::string* error) {
+  if (no_accounting) *no_accounting = false;
+  if (tasks.empty()) return std::map<std::string, SlurmTaskState>{};
+  std::string list;
+  for (const std::string& t : tasks) list += (list.empty() ? "" : ",") + t;
+  const CommandResult r = run_command(
+      {"sacct", "--noheader", "--parsable2", "--allocations", "--jobs=" + list, "--format=JobID,State,NodeList,ExitCode"},
+      s.command_timeout);
+  if (!r.ok()) {
+    if (no_accounting) *no_accounting = r.err.find("accounting storage is disabled") != std::string::npos;
+    if (error) *error = what_failed("sacct", r);
+    return std::nullopt;
+  }
+  return parse_sacct(r.out);
 }
 
 std::optional<int> sinfo_cpus(const SlurmSettings& s, std::string* error) {

@@ -3,9 +3,11 @@
 //   sbatch  one job array per batch of attempts (a script that runs `talus-engine task` on its
 //           manifest line, engine/app/task.h), named so that one squeue finds all of ours;
 //   squeue  the state of every task of ours, one call per poll (never one per job);
-//   scancel the tasks of a cancelled campaign, one call per batch.
-// Without accounting (no slurmdbd, so no sacct) a task Slurm no longer lists is resolved from
-// the files it leaves (its answer, its exit file): slurm_backend.h.
+//   scancel the tasks of a cancelled campaign, one call per batch;
+//   sacct   the final state of the tasks squeue no longer lists, one call per poll, when the
+//           cluster keeps accounting. Without it (no slurmdbd: sacct answers "accounting storage
+//           is disabled") such a task is resolved from the files it leaves (its answer, its exit
+//           file) alone: slurm_backend.h.
 #pragma once
 #include <map>
 #include <optional>
@@ -55,6 +57,17 @@ std::optional<std::string> sbatch_job(const SlurmSettings& s, const std::string&
 std::optional<std::map<std::string, SlurmTaskState>> squeue_tasks(const SlurmSettings& s, std::string* error);
 // Parses squeue's output for the format squeue_tasks asks for ("%i|%T|%N|%r", one line a task).
 std::map<std::string, SlurmTaskState> parse_squeue(const std::string& out);
+
+// The state sacct recorded for these tasks (slurm_task_id), in one call: final states of tasks
+// Slurm's controller forgot, by slurm_task_id (the reason holds "exit code N:S"). nullopt with
+// the reason in `error` when sacct did not answer; `no_accounting` then tells whether the cluster
+// keeps no accounting at all (asking again is useless).
+std::optional<std::map<std::string, SlurmTaskState>> sacct_tasks(const SlurmSettings& s,
+                                                                 const std::vector<std::string>& tasks,
+                                                                 bool* no_accounting, std::string* error);
+// Parses sacct's output for the format sacct_tasks asks for (--parsable2, JobID|State|NodeList|
+// ExitCode, one line an allocation; steps' lines, "<id>.batch", skipped).
+std::map<std::string, SlurmTaskState> parse_sacct(const std::string& out);
 
 // The CPUs of the partition's nodes (sinfo %C's total; the default partition when none is set),
 // or nullopt (reason in `error`).

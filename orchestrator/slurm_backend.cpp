@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "answer.h"
+#include "command.h"
 #include "cost_model.h"
 #include "common/task_files.h"
 #include "pilot_store.h"
@@ -27,7 +28,7 @@ constexpr const char* kAnswers = "answers";
 constexpr const char* kManifest = "manifest.jsonl";
 constexpr const char* kScript = "task.sh";
 // The worker name of a claim (jobs.worker): the backend, then the task once submitted.
-constexpr const char* kClaimer = "slurm";
+constexpr const char* kClaimer = kSlurmBackend;
 // In the message of an attempt whose task Slurm ended at its time limit: how the next attempt's
 // limit counts them (time_limits_hit).
 constexpr const char* kTimeLimitHit = "hit its time limit";
@@ -139,7 +140,7 @@ std::vector<SlotStatus> SlurmBackend::status() const {
     SlotStatus s;
     s.slot = i++;
     s.busy = true;
-    s.engine = "slurm";
+    s.engine = kSlurmBackend;
     s.task = slurm_task_id(f.task.batch_job, f.task.task);
     s.task_state = f.seen.state.empty() ? "SUBMITTED" : f.seen.state;  // submitted, not yet seen by squeue
     s.node = f.seen.node;
@@ -223,6 +224,9 @@ void SlurmBackend::ingest() {
     if (!ingest_answer(f, p.string())) continue;
     ended = true;
     std::lock_guard<std::mutex> lock(mutex_);
+    // Its final state is still to see (the next polls: settling_).
+    if (const auto it = flight_.find(f.task.job); it != flight_.end() && !slurm_final(it->second.task.state))
+      settling_[slurm_task_id(f.task.batch_job, f.task.task)] = it->second.task;
     flight_.erase(f.task.job);
   }
   if (ended) after_end();
@@ -285,7 +289,7 @@ void SlurmBackend::read_progress(Flight& f) {
 void SlurmBackend::poll() {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (flight_.empty()) return;
+    if (flight_.empty() && settling_.empty()) return;
   }
   std::string error;
   const double t0 = now_seconds();
@@ -303,13 +307,24 @@ void SlurmBackend::poll() {
   last_seen_at_ = now;
   std::vector<Flight> missing;
   std::vector<std::string> hung;
-  std::vector<std::pair<BatchTask, std::string>> started_on;  // tasks first seen running, and their node
+  std::vector<BatchTask> seen;  // tasks whose state or node changed, for the store
+  // What squeue says of `t`, when it changed: into `t` and `seen`.
+  auto note = [&](BatchTask& t, const SlurmTaskState& s) {
+    if (s.state == t.state && (s.node.empty() || s.node == t.node)) return;
+    t.state = s.state;
+    if (!s.node.empty()) t.node = s.node;
+    t.seen = now;
+    seen.push_back(t);
+  };
   {
     std::lock_guard<std::mutex> lock(mutex_);
     for (auto& [job, f] : flight_) {
       const auto it = tasks->find(slurm_task_id(f.task.batch_job, f.task.task));
       const bool listed = it != tasks->end();
-      if (listed) f.seen = it->second;
+      if (listed) {
+        f.seen = it->second;
+        note(f.task, f.seen);
+      }
       if (listed && !slurm_final(f.seen.state)) {  // pending, running, requeued: wait
         f.over_since = -1;
         if (f.seen.state != "RUNNING") {
@@ -317,10 +332,7 @@ void SlurmBackend::poll() {
           continue;
         }
         if (f.live.phase == "queued") f.live.phase = "started";
-        if (f.running_since < 0) {
-          f.running_since = now;
-          if (!f.seen.node.empty()) started_on.emplace_back(f.task, f.seen.node);
-        }
+        if (f.running_since < 0) f.running_since = now;
         if (!f.hung && now - std::max(f.running_since, f.progress_at) > options_.progress_timeout) {
           f.hung = true;
           hung.push_back(slurm_task_id(f.task.batch_job, f.task.task));
@@ -333,7 +345,17 @@ void SlurmBackend::poll() {
       if (now - f.over_since >= options_.answer_grace) missing.push_back(f);
     }
   }
-  for (const auto& [task, node] : started_on) store_.batch().note_node(task, node);
+  // Tasks whose answer came before squeue showed them ended: their final state, then let go (or
+  // let go unseen once squeue forgot them).
+  for (auto it = settling_.begin(); it != settling_.end();) {
+    const auto t = tasks->find(it->first);
+    if (t != tasks->end()) note(it->second, t->second);
+    if (t == tasks->end() || slurm_final(t->second.state)) {
+      it = settling_.erase(it);
+    } else {
+      ++it;
+    }
+  }
   if (!hung.empty()) {
     spdlog::warn("slurm: {} tasks without progress for {:.0f} s: scancelled", hung.size(), options_.progress_timeout);
     if (!scancel_tasks(options_.slurm, hung, &error)) {
@@ -343,21 +365,54 @@ void SlurmBackend::poll() {
         if (std::find(hung.begin(), hung.end(), slurm_task_id(f.task.batch_job, f.task.task)) != hung.end()) f.hung = false;
     }
   }
+  ask_accounting(missing, now, seen);
+  store_.batch().note_seen(seen);
   for (Flight& f : missing) resolve_missing(f);
   if (!missing.empty()) after_end();
+}
+
+// The tasks squeue forgot before it showed them ended: their final state from sacct, in one
+// call, when the cluster keeps accounting (asked once; without accounting, never again).
+void SlurmBackend::ask_accounting(std::vector<Flight>& missing, double now, std::vector<BatchTask>& seen) {
+  if (!accounting_) return;
+  std::vector<std::string> ids;
+  for (const Flight& f : missing)
+    if (!slurm_final(f.seen.state)) ids.push_back(slurm_task_id(f.task.batch_job, f.task.task));
+  if (ids.empty()) return;
+  std::string error;
+  bool none = false;
+  const auto found = sacct_tasks(options_.slurm, ids, &none, &error);
+  if (!found) {
+    if (none) {
+      accounting_ = false;
+      spdlog::info("slurm: the cluster keeps no accounting: tasks squeue forgot are resolved from their files");
+    } else {
+      spdlog::warn("slurm: sacct: {} (those tasks are resolved from their files)", error);
+    }
+    return;
+  }
+  for (Flight& f : missing) {
+    const auto it = found->find(slurm_task_id(f.task.batch_job, f.task.task));
+    if (it == found->end() || !slurm_final(it->second.state)) continue;
+    f.seen = it->second;
+    f.seen_by_sacct = true;
+    f.task.state = f.seen.state;
+    if (!f.seen.node.empty()) f.task.node = f.seen.node;
+    f.task.seen = now;
+    seen.push_back(f.task);
+  }
 }
 
 // Slurm no longer lists the task and no answer came within the grace.
 void SlurmBackend::resolve_missing(Flight& f) {
   std::error_code ec;
   if (fs::exists(answer_path(f.task), ec)) return;  // it came after all: the next ingest stores it
-  std::string exit_status = read_file(exit_path(f.task));
-  while (!exit_status.empty() && (exit_status.back() == '\n' || exit_status.back() == ' ')) exit_status.pop_back();
+  const std::string exit_status = trimmed(read_file(exit_path(f.task)));
   const std::string id = slurm_task_id(f.task.batch_job, f.task.task);
   const bool final = slurm_final(f.seen.state);
   const std::string where = f.seen.node.empty() ? "" : " on " + f.seen.node;
   const std::string last = f.seen.state.empty() ? "never seen by squeue"
-                           : final              ? "Slurm: " + f.seen.state + where +
+                           : final              ? (f.seen_by_sacct ? "sacct: " : "Slurm: ") + f.seen.state + where +
                                          (f.seen.reason.empty() ? "" : " (" + f.seen.reason + ")")
                                                 : "last seen " + f.seen.state + where + ", then forgotten by Slurm";
   const std::string how = exit_status.empty() ? "no exit file: the task was killed (node failure, scancel or time limit)"
@@ -505,7 +560,7 @@ void SlurmBackend::submit_array(const std::vector<Claim>& claims, int time_limit
   }
   std::vector<BatchTask> tasks;
   for (std::size_t i = 0; i < claims.size(); ++i)
-    tasks.push_back({claims[i].job, claims[i].attempt, *array, int(i), dir.string(), now});
+    tasks.push_back(BatchTask::submitted_now(claims[i].job, claims[i].attempt, *array, int(i), dir.string(), now));
   store_.batch().record(tasks);
   spdlog::info("slurm: array {} of {} jobs, time limit {} ({})", *array, claims.size(),
                time_limit > 0 ? std::to_string(time_limit) + " min" : std::string("the partition's"), dir.string());

@@ -8,11 +8,14 @@
 //     longer lists, and whose answer has not come within the grace, is resolved: cancelled when
 //     talusd asked for it, else retried with Slurm's final state named (TIMEOUT as `timeout`,
 //     NODE_FAIL, PREEMPTED, BOOT_FAIL, OUT_OF_MEMORY, FAILED, a CANCELLED nobody here asked for
-//     as `worker_crashed`), or, once Slurm has forgotten it, the last state it showed and the
-//     exit status from the task's exit file. A task Slurm shows RUNNING whose progress file
-//     shows no new simulated time within --progress-timeout is hung (a stopped engine; a node
-//     whose step daemon died, which Slurm keeps RUNNING until the node registers again): it is
-//     scancelled and retried as `timeout`;
+//     as `worker_crashed`), or, once squeue has forgotten it, its final state from sacct (when
+//     the cluster keeps accounting; one call per poll) or else the last state squeue showed and
+//     the exit status from the task's exit file. What the scheduler says of each task (node,
+//     state, when) goes into its batch_tasks row as it changes, the final state of an answered
+//     task too (it is watched until squeue shows it ended or forgets it). A task Slurm shows
+//     RUNNING whose progress file shows no new simulated time within --progress-timeout is hung
+//     (a stopped engine; a node whose step daemon died, which Slurm keeps RUNNING until the node
+//     registers again): it is scancelled and retried as `timeout`;
 //   - cancel: one scancel for the tasks of the cancelled campaigns;
 //   - submit: claims up to --max-array attempts (within --max-in-flight), writes their manifest
 //     and the task script under the spool, sbatch's one array, records its tasks
@@ -98,7 +101,8 @@ class SlurmBackend final : public Backend {
   struct Flight {
     BatchTask task;
     std::string campaign;
-    SlurmTaskState seen;        // what squeue said last ("" : not yet seen)
+    SlurmTaskState seen;        // what squeue said last ("" : not yet seen), or sacct once squeue forgot it
+    bool seen_by_sacct = false;
     double over_since = -1;     // when squeue first showed it ended, or stopped listing it
     bool cancel_asked = false, cancel_sent = false;
     double running_since = -1, progress_at = -1;  // first seen RUNNING; last new progress
@@ -112,6 +116,7 @@ class SlurmBackend final : public Backend {
   bool ingest_answer(Flight& f, const std::string& path);
   void read_progress(Flight& f);
   void poll();
+  void ask_accounting(std::vector<Flight>& missing, double now, std::vector<BatchTask>& seen);
   void resolve_missing(Flight& f);
   void send_cancels();
   void submit();
@@ -145,6 +150,9 @@ class SlurmBackend final : public Backend {
   };
   std::map<std::string, Preparation> preparations_;
   std::map<std::string, SlurmTaskState> last_seen_;
+  // Answered tasks whose final state squeue has not shown yet, by slurm_task_id (loop thread only).
+  std::map<std::string, BatchTask> settling_;
+  bool accounting_ = true;  // false once sacct said the cluster keeps none
   double last_seen_at_ = 0;
   std::uint64_t arrays_ = 0;
 };

@@ -177,6 +177,18 @@ components:
             throughput: { type: object, properties: { particle_steps_per_s: { type: number }, basis: { type: string } } }
             priors: { type: object, description: "The priors and their sources: throughput 3.76e6 particle-steps/s (README Performance, one thread), fraction 1, dt and grains by formula." }
         normalized: { type: object, description: "The spec with every default filled in." }
+    SlurmTask:
+      type: object
+      nullable: true
+      description: "The Slurm task of a job's current attempt (in a job) or of one attempt (in its history); null on the local backend. Beside it, backend: slurm | local (null before a job first ran)."
+      properties:
+        id: { type: string, description: "<array job id>_<task index>, as squeue and scancel name it." }
+        job_id: { type: string, description: "The array's Slurm job id." }
+        task: { type: integer, description: "The task index in the array." }
+        submitted_at: { type: number, description: "When its sbatch returned [s since the epoch]." }
+        node: { type: string, nullable: true, description: "The node it ran on; null until Slurm showed one." }
+        state: { type: string, nullable: true, description: "Slurm's state of the task when squeue (or sacct, once squeue forgot it) last said: PENDING, RUNNING, COMPLETED, TIMEOUT, NODE_FAIL, PREEMPTED, ...; null until seen." }
+        seen_at: { type: number, nullable: true, description: "When that state was seen [s since the epoch]." }
     Validity:
       type: object
       nullable: true
@@ -428,7 +440,7 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/jobs:
     get:
-      summary: The jobs of a campaign (state, attempts, timings, worker, error).
+      summary: The jobs of a campaign (state, attempts, timings, worker, backend, Slurm task (schema SlurmTask), error).
       parameters:
         - $ref: "#/components/parameters/CampaignId"
         - name: state
@@ -527,7 +539,7 @@ paths:
         "404": { $ref: "#/components/responses/Error" }
   /v1/jobs/{id}:
     get:
-      summary: One run - state, sample key (GET /v1/samples/{key}), attempts and their history, error, metrics (incl. t_prime, window_forces, weight, undefined, validity), validity (schema Validity), run info (incl. early_stop_rule, the one rule that stopped it), scene, live progress.
+      summary: One run - state, sample key (GET /v1/samples/{key}), attempts and their history (each with its backend and Slurm task), backend and Slurm task (schema SlurmTask: id, node, state), error, metrics (incl. t_prime, window_forces, weight, undefined, validity), validity (schema Validity), run info (incl. early_stop_rule, the one rule that stopped it), scene, live progress.
       parameters:
         - $ref: "#/components/parameters/JobId"
       responses:

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "common/file_replace.h"
 #include "scenes/impact.h"
 #include "stability.h"
 #include "validity.h"
@@ -32,6 +33,12 @@ Failure current_failure() {
 int report_failure(const Failure& f) {
   std::fprintf(stderr, "error %s: %s\n", protocol::name(f.code), f.message.c_str());
   return protocol::exit_status(f.code);
+}
+
+bool write_output(const char* command, const std::string& path, const std::string& text) {
+  if (common::replace_file(path, text, false)) return true;
+  std::fprintf(stderr, "talus-engine %s: cannot write %s\n", command, path.c_str());
+  return false;
 }
 
 }  // namespace talus::app

@@ -22,4 +22,8 @@ Failure current_failure();
 // Writes "error CODE: MESSAGE" on stderr and returns the exit status of the code.
 int report_failure(const Failure& failure);
 
+// Writes an output file of `talus-engine <command>` whole (common/file_replace.h); when it
+// cannot, says so on stderr ("talus-engine COMMAND: cannot write PATH") and returns false.
+bool write_output(const char* command, const std::string& path, const std::string& text);
+
 }  // namespace talus::app

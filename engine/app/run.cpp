@@ -33,17 +33,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-bool write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f << text;
-  f.close();
-  if (!f) {
-    std::fprintf(stderr, "talus-engine run: cannot write %s\n", path.c_str());
-    return false;
-  }
-  return true;
-}
-
 // One progress line on stderr at most every second.
 class Ticker {
  public:
@@ -93,8 +82,8 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
                             {"scene", where},
                             {"metrics", metrics_json(r.metrics)},
                             {"run", run_info_json(r)}};
-      if (!write_file(out / "metrics.json", metrics.dump(2) + "\n") ||
-          !write_file(out / "series.csv", common::series_csv(r.series.rows)))
+      if (!write_output("run", (out / "metrics.json").string(), metrics.dump(2) + "\n") ||
+          !write_output("run", (out / "series.csv").string(), common::series_csv(r.series.rows)))
         return 1;
       const ImpactMetrics& m = r.metrics;
       std::printf("impact: %zu grains, %llu steps (dt = %.3g s), %.3f s simulated%s in %.1f s\n",
@@ -116,7 +105,7 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
                       {"scene", where},
                       {"sample", sample_json(s, reused)},
                       {"wall", seconds_since(t0)}};
-      if (!write_file(out / "sample.json", j.dump(2) + "\n")) return 1;
+      if (!write_output("run", (out / "sample.json").string(), j.dump(2) + "\n")) return 1;
       std::printf("sample: %zu grains, H = %.3f m (target %.3f), porosity %.3f, bulk density %.0f kg/m3, "
                   "coordination %.2f%s\n",
                   s.size(), s.height, s.target, s.porosity, s.bulk_density, s.coordination,
@@ -131,7 +120,7 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
                       {"scene", where},
                       {"boulder_radius", spec.boulder.radius},
                       {"metrics", collision_json(c)}};
-      if (!write_file(out / "collision.json", j.dump(2) + "\n")) return 1;
+      if (!write_output("run", (out / "collision.json").string(), j.dump(2) + "\n")) return 1;
       std::printf("t_c measured = %.6g s, analytic = %.6g s (pi sqrt(m / k_n)), rebound ratio %.4f\n",
                   c.measured, c.analytic, c.rebound_ratio);
       std::printf("wrote %s\n", (out / "collision.json").c_str());

@@ -40,21 +40,6 @@ std::string read_text(const fs::path& p, bool* ok) {
   return s.str();
 }
 
-bool write_file(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f << text;
-    if (!f) {
-      std::fprintf(stderr, "talus-engine study: cannot write %s\n", tmp.c_str());
-      return false;
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  return !ec;
-}
-
 // CPU time of the process (every thread) [s]: runs are sequential, so a run's share is exact.
 double process_cpu_seconds() {
   rusage u{};
@@ -166,12 +151,12 @@ int run_plan(const common::StudyPlan& plan, const StudyOptions& o) {
                    r.run.value("steps", json()).dump().c_str(), r.run.value("wall", 0.0));
     else
       std::fprintf(stderr, "[%zu/%zu] %s: %s: %s\n", k, plan.runs.size(), h.c_str(), r.code.c_str(), r.message.c_str());
-    if (!write_file(file, json{{"scene", plan.scenes.at(h)}, {"outcome", outcome_json(r)}}.dump(1) + "\n")) return 1;
+    if (!write_output("study", file.string(), json{{"scene", plan.scenes.at(h)}, {"outcome", outcome_json(r)}}.dump(1) + "\n")) return 1;
     outcomes[h] = r;
   }
   const json report = common::study_report(plan, outcomes);
-  if (!write_file(out / "variants.json", report.dump(2) + "\n") ||
-      !write_file(out / "variants.csv", common::study_csv(report)))
+  if (!write_output("study", (out / "variants.json").string(), report.dump(2) + "\n") ||
+      !write_output("study", (out / "variants.csv").string(), common::study_csv(report)))
     return 1;
   std::printf("%s", common::study_table(report).c_str());
   std::printf("wrote %s and %s (%.1f s)\n", (out / "variants.json").c_str(), (out / "variants.csv").c_str(),

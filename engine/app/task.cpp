@@ -14,6 +14,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common/file_replace.h"
 #include "common/json_schema.h"
 #include "common/protocol.h"
 #include "common/task_files.h"
@@ -38,36 +39,6 @@ extern "C" void on_stop(int) { g_stop = true; }
 
 void fail_line(const char* what, const std::string& detail) {
   std::fprintf(stderr, "talus-engine task: %s: %s\n", what, detail.c_str());
-}
-
-// Writes `text` to `path` through a temporary file: fsync, rename, fsync of the directory when
-// `durable` (the answer); a plain replace for the progress file.
-bool write_atomically(const fs::path& path, const std::string& text, bool durable) {
-  const fs::path tmp = path.string() + ".tmp" + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return false;
-  std::size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n <= 0) {
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return false;
-    }
-    done += std::size_t(n);
-  }
-  if ((durable && ::fsync(fd) != 0) || ::close(fd) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
-    ::unlink(tmp.c_str());
-    return false;
-  }
-  if (durable) {
-    const int dir = ::open(path.parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (dir >= 0) {
-      ::fsync(dir);
-      ::close(dir);
-    }
-  }
-  return true;
 }
 
 // Line `index` of the manifest, or nullopt (reported).
@@ -164,21 +135,15 @@ int run_task(const TaskOptions& o) {
           const auto now = Clock::now();
           if (std::chrono::duration<double>(now - last).count() < common::kTaskProgressEvery) return;
           last = now;
-          const json p = {{"type", protocol::kProgress},
-                          {"job", wire},
-                          {"phase", phase},
-                          {"time", std::max(0.0, time)},
-                          {"fraction", std::clamp(fraction, 0.0, 1.0)},
-                          {"particle_steps_per_s", std::max(0.0, rate)},
-                          {"wall", std::chrono::duration<double>(now - started).count()}};
-          write_atomically(progress_file, p.dump(), false);
+          const double wall = std::chrono::duration<double>(now - started).count();
+          common::replace_file(progress_file.string(), progress_message(wire, phase, time, fraction, rate, wall).dump(), false);
         },
         g_stop);
   }
   fs::remove(progress_file, ec);
   // Stopped by a signal: no answer, talusd knows why it stopped the task (or Slurm says).
   if (g_stop && reply.value("code", "") == protocol::name(protocol::ErrorCode::cancelled)) return kExitInterrupted;
-  if (!write_atomically(answer, reply.dump(), true)) {
+  if (!common::replace_file(answer.string(), reply.dump(), true)) {
     fail_line("answer", answer.string() + ": cannot write");
     return kExitUnusable;
   }

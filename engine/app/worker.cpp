@@ -227,13 +227,8 @@ class Worker {
     const auto now = Clock::now();
     if (seconds(now - last_progress_) < kProgressEvery) return;
     last_progress_ = now;
-    out_.send({{"type", protocol::kProgress},
-               {"job", current_},
-               {"phase", snapshot_.phase},
-               {"time", std::max(0.0, snapshot_.time)},
-               {"fraction", std::clamp(snapshot_.fraction, 0.0, 1.0)},
-               {"particle_steps_per_s", std::max(0.0, snapshot_.rate)},
-               {"wall", seconds(now - started_)}});
+    out_.send(progress_message(current_, snapshot_.phase, snapshot_.time, snapshot_.fraction, snapshot_.rate,
+                               seconds(now - started_)));
   }
 
   // --- job thread ---

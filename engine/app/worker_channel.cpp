@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdarg>
 #include <cstdio>
@@ -93,6 +94,17 @@ nlohmann::json error_message(const nlohmann::json& job, protocol::ErrorCode code
   if (!violations.empty())
     e["details"] = {{"pointer", violations.front().pointer}, {"violations", common::violations_json(violations)}};
   return e;
+}
+
+nlohmann::json progress_message(const std::string& job, const std::string& phase, double time, double fraction,
+                                double rate, double wall) {
+  return {{"type", protocol::kProgress},
+          {"job", job},
+          {"phase", phase},
+          {"time", std::max(0.0, time)},
+          {"fraction", std::clamp(fraction, 0.0, 1.0)},
+          {"particle_steps_per_s", std::max(0.0, rate)},
+          {"wall", wall}};
 }
 
 void LineReader::feed(std::string_view bytes, const std::function<bool(std::string)>& line,

@@ -45,6 +45,12 @@ nlohmann::json error_message(const nlohmann::json& job, protocol::ErrorCode code
                              const std::string& message,
                              const std::vector<common::Violation>& violations = {});
 
+// A `progress` message for a job: where it is (phase, simulated time, fraction done, rate) and
+// its wall so far, clamped to the protocol's ranges (a worker's heartbeat; a Slurm task's
+// progress file).
+nlohmann::json progress_message(const std::string& job, const std::string& phase, double time, double fraction,
+                                double rate, double wall);
+
 // Splits the bytes read from stdin into lines.
 class LineReader {
  public:

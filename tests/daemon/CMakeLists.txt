@@ -18,6 +18,7 @@ add_executable(daemon_unit_tests
   test_samples.cpp
   test_study_chart.cpp
   test_study_chart_svg.cpp
+  test_slurm_output.cpp
 )
 target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator GTest::gtest_main)
 target_compile_definitions(daemon_unit_tests PRIVATE

@@ -85,11 +85,13 @@ std::map<std::string, json> metrics_by_job(const Daemon& d, const std::string& i
 
 TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
   std::map<std::string, json> local;
+  json lj;  // a job of the local backend
   {
     Daemon d(fresh("slurm-local"));
     const std::string id = submit(d, tiny_campaign("same"));
     EXPECT_EQ(d.wait_completed(id)["state"], "completed");
     local = metrics_by_job(d, id);
+    lj = d.get("/v1/jobs/" + local.begin()->first).doc();
   }
   const fs::path data = fresh("slurm-tiny");
   Daemon d(data, slurm_flags(data));
@@ -116,11 +118,32 @@ TEST_F(Slurm, TinyCampaignGivesTheLocalBackendsResults) {
   EXPECT_EQ(prom.find("talus_workers{"), std::string::npos) << prom;
   // The 2 samples (one per thickness) were each prepared by a job of its own first.
   EXPECT_NE(d.log().find("prepared by job"), std::string::npos) << d.log_tail();
-  // Each job ran as a Slurm task, named in its history.
-  const json j = d.get("/v1/jobs/" + local.begin()->first).doc();
+  // Each job ran as a Slurm task, named in its history, on the cluster's one node; once squeue
+  // shows the tasks ended, their state is Slurm's COMPLETED (it lists an ended task for minutes).
+  const std::size_t name_at = conf.find("NodeName=");
+  ASSERT_NE(name_at, std::string::npos) << conf;
+  const std::string node = conf.substr(name_at + 9, conf.find_first_of(" \n", name_at) - name_at - 9);
+  json j;
+  EXPECT_TRUE(wait_until([&] {
+    const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+    for (const json& row : jobs["jobs"])
+      if (row["slurm"].is_null() || row["slurm"]["state"] != "COMPLETED") return false;
+    return true;
+  }, kCompleteDeadline)) << d.get("/v1/campaigns/" + id + "/jobs").body;
+  j = d.get("/v1/jobs/" + local.begin()->first).doc();
+  EXPECT_EQ(j["backend"], "slurm") << j.dump();
+  EXPECT_EQ(j["slurm"]["node"], node) << j.dump();
+  EXPECT_EQ(j["slurm"]["id"], j["slurm"]["job_id"].get<std::string>() + "_" + std::to_string(j["slurm"]["task"].get<int>()));
+  EXPECT_LE(j["slurm"]["submitted_at"].get<double>(), j["slurm"]["seen_at"].get<double>()) << j.dump();
   ASSERT_EQ(j["history"].size(), 1u) << j.dump();
-  EXPECT_EQ(j["history"][0]["worker"].get<std::string>().rfind("slurm ", 0), 0u) << j.dump();
-
+  // (" on <node>" follows once squeue saw it running: a task of milliseconds may end unseen)
+  EXPECT_EQ(j["history"][0]["worker"].get<std::string>().rfind("slurm " + j["slurm"]["id"].get<std::string>(), 0), 0u)
+      << j.dump();
+  EXPECT_EQ(j["history"][0]["slurm"], j["slurm"]) << j.dump();
+  // The local backend's jobs name theirs, and no Slurm task.
+  EXPECT_EQ(lj["backend"], "local") << lj.dump();
+  EXPECT_TRUE(lj["slurm"].is_null()) << lj.dump();
+  EXPECT_EQ(lj["history"][0]["backend"], "local") << lj.dump();
 }
 
 TEST_F(Slurm, KilledDaemonReadoptsItsTasksWithOneResultPerJob) {
@@ -291,6 +314,7 @@ TEST_F(Slurm, ATimedOutTaskIsRetriedOnceAtTwiceTheLimit) {
   for (const json& h : full["history"]) {
     EXPECT_EQ(h["code"], "timeout") << h.dump();
     EXPECT_NE(h["message"].get<std::string>().find("TIMEOUT"), std::string::npos) << h.dump();
+    EXPECT_EQ(h["slurm"]["state"], "TIMEOUT") << h.dump();  // the attempt's task, as Slurm ended it
   }
   EXPECT_EQ(full["history"][0]["outcome"], "retry");
   EXPECT_EQ(full["history"][1]["outcome"], "failed");

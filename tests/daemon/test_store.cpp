@@ -302,6 +302,53 @@ TEST(Store, SchemaOfAnotherVersionIsRefused) {
   }
 }
 
+// A store of version 5 (batch tasks without what the scheduler said of them) opens with its
+// tasks kept, and what is noted of them afterwards reads back, on the job and its history.
+TEST(Store, VersionFiveBatchTasksAreMigratedAndKeepTheirTasks) {
+  const std::string db = fresh_db("v5");
+  std::string job;
+  int attempt = 0;
+  {
+    Store s(db);
+    s.submit("x", plan_campaign(spec(), {}));
+    const auto c = s.claim("w0", "", {}, now_seconds());
+    ASSERT_TRUE(c);
+    job = c->job;
+    attempt = c->attempt;
+    s.batch().record({BatchTask::submitted_now(job, attempt, "4242", 7, "/spool/a1", 100)});
+  }
+  {
+    sql::Connection raw(db, false, 1000);
+    for (const char* column : {"node", "state", "seen"})
+      raw.exec(std::string("ALTER TABLE batch_tasks DROP COLUMN ") + column);
+    raw.exec("UPDATE meta SET value = '5' WHERE key = 'schema_version'");
+  }
+  Store s(db);
+  const auto before = s.batch().of(job, attempt);
+  ASSERT_TRUE(before);
+  EXPECT_EQ(before->batch_job, "4242");
+  EXPECT_EQ(before->task, 7);
+  EXPECT_EQ(before->state, "");
+  EXPECT_TRUE(std::isnan(before->seen));
+  BatchTask seen = *before;
+  seen.state = "RUNNING";
+  seen.node = "n1";
+  seen.seen = 200;
+  s.batch().note_seen({seen});
+  const auto row = s.job(job);
+  ASSERT_TRUE(row && row->batch);
+  EXPECT_EQ(row->batch->state, "RUNNING");
+  EXPECT_EQ(row->batch->node, "n1");
+  EXPECT_EQ(row->batch->seen, 200);
+  EXPECT_EQ(*row->worker, "slurm 4242_7 on n1");
+  // A later state without a node keeps the node.
+  seen.state = "COMPLETED";
+  seen.node = "";
+  s.batch().note_seen({seen});
+  EXPECT_EQ(s.job(job)->batch->node, "n1");
+  EXPECT_EQ(s.job(job)->batch->state, "COMPLETED");
+}
+
 TEST(Store, TheQueueAndTheReadsAreTheStoresOwn) {
   Store s(fresh_db("layers"));
   const Submitted sub = s.queue().submit("x", plan_campaign(spec(), {}));

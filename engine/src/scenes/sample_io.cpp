@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include "common/file_replace.h"
 #include "common/hash.h"
 
 namespace talus {
@@ -99,14 +100,8 @@ bool save_sample(const std::string& path, const Sample& s) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(w.buf.data(), std::streamsize(w.buf.size()));
-    if (!out.flush()) return false;
-  }
-  fs::rename(tmp, path, ec);
-  return !ec;
+  // Not durable: a sample lost in a crash is deposited again, a torn one fails its checksum.
+  return common::replace_file(path, std::string_view(w.buf.data(), w.buf.size()), false);
 }
 
 std::optional<Sample> load_sample(const std::string& path) {
