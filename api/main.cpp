@@ -20,6 +20,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -269,9 +271,18 @@ bool resolve(Options& o, unsigned cores) {
 
 // One daemon per data directory: an exclusive lock held until the process ends.
 bool lock_data_dir(const fs::path& data) {
-  const int lock_fd = ::open((data / "talusd.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (lock_fd < 0 || ::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
-    spdlog::critical("data directory {} is in use by another talusd", data.string());
+  const fs::path lock = data / "talusd.lock";
+  const int lock_fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (lock_fd < 0) {  // not another talusd: the directory refuses us (read-only, permissions, ...)
+    spdlog::critical("data directory {}: cannot open {}: {}", data.string(), lock.string(), std::strerror(errno));
+    return false;
+  }
+  if (::flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+    if (errno == EWOULDBLOCK) {
+      spdlog::critical("data directory {} is in use by another talusd (it holds {})", data.string(), lock.string());
+    } else {
+      spdlog::critical("data directory {}: cannot lock {}: {}", data.string(), lock.string(), std::strerror(errno));
+    }
     return false;
   }
   return true;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/json_text.h"
 #include "common/metrics.h"
 #include "router.h"
 #include "records.h"
@@ -274,9 +275,9 @@ void require_json_content(const httplib::Request& req, const std::string& what) 
 json json_body(const httplib::Request& req, const std::string& what) {
   if (req.body.empty()) throw ApiError{400, "invalid_json", "the request body is empty: send a " + what + " spec"};
   try {
-    return json::parse(req.body);
-  } catch (const json::parse_error& e) {
-    throw ApiError{400, "invalid_json", std::string("the body is not JSON: ") + e.what(), {{"byte", e.byte}}};
+    return common::parse_json_text(req.body);
+  } catch (const common::JsonTextError& e) {
+    throw ApiError{400, "invalid_json", std::string("the body is not JSON: ") + e.what(), {{"byte", e.byte()}}};
   }
 }
 

@@ -42,6 +42,9 @@ void store_families(Exposition& e, const orch::StoreStats& st) {
   e.sample("talus_campaigns", st.campaigns);
   e.family("talus_results", "gauge", "Stored results.");
   e.sample("talus_results", st.results);
+  e.family("talus_samples_rebuilt_total", "counter",
+           "Runs that found their sample's cache file corrupt (checksum, truncated, foreign) and deposited it again.");
+  e.sample("talus_samples_rebuilt_total", st.samples_rebuilt);
   e.family("talus_particle_steps_total", "counter", "Simulated particle-steps (grains x steps) of the stored results.");
   e.sample("talus_particle_steps_total", st.particle_steps);
 }

@@ -31,6 +31,7 @@ add_library(talus_common STATIC
   grain_count.cpp
   hash.cpp
   json_pointer.cpp
+  json_text.cpp
   json_schema.cpp
   metrics.cpp
   numbers.cpp

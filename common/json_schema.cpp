@@ -158,6 +158,34 @@ void unknown_properties(const json& root, const json* schema, const json& doc,
   }
 }
 
+// Arrays longer than their schema's maxItems, found walking the document with its schema
+// (properties, items, local $refs), each reported by its pointer. Linear in the document: run
+// before valijson, whose uniqueItems compares every pair of items (60 000 grid values took 26 s
+// of CPU before their maxItems was reported).
+void oversized_arrays(const json& root, const json* schema, const json& doc, const std::string& pointer,
+                      std::vector<Violation>& out) {
+  schema = resolve(root, schema);
+  if (!schema || !schema->is_object()) return;
+  if (doc.is_object()) {
+    auto props = schema->find("properties");
+    if (props == schema->end() || !props->is_object()) return;
+    for (auto it = doc.begin(); it != doc.end(); ++it)
+      if (auto p = props->find(it.key()); p != props->end())
+        oversized_arrays(root, &*p, it.value(), pointer + "/" + escape_token(it.key()), out);
+  } else if (doc.is_array()) {
+    if (auto m = schema->find("maxItems"); m != schema->end() && m->is_number_unsigned() &&
+                                           doc.size() > m->get<std::size_t>()) {
+      out.push_back({pointer, std::to_string(doc.size()) + " items, more than the limit of " +
+                                  std::to_string(m->get<std::size_t>())});
+      return;
+    }
+    auto i = schema->find("items");
+    if (i == schema->end() || !i->is_object()) return;
+    for (std::size_t k = 0; k < doc.size(); ++k)
+      oversized_arrays(root, &*i, doc[k], pointer + "/" + std::to_string(k), out);
+  }
+}
+
 // valijson's description -> a reason a person reads; "" drops the error (it only repeats that a
 // child failed, and the child's own error is reported).
 std::string readable(const std::string& d, const json* schema) {
@@ -229,6 +257,10 @@ JsonSchema::JsonSchema(const std::string& text)
 JsonSchema::~JsonSchema() = default;
 
 std::vector<Violation> JsonSchema::validate(const json& document) const {
+  // Sizes first: an oversized array is the whole answer (the rest would cost its square).
+  std::vector<Violation> oversized;
+  oversized_arrays(schema_json_, &schema_json_, document, "", oversized);
+  if (!oversized.empty()) return oversized;
   valijson::Validator validator(valijson::Validator::kStrongTypes);
   valijson::ValidationResults results;
   valijson::adapters::NlohmannJsonAdapter target(document);

@@ -106,6 +106,10 @@ std::vector<Violation> scene_violations(const json& scene) {
     if (ok({"/run/series_interval", "/run/duration"}) && !(interval <= duration))
       add("/run/series_interval", "the series interval " + n(interval) + " s must not exceed the duration " +
                                       n(duration) + " s");
+    if (ok({"/run/series_interval", "/run/duration"}) && !(duration / interval <= kMaxSeriesRows))
+      add("/run/series_interval", "the series would have " + n(duration / interval) + " rows (duration " +
+                                      n(duration) + " s / interval " + n(interval) + " s), more than the limit of " +
+                                      n(kMaxSeriesRows) + ": make the interval longer");
   }
   return out;
 }

@@ -1,7 +1,8 @@
 // What makes a scene (schemas/scene.schema.json) runnable: the schema, then the checks a schema
 // cannot express (a layer thicker than a grain, a box that holds the grains and the boulder, an
-// impact location that keeps the boulder inside, a series interval within the duration, a grain
-// count within kMaxGrains). On plain JSON, so that talusd checks a campaign's scenes exactly as
+// impact location that keeps the boulder inside, a series interval within the duration and of at
+// most kMaxSeriesRows rows, a grain count within kMaxGrains). The physical ranges of single
+// values are the schema's, each with its reason. On plain JSON, so that talusd checks a campaign's scenes exactly as
 // the engine will, without linking it.
 #pragma once
 #include <nlohmann/json.hpp>
@@ -10,6 +11,10 @@
 #include "common/json_schema.h"
 
 namespace talus::common {
+
+// Rows of a run's time series (duration / series_interval) at most: a row is some twenty
+// numbers, so the limit keeps a result's series within some hundred megabytes in memory.
+inline constexpr double kMaxSeriesRows = 1e6;
 
 // Every violation of the scene: the schema's, then the semantic checks (a check runs only when
 // the schema accepted all of its inputs; what the scene leaves out takes the schema's default).

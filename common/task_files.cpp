@@ -1,6 +1,8 @@
 // The files of a batch task (task_files.h).
 #include "common/task_files.h"
 
+#include "common/json_text.h"
+
 namespace talus::common {
 
 using nlohmann::json;
@@ -12,8 +14,8 @@ json task_line_json(const TaskLine& line) {
 std::optional<TaskLine> parse_task_line(const std::string& text, std::string* why) {
   json j;
   try {
-    j = json::parse(text);
-  } catch (const std::exception& e) {
+    j = parse_json_text(text);
+  } catch (const JsonTextError& e) {
     if (why) *why = std::string("not JSON: ") + e.what();
     return std::nullopt;
   }

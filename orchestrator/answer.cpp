@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/json_pointer.h"
 #include "records.h"
 #include "store.h"
 
@@ -26,6 +27,9 @@ Ended store_failure(Store& store, const RetryPolicy& retry, const std::string& j
 Ended store_answer(Store& store, const RetryPolicy& retry, const std::string& job, int attempt,
                    const nlohmann::json& msg, bool cancel_asked) {
   if (msg.value("type", "") == protocol::kResult) {
+    if (const nlohmann::json* why = common::lookup(msg, "/run/sample/rejected_cache_file"); why && why->is_string())
+      spdlog::warn("job {}: its sample's cache file was refused ({}) and the sample deposited again "
+                   "(talus_samples_rebuilt_total)", job, why->get<std::string>());
     try {
       if (store.complete(job, attempt, msg.value("metrics", nlohmann::json::object()),
                          msg.value("run", nlohmann::json::object()), msg.value("series", nlohmann::json::object()),

@@ -439,9 +439,10 @@ bool Queue::complete(const std::string& job, int attempt, const json& metrics, c
       .run();
   log_attempt(*db, job, attempt, a->started, now, a->worker, Outcome::done, "", "");
   const json info = run.contains("sample") ? run["sample"] : json(nullptr);
+  const bool rebuilt = info.is_object() && info.contains("rejected_cache_file");
   db->prepare("UPDATE samples SET runs = runs + 1, first_used = coalesce(first_used, ?), last_used = ?, "
-              "info = coalesce(?, info) WHERE key = ?")
-      .bind_all(now, now, info.is_null() ? std::optional<std::string>() : info.dump(), a->sample)
+              "info = coalesce(?, info), rebuilt = rebuilt + ? WHERE key = ?")
+      .bind_all(now, now, info.is_null() ? std::optional<std::string>() : info.dump(), int(rebuilt), a->sample)
       .run();
   stop_when_significant(*db, a->campaign, job, now);
   touch_campaign(*db, a->campaign, now);

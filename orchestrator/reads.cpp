@@ -317,11 +317,13 @@ StoreStats Reads::stats() {
     s.jobs[*st] = q.integer(1);
     if (*st == JobState::done) s.particle_steps = q.real(2);
   }
-  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns WHERE kind = ?), (SELECT count(*) FROM results)");
+  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns WHERE kind = ?), (SELECT count(*) FROM results), "
+                       "(SELECT total(rebuilt) FROM samples)");
   c.bind_all(kKindCampaign);
   c.step();
   s.campaigns = c.integer(0);
   s.results = c.integer(1);
+  s.samples_rebuilt = std::int64_t(c.real(2));
   return s;
 }
 

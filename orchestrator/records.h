@@ -117,6 +117,7 @@ struct StoreStats {
   std::int64_t campaigns = 0;
   double particle_steps = 0;  // of every stored result
   std::int64_t results = 0;
+  std::int64_t samples_rebuilt = 0;  // done jobs that found their sample's cache file corrupt
 };
 
 }  // namespace talus::orch

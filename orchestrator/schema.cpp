@@ -129,7 +129,8 @@ CREATE TABLE IF NOT EXISTS samples (
   info         TEXT,
   first_used   REAL,
   last_used    REAL,
-  runs         INTEGER NOT NULL DEFAULT 0
+  runs         INTEGER NOT NULL DEFAULT 0,
+  rebuilt      INTEGER NOT NULL DEFAULT 0  -- done jobs that found its cache file corrupt and deposited it again
 );
 )sql";
 
@@ -181,11 +182,30 @@ void migrate_from_2(sql::Connection& db) {
 // campaign ran at its fixed knobs); the pilots table is created by the DDL.
 void migrate_from_3(sql::Connection& db) { db.exec("ALTER TABLE campaigns ADD COLUMN fidelity TEXT"); }
 // Version 4 -> 5: batch_tasks, created by the DDL; nothing to change in the other tables.
-// Version 5 -> 6: batch_tasks get the node, the scheduler's last seen state and when.
-void migrate_from_5(sql::Connection& db) {
-  db.exec("ALTER TABLE batch_tasks ADD COLUMN node TEXT");
-  db.exec("ALTER TABLE batch_tasks ADD COLUMN state TEXT");
-  db.exec("ALTER TABLE batch_tasks ADD COLUMN seen REAL");
+// Whether `table` exists and has `column`.
+bool has_column(sql::Connection& db, const std::string& table, const std::string& column) {
+  auto q = db.prepare("SELECT count(*) FROM pragma_table_info(?) WHERE name = ?");
+  q.bind_all(table, column);
+  q.step();
+  return q.integer(0) > 0;
+}
+
+bool has_table(sql::Connection& db, const std::string& table) {
+  auto q = db.prepare("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?");
+  q.bind_all(table);
+  q.step();
+  return q.integer(0) > 0;
+}
+
+// Version 5 -> 6: batch_tasks get the node, the scheduler's last seen state and when; samples
+// the count of rebuilt cache files. (A table an older version lacks is created whole by the DDL.)
+void migrate_to_6(sql::Connection& db) {
+  if (has_table(db, "batch_tasks"))
+    for (const char* c : {"node TEXT", "state TEXT", "seen REAL"})
+      if (!has_column(db, "batch_tasks", std::string(c).substr(0, std::string(c).find(' '))))
+        db.exec(std::string("ALTER TABLE batch_tasks ADD COLUMN ") + c);
+  if (has_table(db, "samples") && !has_column(db, "samples", "rebuilt"))
+    db.exec("ALTER TABLE samples ADD COLUMN rebuilt INTEGER NOT NULL DEFAULT 0");
 }
 
 }  // namespace
@@ -201,7 +221,7 @@ void install(sql::Connection& db, const std::string& path) {
   if (found && *found == 1) migrate_from_1(db);
   if (found && *found <= 2 && *found >= 1) migrate_from_2(db);
   if (found && *found <= 3 && *found >= 1) migrate_from_3(db);
-  if (found && *found == 5) migrate_from_5(db);  // before 5 the DDL creates batch_tasks whole
+  if (found && *found <= 5 && *found >= 1) migrate_to_6(db);
   if (found && (*found < 1 || *found > kVersion))
     throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
                              std::to_string(kVersion) + " (and migrates versions 1 to " +

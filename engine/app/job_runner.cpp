@@ -26,6 +26,7 @@ double seconds_since(Clock::time_point t0) {
 void fill_result(json& reply, const Scene& scene, const ImpactSpec& spec, SampleStore& samples,
                  const JobProgress& progress, const std::atomic<bool>& cancel, Clock::time_point t0) {
   const json no_series = {{"columns", json::array()}, {"rows", json::array()}};
+  const std::size_t rejected_before = samples.rejected();  // a cache file this run refuses is said in its result
   switch (scene.kind) {
     case SceneKind::impact: {
       const ImpactResult r = run_impact(
@@ -35,12 +36,14 @@ void fill_result(json& reply, const Scene& scene, const ImpactSpec& spec, Sample
       reply["metrics"] = metrics_json(r.metrics);
       reply["series"] = common::series_json(r.series.rows);
       reply["run"] = run_info_json(r);
+      if (samples.rejected() > rejected_before) reply["run"]["sample"]["rejected_cache_file"] = samples.last_rejected();
       break;
     }
     case SceneKind::deposition: {
       bool reused = false;
       const Sample& s = samples.get(spec.medium, spec.deposition, &reused);
       reply["metrics"] = sample_json(s, reused);
+      if (samples.rejected() > rejected_before) reply["metrics"]["rejected_cache_file"] = samples.last_rejected();
       reply["series"] = no_series;
       reply["run"] = {{"wall", seconds_since(t0)}};
       break;

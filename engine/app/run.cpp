@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/json_text.h"
 #include "common/series.h"
 #include "failure.h"
 #include "result_json.h"
@@ -142,8 +143,8 @@ int run_scene_file(const RunOptions& o) {
   text << f.rdbuf();
   json doc;
   try {
-    doc = json::parse(text.str());
-  } catch (const json::exception& e) {
+    doc = common::parse_json_text(text.str());
+  } catch (const common::JsonTextError& e) {
     std::fprintf(stderr, "%s: not JSON: %s\n", o.scene.c_str(), e.what());
     return protocol::exit_status(protocol::ErrorCode::invalid_scene);
   }

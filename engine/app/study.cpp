@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/json_text.h"
 #include "common/protocol.h"
 #include "common/study.h"
 #include "common/study_report.h"
@@ -176,8 +177,8 @@ int run_study_file(const StudyOptions& o) {
   }
   json doc;
   try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {
+    doc = common::parse_json_text(text);
+  } catch (const common::JsonTextError& e) {
     std::fprintf(stderr, "%s: not JSON: %s\n", o.study.c_str(), e.what());
     return invalid;
   }

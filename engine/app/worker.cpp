@@ -19,6 +19,8 @@
 #include <string_view>
 #include <thread>
 
+#include "common/json_pointer.h"
+#include "common/json_text.h"
 #include "common/protocol.h"
 #include "common/schemas.h"
 #include "job_runner.h"
@@ -145,8 +147,8 @@ class Worker {
     if (first == std::string::npos) return;  // blank lines are no messages
     json msg;
     try {
-      msg = json::parse(line);
-    } catch (const json::exception& e) {
+      msg = common::parse_json_text(line);
+    } catch (const common::JsonTextError& e) {
       out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message, std::string("not JSON: ") + e.what()));
       return;
     }
@@ -249,6 +251,9 @@ class Worker {
       }
       note("job %s: %s", job.id.c_str(), kind_name(job.scene.kind));
       const json reply = execute(job);
+      if (const json* why = common::lookup(reply, "/run/sample/rejected_cache_file"); why && why->is_string())
+        note("job %s: the sample's cache file was refused (%s): deposited again", job.id.c_str(),
+             why->get<std::string>().c_str());
       std::lock_guard<std::mutex> lock(mutex_);
       out_.send(reply);
       current_.clear();

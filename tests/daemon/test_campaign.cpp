@@ -226,6 +226,16 @@ TEST(CampaignSpec, ViolationsNameTheirPointer) {
       {"deposition not an object", [](json& s) { s["deposition"] = "count"; }, "/deposition", "object"},
       {"coincident locations", [](json& s) { s["locations"]["area"] = 0; }, "/locations/area", "coincide"},
       {"not an object", [](json& s) { s = json::array({1, 2}); }, "", "object"},
+      // The scene schema's physical ranges reach the campaign's fields.
+      {"speed beyond the range", [](json& s) { s["boulder"]["speed"] = 1e308; }, "/boulder/speed", "<= 200"},
+      {"rolling stiffness beyond the range", [](json& s) { s["contact"]["rolling_stiffness"] = 1.8e19; }, "/contact/rolling_stiffness", "<= 10"},
+      {"modulus below the range", [](json& s) { s["contact"]["normal_modulus"] = 1e-320; }, "/contact/normal_modulus", ">= 100000"},
+      {"series of too many rows", [](json& s) { s["run"]["duration"] = 10; s["run"]["series_interval"] = 1e-6; }, "/run/series_interval", "rows"},
+      {"grid of 60 000 values", [](json& s) {
+         json r = json::array();
+         for (int i = 0; i < 60000; ++i) r.push_back(1 + i * 1e-4);
+         s["grid"]["boulder_radius_rm"] = r;
+       }, "/grid/boulder_radius_rm", "60000 items, more than the limit of 64"},
   };
   for (const Bad& b : cases) {
     json spec = tiny();

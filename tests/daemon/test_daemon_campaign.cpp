@@ -167,3 +167,61 @@ TEST(Daemon, CampaignEndToEnd) {
   EXPECT_EQ(d.stop(SIGTERM), 0);
 }
 
+
+// A sample's cache file corrupted between two campaigns on it: the runs that load it refuse it
+// (checksum), deposit the sample again, say so in the log and in /metrics, and get the first
+// campaign's beds (the deposition is deterministic: the rebuilt sample is the same). The second
+// campaign's boulder is slower, so that its runs are new scenes and not the stored results.
+TEST(Daemon, ACorruptSampleFileIsRebuiltLoggedAndCounted) {
+  auto spec_named = [](const std::string& name, double speed) {
+    json s = tiny_campaign(name);
+    s["medium"]["seed"] = 300000 + ::getpid();  // beds no other test has in the shared cache
+    s["boulder"]["speed"] = speed;
+    return s;
+  };
+  // A bed as a run reports it, less whether it came from the cache.
+  auto bed = [](const json& job) {
+    json s = job["run"]["sample"];
+    for (const char* k : {"reused", "rejected_cache_file"}) s.erase(k);
+    return s;
+  };
+  std::set<fs::path> before;
+  for (const auto& e : fs::directory_iterator(shared_cache())) before.insert(e.path());
+  std::map<std::string, json> first;  // by sample
+  {
+    Daemon d(fresh("corrupt-a"));
+    const std::string id = submit(d, spec_named("corrupt-a", 20));
+    ASSERT_EQ(d.wait_completed(id)["state"], "completed");
+    const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+    for (const json& j : jobs["jobs"])
+      first[j["sample"].get<std::string>()] = bed(d.get("/v1/jobs/" + j["id"].get<std::string>()).doc());
+  }
+  int corrupted = 0;
+  for (const auto& e : fs::directory_iterator(shared_cache())) {
+    if (before.count(e.path()) || e.path().extension() != ".sample") continue;
+    std::fstream f(e.path(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(std::streamoff(fs::file_size(e.path()) / 2));
+    f.put('\x5a');
+    ++corrupted;
+  }
+  ASSERT_EQ(corrupted, 2);  // one bed per thickness
+
+  Daemon d(fresh("corrupt-b"));
+  const std::string id = submit(d, spec_named("corrupt-b", 15));
+  ASSERT_EQ(d.wait_completed(id)["state"], "completed");
+  int refused = 0;
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc();
+  for (const json& j : jobs["jobs"]) {
+    const json full = d.get("/v1/jobs/" + j["id"].get<std::string>()).doc();
+    EXPECT_EQ(bed(full), first.at(j["sample"].get<std::string>())) << j["id"];
+    if (full["run"]["sample"].contains("rejected_cache_file")) {
+      ++refused;
+      EXPECT_NE(full["run"]["sample"]["rejected_cache_file"].get<std::string>().find("checksum"), std::string::npos);
+    }
+  }
+  EXPECT_GE(refused, corrupted);  // each corrupt file refused by the first run that read it
+  EXPECT_NE(d.get("/metrics").body.find("talus_samples_rebuilt_total " + std::to_string(refused) + "\n"),
+            std::string::npos)
+      << d.get("/metrics").body;
+  EXPECT_NE(d.log().find("cache file was refused"), std::string::npos) << d.log_tail();
+}

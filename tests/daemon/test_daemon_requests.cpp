@@ -48,6 +48,12 @@ TEST(Daemon, BadRequestsAreRefusedAndChangeNothing) {
          for (int i = 1; i <= 40; ++i) { r.push_back(i * 0.01 + 1); h.push_back(8 + i * 0.01); }
          s["grid"] = {{"boulder_radius_rm", r}, {"thickness_rm", h}};
        }), "application/json", true, 422, "limit of 500"},
+      {"number beyond the doubles", "POST", "/v1/campaigns", "{\"boulder\": {\"speed\": 1e400}}", "application/json", true, 400, "number overflow"},
+      {"duplicate key", "POST", "/v1/campaigns", "{\"name\": \"a\", \"run\": {\"duration\": 0.1, \"duration\": 9}}", "application/json", true, 400, "duplicate key \"duration\" in /run"},
+      {"speed beyond the physical range", "POST", "/v1/campaigns", with([](json& s) { s["boulder"]["speed"] = 1e308; }), "application/json", true, 422, "/boulder/speed"},
+      {"subnormal speed", "POST", "/v1/campaigns", with([](json& s) { s["boulder"]["speed"] = 1e-320; }), "application/json", true, 422, "/boulder/speed"},
+      {"rolling stiffness beyond the range", "POST", "/v1/campaigns", with([](json& s) { s["contact"]["rolling_stiffness"] = 1.8e19; }), "application/json", true, 422, "/contact/rolling_stiffness"},
+      {"subnormal modulus", "POST", "/v1/campaigns", with([](json& s) { s["contact"]["normal_modulus"] = 1e-320; }), "application/json", true, 422, "/contact/normal_modulus"},
       {"unknown field", "POST", "/v1/campaigns", with([](json& s) { s["colour"] = "red"; }), "application/json", true, 422, "/colour"},
       {"unknown nested field", "POST", "/v1/campaigns", with([](json& s) { s["run"]["speed"] = 3; }), "application/json", true, 422, "/run/speed"},
       {"boulder outside the box", "POST", "/v1/campaigns", with([](json& s) { s["locations"]["area"] = 3.9; }), "application/json", true, 422, "/locations/area"},

@@ -307,6 +307,37 @@ TEST(WorkerProtocol, AbsurdSceneIsRefusedAtOnce) {
   EXPECT_EQ(w.wait_exit(), 0);
 }
 
+// Values the schema's types accept but the physics cannot run (the probe's: the worker threw
+// bad_alloc, or found no contact possible, and each was retried as `internal`) are refused by
+// the scene's physical ranges, at once, as invalid_scene; a key given twice is no message.
+TEST(WorkerProtocol, ValuesOutsideThePhysicalRangesAreInvalidScenes) {
+  Worker w(fresh_dir("cache"));
+  expect_hello(w);
+  const std::vector<std::pair<std::string, double>> cases = {{"/boulder/speed", 1e308},
+                                                             {"/boulder/speed", 1e-320},
+                                                             {"/contact/rolling_stiffness", 1.8e19},
+                                                             {"/contact/normal_modulus", 1e-320}};
+  int k = 0;
+  for (const auto& [pointer, value] : cases) {
+    json scene = tiny_scene();
+    scene[json::json_pointer(pointer)] = value;
+    const std::string id = "range" + std::to_string(k++);
+    w.send(run_message(id, scene));
+    const json e = w.next(30);
+    ASSERT_EQ(e["type"], "error") << e.dump();
+    EXPECT_EQ(e["code"], "invalid_scene") << e.dump();
+    EXPECT_EQ(e["job"], id);
+    EXPECT_TRUE(names(e, pointer)) << e.dump();
+  }
+  w.send_line(R"({"type": "run", "type": "shutdown"})");
+  const json dup = w.next(30);
+  EXPECT_EQ(dup["code"], "invalid_message") << dup.dump();
+  EXPECT_NE(dup["message"].get<std::string>().find("duplicate key \"type\""), std::string::npos) << dup.dump();
+
+  w.send({{"type", "shutdown"}});
+  EXPECT_EQ(w.wait_exit(), 0);
+}
+
 TEST(WorkerProtocol, CancelStopsTheRunningJob) {
   Worker w(fresh_dir("cache"));
   expect_hello(w);

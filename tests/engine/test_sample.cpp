@@ -91,16 +91,26 @@ TEST(SampleCache, RoundTripReuseAndCorruptionDetected) {
     f.seekp(100);
     f.put('\x7f');
   }
-  EXPECT_FALSE(load_sample(path).has_value());
+  std::string why;
+  EXPECT_FALSE(load_sample(path, &why).has_value());
+  EXPECT_NE(why.find("checksum"), std::string::npos) << why;
   const Sample c = third.get(m, o, &reused);
   EXPECT_FALSE(reused);
   EXPECT_EQ(third.prepared(), 1u);
+  EXPECT_EQ(third.rejected(), 1u);  // said, and counted
+  EXPECT_NE(third.last_rejected().find("checksum"), std::string::npos) << third.last_rejected();
+  third.get(m, o, &reused);  // from memory now: nothing more refused
+  EXPECT_EQ(third.rejected(), 1u);
   EXPECT_EQ(c.size(), a.size());
   // A truncated or foreign file likewise.
   std::filesystem::resize_file(path, 50);
   EXPECT_FALSE(load_sample(path).has_value());
   std::ofstream(path) << "not a sample";
-  EXPECT_FALSE(load_sample(path).has_value());
+  EXPECT_FALSE(load_sample(path, &why).has_value());
+  EXPECT_NE(why.find("not a Talus sample"), std::string::npos) << why;
+  why.clear();
+  EXPECT_FALSE(load_sample(dir + "/missing.sample", &why).has_value());
+  EXPECT_EQ(why, "");  // a missing file is no refusal
 }
 
 // A worker serves a campaign location by location across its cases, so it cycles over all the

@@ -104,29 +104,35 @@ bool save_sample(const std::string& path, const Sample& s) {
   return common::replace_file(path, std::string_view(w.buf.data(), w.buf.size()), false);
 }
 
-std::optional<Sample> load_sample(const std::string& path) {
+std::optional<Sample> load_sample(const std::string& path, std::string* rejected) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
+  auto refuse = [&](const char* why) -> std::optional<Sample> {
+    if (rejected) *rejected = why;
+    return std::nullopt;
+  };
   std::vector<char> buf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (buf.size() < 8 + 4 + 8 || std::memcmp(buf.data(), kMagic, 8) != 0) return std::nullopt;
+  if (buf.size() < 8 + 4 + 8 || std::memcmp(buf.data(), kMagic, 8) != 0)
+    return refuse("not a Talus sample file (truncated or foreign)");
   std::uint64_t sum;
   std::memcpy(&sum, buf.data() + buf.size() - 8, 8);
-  if (fnv1a(buf.data(), buf.size() - 8) != sum) return std::nullopt;
+  if (fnv1a(buf.data(), buf.size() - 8) != sum) return refuse("checksum mismatch (corrupt or truncated)");
   Reader r(buf.data() + 8, buf.size() - 16);
   std::uint32_t version;
   Sample s;
   std::uint64_t n;
-  if (!r.get(version) || version != kSampleFormat || !get_medium(r, s.medium) || !r.get(s.method) ||
+  if (!r.get(version) || version != kSampleFormat) return refuse("another format version");
+  if (!get_medium(r, s.medium) || !r.get(s.method) ||
       !(s.method == DepositionMethod::cut || s.method == DepositionMethod::count) || !r.get(s.target) ||
       !r.get(s.height) || !r.get(s.porosity) || !r.get(s.bulk_density) || !r.get(s.coordination) ||
       !r.get(s.settle_time) || !r.get(s.steps) || !r.get_string(s.criterion) || !r.get(n))
-    return std::nullopt;
+    return refuse("unreadable header fields");
   s.x.resize(n);
   s.r.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     if (!r.get(s.x[i].x()) || !r.get(s.x[i].y()) || !r.get(s.x[i].z()) || !r.get(s.r[i]))
-      return std::nullopt;
-  if (!r.done()) return std::nullopt;
+      return refuse("fewer grains than its header says");
+  if (!r.done()) return refuse("more bytes than its grains");
   s.quality = bed_quality(s.medium, s.height, s.x, s.r);
   return s;
 }
@@ -143,10 +149,14 @@ const Sample& SampleStore::get(const Medium& m, const DepositionOptions& o, bool
   Sample s;
   bool from_disk = false;
   if (!dir_.empty()) {
-    if (auto loaded = load_sample(dir_ + "/" + key + ".sample")) {
+    std::string why;
+    if (auto loaded = load_sample(dir_ + "/" + key + ".sample", &why)) {
       s = std::move(*loaded);
       from_disk = true;
       ++loaded_;
+    } else if (!why.empty()) {
+      ++rejected_;
+      last_rejected_ = why;
     }
   }
   if (!from_disk) {

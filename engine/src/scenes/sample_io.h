@@ -19,8 +19,9 @@ constexpr std::uint32_t kSampleFormat = 3;
 std::string sample_key(const Medium& medium, const DepositionOptions& options);
 
 bool save_sample(const std::string& path, const Sample& sample);
-// nullopt when missing, truncated, foreign, of another version or failing its checksum.
-std::optional<Sample> load_sample(const std::string& path);
+// nullopt when missing, truncated, foreign, of another version or failing its checksum; for a
+// file that exists but is refused, `rejected` says why (a missing file leaves it empty).
+std::optional<Sample> load_sample(const std::string& path, std::string* rejected = nullptr);
 
 // Samples a process keeps in memory, least recently used dropped first. A campaign's jobs come
 // location by location across its cases (location_order.h; the claim prefers the worker's bed
@@ -41,11 +42,16 @@ class SampleStore {
   std::size_t prepared() const { return prepared_; }      // depositions run
   std::size_t loaded() const { return loaded_; }          // read from the disk cache
   std::size_t memory_hits() const { return hits_; }
+  // Cache files refused (corrupt, truncated, foreign, another version) and rebuilt, and why the
+  // last of them was ("" before any).
+  std::size_t rejected() const { return rejected_; }
+  const std::string& last_rejected() const { return last_rejected_; }
 
  private:
   std::string dir_;
   std::vector<std::pair<std::string, Sample>> memory_;    // at most kSamplesInMemory, most recently used last
-  std::size_t prepared_ = 0, loaded_ = 0, hits_ = 0;
+  std::size_t prepared_ = 0, loaded_ = 0, hits_ = 0, rejected_ = 0;
+  std::string last_rejected_;
 };
 
 }  // namespace talus
