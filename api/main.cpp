@@ -30,6 +30,7 @@
 #include <thread>
 
 #include "common/hash.h"
+#include "connection_threads.h"
 #include "pilot_store.h"
 #include "server.h"
 #include "slurm_backend.h"
@@ -103,7 +104,7 @@ struct DaemonOptions {
   std::string token_file;
   std::string log_level = "info";
   std::string port_file;
-  int http_threads = 16;
+  int http_threads = 256;
   std::string backend = talus::orch::kLocalBackend;  // kLocalBackend | kSlurmBackend
 };
 
@@ -111,7 +112,7 @@ struct DaemonOptions {
 // connection after 5 requests and time out reads after 5 s; the dashboard and scripts poll.
 constexpr int kKeepAliveMaxCount = 100;
 constexpr int kKeepAliveSeconds = 5;
-constexpr int kReadWriteTimeoutSeconds = 30;
+constexpr int kReadWriteTimeoutSeconds = 10;
 // Accept queue for bursts of connections (see widen_backlog).
 constexpr int kListenBacklog = 1024;
 // Exit statuses.
@@ -155,7 +156,9 @@ void declare_options(CLI::App& app, Options& o, unsigned cores) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--cancel-grace", p.cancel_grace, "seconds a worker has to answer a cancel before it is killed")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--http-threads", d.http_threads, "HTTP worker threads")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--http-threads", d.http_threads,
+                 "HTTP connections served at once, each on a thread of its own (a slow client holds only its own; "
+                 "connections beyond wait for one to end)")->capture_default_str()->check(CLI::Range(1, 1024));
   app.add_option("--confidence", a.confidence, "default confidence C of the stats CI")
       ->capture_default_str()->check(CLI::Range(0.5, 0.9999));
   // The Slurm backend (orchestrator/slurm_backend.h).
@@ -289,7 +292,7 @@ bool lock_data_dir(const fs::path& data) {
 }
 
 void configure_http(httplib::Server& server, int threads) {
-  server.new_task_queue = [threads] { return new httplib::ThreadPool(std::size_t(threads)); };
+  server.new_task_queue = [threads] { return new talus::api::ConnectionThreads(std::size_t(threads)); };
   server.set_keep_alive_max_count(kKeepAliveMaxCount);
   server.set_keep_alive_timeout(kKeepAliveSeconds);
   server.set_read_timeout(kReadWriteTimeoutSeconds, 0);

@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <optional>
 
 #include "params.h"
 #include "store_error.h"
@@ -137,7 +138,40 @@ bool Router::authorized(const httplib::Request& req) const {
   return auth.compare(0, prefix.size(), prefix) == 0 && constant_time_equal(auth.substr(prefix.size()), token_);
 }
 
+namespace {
+
+// The declared body length, when the request declares one that is a whole number; nullopt with
+// `valid` false for any other text (a negative or non-numeric Content-Length).
+std::optional<std::uint64_t> declared_length(const httplib::Request& req, bool* valid) {
+  *valid = true;
+  if (!req.has_header("Content-Length")) return std::nullopt;
+  const std::string v = req.get_header_value("Content-Length");
+  if (v.empty() || v.size() > 19 || v.find_first_not_of("0123456789") != std::string::npos) {
+    *valid = false;
+    return std::nullopt;
+  }
+  return std::stoull(v);
+}
+
+}  // namespace
+
 bool Router::admit(const httplib::Request& req, httplib::Response& res) const {
+  // The body's framing, before anything of it is read: a Content-Length that is no whole number
+  // would have cpp-httplib skip 2^64 bytes (the client waits for the read timeout), one over the
+  // limit would have it read and discard it all. Answered at once, the connection then closed
+  // (what follows on it is the unread body).
+  bool valid = true;
+  const std::optional<std::uint64_t> length = declared_length(req, &valid);
+  if (!valid || (length && *length > max_body_)) {
+    res.set_header("Connection", "close");
+    send_error(res, valid ? ApiError{413, "payload_too_large",
+                                     "the request body (" + std::to_string(*length) + " bytes) is larger than the limit of " +
+                                         std::to_string(max_body_) + " bytes (--max-body)"}
+                          : ApiError{400, "bad_request",
+                                     "Content-Length must be a whole number of bytes (got '" +
+                                         shown(req.get_header_value("Content-Length")) + "')"});
+    return false;
+  }
   std::vector<std::string> allowed;
   const Route* r = match(req.method, req.path, &allowed);
   if (!r) {
@@ -166,8 +200,35 @@ void Router::install(httplib::Server& server) {
     return admit(req, res) ? httplib::Server::HandlerResponse::Unhandled : httplib::Server::HandlerResponse::Handled;
   });
   for (const Route& r : routes_) {
-    if (r.method == "GET") server.Get(r.pattern_text, guarded(&r.handler));
-    else if (r.method == "POST") server.Post(r.pattern_text, guarded(&r.handler));
+    if (r.method == "GET") {
+      server.Get(r.pattern_text, guarded(&r.handler));
+    } else if (r.method == "POST") {
+      // The body read here, however it is framed (Content-Length, chunked, until close), and cut
+      // at the limit: cpp-httplib bounds only a Content-Length body itself.
+      server.Post(r.pattern_text, [this, h = guarded(&r.handler)](const httplib::Request& req, httplib::Response& res,
+                                                                  const httplib::ContentReader& read) {
+        std::string body;
+        bool over = false;
+        const bool whole = read([&](const char* data, std::size_t n) {
+          if (body.size() + n > max_body_) {
+            over = true;
+            return false;
+          }
+          body.append(data, n);
+          return true;
+        });
+        if (over || !whole) {
+          res.set_header("Connection", "close");
+          return send_error(res, over ? ApiError{413, "payload_too_large",
+                                                 "the request body is larger than the limit of " +
+                                                     std::to_string(max_body_) + " bytes (--max-body)"}
+                                      : ApiError{400, "bad_request", "the request body could not be read whole"});
+        }
+        httplib::Request with_body = req;
+        with_body.body = std::move(body);
+        h(with_body, res);
+      });
+    }
   }
   server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;  // a handler's own error

@@ -1,8 +1,81 @@
-// talusd at its door: bad requests get a 4xx naming the problem and change nothing; 200
-// concurrent GETs and 20 concurrent POSTs while jobs run all get answers.
+// talusd at its door: bad requests get a 4xx naming the problem and change nothing; bodies are
+// cut at the limit however they are framed; 200 concurrent GETs and 20 concurrent POSTs while
+// jobs run all get answers.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+
 #include "daemon_harness.h"
 
 using namespace talus::test;
+
+namespace {
+
+int connect_loopback(int port);
+
+// A raw HTTP exchange on the loopback: `head` sent, then `body_bytes` bytes of `fill` in chunks
+// (stopping early once the server closed), then whatever comes back until the server closes or
+// `wait` seconds pass, or one whole response came. The status line, or "" when nothing came.
+struct RawReply {
+  std::string status_line, text;
+  std::size_t sent = 0;  // body bytes the server took before it answered or closed
+};
+
+RawReply raw_exchange(int port, const std::string& head, std::size_t body_bytes, bool chunked, double wait) {
+  RawReply out;
+  const int fd = connect_loopback(port);
+  if (fd < 0) return out;
+  ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+  const std::string piece(64 * 1024, 'x');
+  while (out.sent < body_bytes) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 0) > 0) break;  // the server answered (or closed) before the end
+    const std::size_t n = std::min(piece.size(), body_bytes - out.sent);
+    std::string frame;
+    if (chunked) {
+      char hex[32];
+      std::snprintf(hex, sizeof hex, "%zx\r\n", n);
+      frame = hex;
+    }
+    frame += piece.substr(0, n);
+    if (chunked) frame += "\r\n";
+    if (::send(fd, frame.data(), frame.size(), MSG_NOSIGNAL) < 0) break;
+    out.sent += n;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
+  char buf[4096];
+  while (std::chrono::steady_clock::now() < deadline) {
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;
+    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+    if (n <= 0) break;
+    out.text.append(buf, std::size_t(n));
+    // One whole response is enough (the server may keep the connection open after it).
+    const std::size_t end = out.text.find("\r\n\r\n");
+    const std::size_t at = out.text.find("Content-Length: ");
+    if (end != std::string::npos && at != std::string::npos && at < end &&
+        out.text.size() >= end + 4 + std::stoul(out.text.substr(at + 16)))
+      break;
+  }
+  ::close(fd);
+  out.status_line = out.text.substr(0, out.text.find("\r\n"));
+  return out;
+}
+
+// A connected loopback socket, or -1.
+int connect_loopback(int port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(std::uint16_t(port));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) return fd;
+  ::close(fd);
+  return -1;
+}
+
+}  // namespace
 
 TEST(Daemon, BadRequestsAreRefusedAndChangeNothing) {
   const fs::path data = fresh("bad");
@@ -114,6 +187,74 @@ TEST(Daemon, BadRequestsAreRefusedAndChangeNothing) {
   EXPECT_EQ(after["campaigns"][0]["id"], was["campaigns"][0]["id"]);
   EXPECT_EQ(prom_campaigns(), campaigns_before);
   EXPECT_EQ(d.campaign("c1")["state"], "completed");
+}
+
+// The probe's framings: a chunked body of 200 MiB (read whole before, answered 400 at the end), a
+// negative Content-Length (no answer until the 30 s read timeout), a declared 10 GiB. Each is
+// answered at once: 413 once the body passes --max-body, 400 for a length that is no number.
+TEST(Daemon, BodiesAreCutAtTheLimitHoweverFramed) {
+  Daemon d(fresh("framing"), {"--max-body", "100000"});
+  const std::string post = "POST /v1/campaigns HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n";
+  const RawReply chunked =
+      raw_exchange(d.port(), post + "Transfer-Encoding: chunked\r\n\r\n", std::size_t(200) << 20, true, 10);
+  EXPECT_EQ(chunked.status_line, "HTTP/1.1 413 Payload Too Large") << chunked.text;
+  EXPECT_LT(chunked.sent, std::size_t(64) << 20) << "the server read far past the limit";
+  EXPECT_NE(chunked.text.find("payload_too_large"), std::string::npos) << chunked.text;
+
+  const RawReply negative = raw_exchange(d.port(), post + "Content-Length: -1\r\n\r\n", 0, false, 10);
+  EXPECT_EQ(negative.status_line, "HTTP/1.1 400 Bad Request") << negative.text;
+  EXPECT_NE(negative.text.find("Content-Length must be a whole number"), std::string::npos) << negative.text;
+
+  const RawReply huge = raw_exchange(d.port(), post + "Content-Length: 10737418240\r\n\r\n", 0, false, 10);
+  EXPECT_EQ(huge.status_line, "HTTP/1.1 413 Payload Too Large") << huge.text;
+
+  // A chunked body within the limit is read whole and served like any other.
+  const std::string spec = tiny_campaign("chunked").dump();
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "%zx", spec.size());
+  const RawReply fine = raw_exchange(
+      d.port(), post + "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n" + hex + "\r\n" + spec + "\r\n0\r\n\r\n",
+      0, false, 20);
+  EXPECT_EQ(fine.status_line, "HTTP/1.1 201 Created") << fine.text;
+  EXPECT_EQ(d.get("/healthz").status, 200);
+}
+
+// The probe's slow clients: 20 connections that send a request line and then a byte at a time,
+// and 20 that send nothing, held open while another client asks. Before, each held one of the 16
+// HTTP threads and /healthz waited for the read timeout; now each holds a thread of its own.
+TEST(Daemon, SlowAndIdleClientsDoNotBlockTheOthers) {
+  Daemon d(fresh("slow"));
+  std::vector<int> slow, idle;
+  for (int i = 0; i < 20; ++i) {
+    slow.push_back(connect_loopback(d.port()));
+    idle.push_back(connect_loopback(d.port()));
+    ASSERT_GE(slow.back(), 0);
+    ASSERT_GE(idle.back(), 0);
+    const std::string line = "GET /healthz HTTP/1.1\r\n";
+    ::send(slow.back(), line.data(), line.size(), MSG_NOSIGNAL);
+  }
+  std::atomic<bool> done{false};
+  std::thread trickle([&] {  // a header byte per connection every half second: never a whole request
+    while (!done) {
+      for (int fd : slow) ::send(fd, "X", 1, MSG_NOSIGNAL);
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    }
+  });
+  httplib::Client c("127.0.0.1", d.port());
+  c.set_connection_timeout(5);
+  c.set_read_timeout(5);  // well under the server's read timeout (10 s) that freed the old pool
+  for (int i = 0; i < 5; ++i) {
+    const auto r = c.Get("/healthz");
+    ASSERT_TRUE(r) << "no answer while 40 slow and idle connections are open: " << httplib::to_string(r.error());
+    EXPECT_EQ(r->status, 200);
+    const auto m = c.Get("/v1/campaigns");
+    ASSERT_TRUE(m);
+    EXPECT_EQ(m->status, 200);
+  }
+  done = true;
+  trickle.join();
+  for (int fd : slow) ::close(fd);
+  for (int fd : idle) ::close(fd);
 }
 
 TEST(Daemon, ConcurrentRequestsWhileJobsRun) {
