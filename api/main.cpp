@@ -102,9 +102,11 @@ struct DaemonOptions {
   std::string engine = default_engine();
   int worker_threads = 0;                 // 0: cores / workers, at least 1
   std::string token_file;
+  std::string auth = "writes";            // writes | all
   std::string log_level = "info";
   std::string port_file;
   int http_threads = 256;
+  double max_store_mb = 0;                // 0: the store grows as the disk allows
   std::string backend = talus::orch::kLocalBackend;  // kLocalBackend | kSlurmBackend
 };
 
@@ -141,13 +143,22 @@ void declare_options(CLI::App& app, Options& o, unsigned cores) {
   app.add_option("--worker-threads", d.worker_threads, "threads per worker (0: cores / workers, at least 1)")
       ->capture_default_str()->check(CLI::Range(0, 1024));
   app.add_option("--engine", d.engine, "talus-engine executable")->capture_default_str();
-  app.add_option("--token", a.token, "bearer token required for mutating requests (POST)")->envname("TALUS_TOKEN");
+  app.add_option("--token", a.token,
+                 "bearer token required for mutating requests (POST; every request but /healthz and the dashboard "
+                 "page with --auth all). Given here it shows in the process list to every user of the machine: "
+                 "prefer --token-file or the environment variable")
+      ->envname("TALUS_TOKEN");
   app.add_option("--token-file", d.token_file, "file holding the bearer token (first line)");
+  app.add_option("--auth", d.auth, "what the token guards: writes (POSTs) or all (reads too)")
+      ->capture_default_str()->check(CLI::IsMember({"writes", "all"}));
   app.add_option("--log-level", d.log_level, "trace, debug, info, warn, error, critical, off")
       ->capture_default_str()->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--port-file", d.port_file, "write the bound port to this file once listening");
   app.add_option("--max-jobs", a.limits.max_jobs, "most jobs one campaign may expand to")->capture_default_str();
   app.add_option("--max-body", a.max_body, "largest request body [bytes]")->capture_default_str();
+  app.add_option("--max-store-mb", d.max_store_mb,
+                 "largest size of the store file talus.db [MiB] (0: no limit); a write past it fails as on a full disk")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--max-attempts", p.max_attempts, "attempts of a job (crash, hang, internal error) before it fails")
       ->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--progress-timeout", p.progress_timeout, "seconds without a line from a busy worker before it is killed")
@@ -222,6 +233,23 @@ bool read_token(Options& o) {
     return false;
   }
   return true;
+}
+
+// --auth: the reads guarded too only with a token to guard them with.
+bool resolve_auth(Options& o) {
+  o.api.auth_all = o.daemon.auth == "all";
+  if (o.api.auth_all && o.api.token.empty()) {
+    spdlog::critical("--auth all needs a token (--token-file, TALUS_TOKEN or --token)");
+    return false;
+  }
+  return true;
+}
+
+// How the listening line says what the token guards.
+std::string guarded_text(const talus::api::ApiOptions& a) {
+  if (a.token.empty()) return "";
+  return a.auth_all ? ", token required for every request but /healthz and the dashboard page"
+                    : ", token required for POST";
 }
 
 // Completes the options from what the command line left open (engine path, the directories
@@ -324,7 +352,8 @@ void write_port_file(const std::string& path, int port) {
 // Serves until SIGTERM or SIGINT (taken by one thread; blocked in every other), then stops the
 // workers (their jobs go back to the queue).
 int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
-  talus::orch::Store store((fs::path(o.daemon.data_dir) / "talus.db").string());
+  talus::orch::Store store((fs::path(o.daemon.data_dir) / "talus.db").string(), talus::orch::Store::kReadConnections,
+                           std::uint64_t(o.daemon.max_store_mb * 1024 * 1024));
   const bool slurm = o.daemon.backend == talus::orch::kSlurmBackend;
   // On Slurm, what the previous daemon submitted runs on: the backend re-adopts it.
   const int requeued = store.recover(slurm);
@@ -346,11 +375,11 @@ int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
   if (slurm)
     spdlog::info("talusd {} listening on http://{}:{} (data {}, Slurm backend: spool {}, at most {} tasks in flight, "
                  "engine {}{})", o.api.version, at.host, bound, o.daemon.data_dir, o.slurm.spool, o.slurm.max_in_flight,
-                 o.pool.engine, o.api.token.empty() ? "" : ", token required for POST");
+                 o.pool.engine, guarded_text(o.api));
   else
     spdlog::info("talusd {} listening on http://{}:{} (data {}, {} workers x {} threads, engine {}{})", o.api.version,
                  at.host, bound, o.daemon.data_dir, o.pool.workers, o.pool.threads_per_worker, o.pool.engine,
-                 o.api.token.empty() ? "" : ", token required for POST");
+                 guarded_text(o.api));
   std::thread signals([&] {
     int sig = 0;
     sigwait(&stop_signals, &sig);
@@ -378,7 +407,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   start_logging(o.daemon.log_level);
 
-  if (!read_token(o)) return kExitUsage;
+  if (!read_token(o) || !resolve_auth(o)) return kExitUsage;
   const std::optional<Endpoint> at = parse_listen(o.daemon.listen);
   if (!at || !resolve(o, cores) || !lock_data_dir(o.daemon.data_dir)) return kExitUsage;
 

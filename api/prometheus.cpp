@@ -110,10 +110,14 @@ void request_families(Exposition& e, const RequestLog::Table& requests) {
 
 }  // namespace
 
-std::string prometheus_text(const orch::StoreStats& store, const orch::Backend* backend,
-                            const RequestLog::Table& requests) {
+std::string prometheus_text(const orch::StoreStats& store, const orch::StoreHealth& health,
+                            const orch::Backend* backend, const RequestLog::Table& requests) {
   Exposition e;
   store_families(e, store);
+  e.family("talus_store_writable", "gauge", "1 while the store's writes succeed, 0 from a failed one (disk full, read-only) until one succeeds.");
+  e.sample("talus_store_writable", std::int64_t(health.writable ? 1 : 0));
+  e.family("talus_store_write_failures_total", "counter", "Store writes that failed since talusd started.");
+  e.sample("talus_store_write_failures_total", std::int64_t(health.failures));
   if (backend) backend_families(e, *backend);
   request_families(e, requests);
   return std::move(e).text();

@@ -1,5 +1,6 @@
 // GET /metrics: the Prometheus text exposition (format 0.0.4) of talusd. Jobs by state, queue
-// depth, campaigns, results and simulated particle-steps from the store; worker slots by state,
+// depth, campaigns, results, simulated particle-steps, rebuilt samples and whether it can write
+// from the store; worker slots by state,
 // throughput and worker/job events from the backend (when there is one); HTTP requests by
 // route, method and status and their latency histogram from the request log.
 #pragma once
@@ -11,7 +12,7 @@
 
 namespace talus::api {
 
-std::string prometheus_text(const orch::StoreStats& store, const orch::Backend* backend,
-                            const RequestLog::Table& requests);
+std::string prometheus_text(const orch::StoreStats& store, const orch::StoreHealth& health,
+                            const orch::Backend* backend, const RequestLog::Table& requests);
 
 }  // namespace talus::api

@@ -114,10 +114,10 @@ RequestLog::Table RequestLog::snapshot() const {
 
 // --- Router ------------------------------------------------------------------------------------
 
-void Router::add(const std::string& method, const std::string& path, bool mutating, Handler handler) {
+void Router::add(const std::string& method, const std::string& path, Access access, Handler handler) {
   static const std::regex param(R"(\{[a-z_]+\})");
   const std::string re = std::regex_replace(path, param, "([^/]+)");
-  routes_.push_back({method, path, mutating, std::regex(re), re, std::move(handler)});
+  routes_.push_back({method, path, access, std::regex(re), re, std::move(handler)});
 }
 
 const Router::Route* Router::match(const std::string& method, const std::string& path,
@@ -182,7 +182,9 @@ bool Router::admit(const httplib::Request& req, httplib::Response& res) const {
                      {{"allowed", allowed}}});
     return false;
   }
-  if (r->mutating && !token_.empty() && !authorized(req)) {
+  const bool needs_token =
+      !token_.empty() && (r->access == Access::mutating || (r->access == Access::reading && auth_all_));
+  if (needs_token && !authorized(req)) {
     res.set_header("WWW-Authenticate", "Bearer realm=\"talusd\"");
     send_error(res, {401, "unauthorized",
                      req.get_header_value("Authorization").empty()

@@ -1,6 +1,7 @@
 // The route table of talusd and what every request goes through before and after its handler:
 // path matching with {param} captures, 405 with `Allow` for a known path and another method,
-// the bearer-token check of mutating routes, the JSON error envelope
+// the bearer-token check (of mutating routes, or of every route but the open ones with
+// --auth all), the JSON error envelope
 // {"error": {"code", "message", "details"}} for every failure (a handler's ApiError, the store's
 // 503, cpp-httplib's own 404 / 413 / 400 / 414), and the request log (counts by status and a
 // latency histogram per route) that /metrics reports.
@@ -62,22 +63,31 @@ class RequestLog {
   Table routes_;
 };
 
+// Who may call a route when a token is configured.
+enum class Access {
+  open,      // anyone, always (the liveness probe, the dashboard page and its script: no data)
+  reading,   // anyone with --auth writes (the default); the token with --auth all
+  mutating,  // the token
+};
+
 class Router {
  public:
   using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
   struct Route {
     std::string method;       // GET, POST
     std::string path;         // OpenAPI form, e.g. /v1/campaigns/{id}
-    bool mutating = false;    // needs the token when one is configured
+    Access access = Access::reading;
     std::regex pattern;       // path with each {param} as ([^/]+)
     std::string pattern_text;
     Handler handler;
   };
 
-  // token "": no authentication; bodies over max_body bytes get 413.
-  Router(std::string token, std::size_t max_body) : token_(std::move(token)), max_body_(max_body) {}
+  // token "": no authentication; auth_all: reading routes need the token too; bodies over
+  // max_body bytes get 413.
+  Router(std::string token, bool auth_all, std::size_t max_body)
+      : token_(std::move(token)), auth_all_(auth_all), max_body_(max_body) {}
 
-  void add(const std::string& method, const std::string& path, bool mutating, Handler handler);
+  void add(const std::string& method, const std::string& path, Access access, Handler handler);
   const std::vector<Route>& routes() const { return routes_; }
   // Registers every route and the pre-routing, error, exception and logging handlers. The router
   // must outlive the server.
@@ -92,6 +102,7 @@ class Router {
   bool authorized(const httplib::Request& req) const;
 
   std::string token_;
+  bool auth_all_;
   std::size_t max_body_;
   std::vector<Route> routes_;
   RequestLog requests_;

@@ -16,14 +16,14 @@ const std::string& build_version() {
 }
 
 Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
-    : store_(store), backend_(backend), options_(std::move(options)), router_(options_.token, options_.max_body) {
+    : store_(store), backend_(backend), options_(std::move(options)), router_(options_.token, options_.auth_all, options_.max_body) {
   auto h = [this](void (Api::*f)(const httplib::Request&, httplib::Response&)) {
     return [this, f](const httplib::Request& q, httplib::Response& r) { (this->*f)(q, r); };
   };
-  constexpr bool kMutating = true, kReading = false;
-  router_.add("GET", "/", kReading, h(&Api::dashboard));
-  router_.add("GET", "/assets/chart.min.js", kReading, h(&Api::chart_script));
-  router_.add("GET", "/healthz", kReading, h(&Api::healthz));
+  constexpr Access kMutating = Access::mutating, kReading = Access::reading, kOpen = Access::open;
+  router_.add("GET", "/", kOpen, h(&Api::dashboard));
+  router_.add("GET", "/assets/chart.min.js", kOpen, h(&Api::chart_script));
+  router_.add("GET", "/healthz", kOpen, h(&Api::healthz));
   router_.add("GET", "/metrics", kReading, h(&Api::metrics));
   router_.add("GET", "/openapi.yaml", kReading, h(&Api::openapi));
   router_.add("GET", "/v1/campaigns", kReading, h(&Api::list));

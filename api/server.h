@@ -35,6 +35,7 @@ const std::string& build_version();
 
 struct ApiOptions {
   std::string token;                  // "" : no authentication
+  bool auth_all = false;              // the token for reads too (--auth all), not only for POSTs
   std::size_t max_body = 1u << 20;    // [bytes] larger request bodies get 413
   orch::Limits limits;
   double confidence = 0.95;           // default C of the stats CI

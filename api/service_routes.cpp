@@ -43,11 +43,21 @@ void Api::healthz(const httplib::Request& req, httplib::Response& res) {
     workers = {{"total", backend_->size()}, {"alive", alive}, {"busy", busy}};
   }
   const orch::StoreStats st = store_.stats();  // throws (503) when the store cannot answer
-  send_json(res, 200, {{"status", "ok"}, {"version", options_.version}, {"workers", workers},
-                       {"store", {{"campaigns", st.campaigns}, {"queued", st.jobs.queued}}}});
+  const orch::StoreHealth h = store_.health();
+  json store = {{"campaigns", st.campaigns}, {"queued", st.jobs.queued}, {"writable", h.writable}};
+  if (!h.writable) {
+    // Nothing submitted or computed can be kept while this lasts: not healthy.
+    store["error"] = h.error;
+    store["since"] = h.since;
+    return send_json(res, 503, {{"status", "store_unwritable"}, {"version", options_.version}, {"workers", workers},
+                                {"store", store}});
+  }
+  send_json(res, 200, {{"status", "ok"}, {"version", options_.version}, {"workers", workers}, {"store", store}});
 }
 
-std::string Api::metrics_text() { return prometheus_text(store_.stats(), backend_, router_.requests().snapshot()); }
+std::string Api::metrics_text() {
+  return prometheus_text(store_.stats(), store_.health(), backend_, router_.requests().snapshot());
+}
 
 void Api::metrics(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {});

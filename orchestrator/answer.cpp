@@ -37,6 +37,8 @@ Ended store_answer(Store& store, const RetryPolicy& retry, const std::string& jo
         return Ended::done;
       spdlog::warn("job {} attempt {}: result not stored (no longer the running attempt)", job, attempt);
       return Ended::not_stored;
+    } catch (const StoreError&) {
+      throw;  // the store cannot write now: the caller keeps the answer and tries again
     } catch (const std::exception& e) {
       spdlog::error("job {}: storing the result: {}", job, e.what());
       return store_failure(store, retry, job, attempt, ErrorCode::internal, std::string("storing the result: ") + e.what());

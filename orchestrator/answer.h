@@ -6,6 +6,8 @@
 //   - `cancelled` ends the job cancelled when talusd asked for it, else it is an internal error
 //     (nobody asked);
 //   - any other failure: retried after the backoff or failed for good, as RetryPolicy decides.
+// A StoreError (the store cannot write: disk full, read-only) goes out to the caller, which
+// keeps what it was storing and tries again (the answer is never dropped, nor charged to the job).
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>

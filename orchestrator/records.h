@@ -112,6 +112,15 @@ struct Claim {
   json scene;
 };
 
+// Whether the store can write: false from a write that failed (disk full, read-only, I/O) until
+// one succeeds.
+struct StoreHealth {
+  bool writable = true;
+  std::string error;           // the failure's SQLite message
+  double since = 0;            // when writes began to fail [s since the epoch]
+  std::uint64_t failures = 0;  // failed writes since the store opened
+};
+
 struct StoreStats {
   Counts jobs;
   std::int64_t campaigns = 0;

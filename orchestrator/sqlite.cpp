@@ -7,6 +7,21 @@ namespace talus::orch::sql {
 
 namespace {
 
+thread_local std::uint64_t t_errors = 0;
+thread_local std::string* t_first = nullptr;
+
+}  // namespace
+
+Error::Error(int code, const std::string& what) : StoreError(what), code_(code) {
+  ++t_errors;
+  if (t_first && t_first->empty()) *t_first = what;
+}
+
+std::uint64_t Error::raised_on_this_thread() { return t_errors; }
+void Error::capture_first(std::string* first) { t_first = first; }
+
+namespace {
+
 [[noreturn]] void fail(sqlite3* db, int rc, const std::string& where) {
   std::string msg = where + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
   throw Error(rc & 0xff, msg);

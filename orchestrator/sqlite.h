@@ -15,8 +15,14 @@ namespace talus::orch::sql {
 
 class Error : public StoreError {
  public:
-  Error(int code, const std::string& what) : StoreError(what), code_(code) {}
+  Error(int code, const std::string& what);
   int code() const { return code_; }  // primary SQLite result code (SQLITE_BUSY, ...)
+
+  // The errors raised on this thread so far: a write lease tells from them whether the exception
+  // that ends it is the store's (database.h). While `first` is set (a lease's), the first error
+  // raised on this thread is also written there (later ones, e.g. a failed ROLLBACK, are not).
+  static std::uint64_t raised_on_this_thread();
+  static void capture_first(std::string* first);
 
  private:
   int code_;

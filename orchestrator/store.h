@@ -33,13 +33,16 @@ class Store {
   // Read connections of the pool: more than the API's HTTP threads seldom wait.
   static constexpr int kReadConnections = 8;
 
-  // Opens or creates the database file (its directory must exist).
-  explicit Store(const std::string& path, int read_connections = kReadConnections);
+  // Opens or creates the database file (its directory must exist). max_bytes > 0: the file may
+  // not grow past it (SQLite's max_page_count), a write that would is refused as on a full disk.
+  explicit Store(const std::string& path, int read_connections = kReadConnections, std::uint64_t max_bytes = 0);
   ~Store();
   Store(const Store&) = delete;
   Store& operator=(const Store&) = delete;
 
   const std::string& path() const;
+  // Whether writes succeed (database.h WriteHealth).
+  StoreHealth health() const;
   Queue& queue() { return queue_; }
   Reads& reads() { return reads_; }
 

@@ -10,6 +10,7 @@
 #include <cmath>
 
 #include "pilot_store.h"
+#include "store_error.h"
 #include "worker_pool_slot.h"
 
 namespace talus::orch {
@@ -121,17 +122,37 @@ std::set<std::string> WorkerPool::busy_samples(const Slot& except) const {
 
 void WorkerPool::supervise(Slot& slot) {
   while (!stopping_) {
+    try {
+      supervise_once(slot);
+    } catch (const std::exception& e) {  // never the end of the slot (nor of talusd)
+      spdlog::error("worker {}: {}", slot.name, e.what());
+      wait_for_work(options_.idle_poll);
+    }
+  }
+  retire_worker(slot);
+}
+
+// One round of a slot: a live worker, a job claimed and run, or a wait.
+void WorkerPool::supervise_once(Slot& slot) {
+  {
     slot.wake.drain();
-    if (!ensure_worker(slot)) continue;
-    const std::optional<Claim> claim = claim_job(slot);
+    if (!ensure_worker(slot)) return;
+    bool store_failed = false;
+    const std::optional<Claim> claim = claim_job(slot, &store_failed);
+    if (store_failed) {
+      // The store cannot write (disk full, read-only): try again later, not every few ms.
+      slot.claim_failures = std::min(slot.claim_failures + 1, 10);
+      wait_for_work(std::min(options_.idle_poll, kShortestWait * std::pow(2.0, slot.claim_failures)));
+      return;
+    }
+    slot.claim_failures = 0;
     if (!claim) {
       wait_idle();
-      continue;
+      return;
     }
     run_job(slot, *claim);
     finish(slot);
   }
-  retire_worker(slot);
 }
 
 // A live worker on the slot: the one it has, else a new one (after a backoff when starting
@@ -206,7 +227,7 @@ std::string WorkerPool::check_hello(Slot& slot) {
 }
 
 // The next job for this slot, marked busy with it in the same step for the other slots.
-std::optional<Claim> WorkerPool::claim_job(Slot& slot) {
+std::optional<Claim> WorkerPool::claim_job(Slot& slot, bool* store_failed) {
   std::string held;
   {
     std::lock_guard<std::mutex> lock(slot.mutex);
@@ -216,8 +237,13 @@ std::optional<Claim> WorkerPool::claim_job(Slot& slot) {
   std::optional<Claim> claim;
   try {
     claim = store_.claim(slot.name, held, busy_samples(slot), now_seconds());
+  } catch (const StoreError& e) {
+    // Logged by the store once per change (database.h); here only at debug, once per try.
+    spdlog::debug("worker {}: claiming a job: {}", slot.name, e.what());
+    *store_failed = true;
   } catch (const std::exception& e) {
     spdlog::error("worker {}: claiming a job: {}", slot.name, e.what());
+    *store_failed = true;
   }
   if (claim) {
     std::lock_guard<std::mutex> lock(slot.mutex);

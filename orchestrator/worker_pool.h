@@ -17,6 +17,7 @@
 #pragma once
 #include <atomic>
 #include <condition_variable>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -75,7 +76,7 @@ class WorkerPool final : public Backend {
   bool ensure_worker(Slot& slot);
   bool start_worker(Slot& slot);
   std::string check_hello(Slot& slot);
-  std::optional<Claim> claim_job(Slot& slot);
+  std::optional<Claim> claim_job(Slot& slot, bool* store_failed);
   void wait_idle();
   void run_job(Slot& slot, const Claim& claim);
   Step follow_cancel(Slot& slot, Run& run);
@@ -86,6 +87,9 @@ class WorkerPool final : public Backend {
   void on_error(const Run& run, const json& msg);
   void record_failure(const Claim& claim, protocol::ErrorCode code, const std::string& message);
   void tally(Ended ended);
+  Ended until_stored(const std::function<Ended()>& store);
+  void supervise_once(Slot& slot);
+  void give_back(Slot& slot, const Claim& claim, const std::string& how);
   void finish(Slot& slot);
   void retire_worker(Slot& slot);
 

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include "answer.h"
+#include "store_error.h"
 #include "worker_pool.h"
 #include "worker_pool_slot.h"
 
@@ -19,14 +20,17 @@ void WorkerPool::run_job(Slot& slot, const Claim& claim) {
   if (!slot.process.send(message.dump())) {
     const std::string how = reap(slot, true, kGraceKilled);
     count(&PoolCounters::crashed);
-    record_failure(claim, ErrorCode::worker_crashed, "the worker was gone before the job started (" + how + ")");
+    give_back(slot, claim, how);
     return;
   }
   for (;;) {
     if (stopping_) {  // talusd shuts down: the attempt goes back to the queue, not counted
       slot.process.send(json({{"type", protocol::kShutdown}}).dump());
       reap(slot, false, kGraceShutdown);
-      store_.requeue(claim.job, claim.attempt, "talusd shut down", now_seconds());
+      until_stored([&] {
+        store_.requeue(claim.job, claim.attempt, "talusd shut down", now_seconds());
+        return Ended::not_stored;
+      });
       return;
     }
     if (follow_cancel(slot, run) == Step::finished) return;
@@ -49,8 +53,11 @@ WorkerPool::Step WorkerPool::follow_cancel(Slot& slot, Run& run) {
   }
   if (!run.cancel_sent || seconds_since(*run.cancel_sent) <= options_.cancel_grace) return Step::more;
   reap(slot, true, kGraceKilled);
-  store_.fail(run.claim.job, run.claim.attempt, protocol::name(ErrorCode::cancelled),
-              "killed: no answer to cancel within the grace period", std::nullopt, now_seconds());
+  until_stored([&] {
+    store_.fail(run.claim.job, run.claim.attempt, protocol::name(ErrorCode::cancelled),
+                "killed: no answer to cancel within the grace period", std::nullopt, now_seconds());
+    return Ended::not_stored;
+  });
   count(&PoolCounters::cancelled);
   return Step::finished;
 }
@@ -73,6 +80,10 @@ WorkerPool::Step WorkerPool::read_message(Slot& slot, Run& run) {
     case WorkerProcess::Read::eof: {
       const std::string how = reap(slot, false, kGraceEnded);
       count(&PoolCounters::crashed);
+      if (!run.reached) {  // it died before it had the run: not the job's doing
+        give_back(slot, run.claim, how);
+        return Step::finished;
+      }
       record_failure(run.claim, ErrorCode::worker_crashed, "the worker " + how + " while running the job");
       return Step::finished;
     }
@@ -98,6 +109,7 @@ WorkerPool::Step WorkerPool::handle_message(Slot& slot, Run& run, const json& ms
     return Step::more;
   };
   if (!ours) return ignore();
+  run.reached = true;
   // The hang clock restarts on any line about the job except a progress line that repeats the
   // last one (a worker whose heartbeat goes on while its run is stuck is hung too).
   const bool progress = type == protocol::kProgress;
@@ -128,15 +140,53 @@ void WorkerPool::on_progress(Slot& slot, const Run& run, const json& msg) {
   slot.live.wall = seconds_since(run.started);
 }
 
-void WorkerPool::on_result(const Run& run, const json& msg) { tally(store_answer(store_, retry_, run.claim.job, run.claim.attempt, msg, false)); }
+// The worker died idle, between its last check and this job, or after the job was sent but
+// before it said it had it: the job never ran on it, so its attempt goes back uncounted (only a
+// job's own run may use its attempts).
+void WorkerPool::give_back(Slot& slot, const Claim& claim, const std::string& how) {
+  spdlog::warn("worker {}: gone before job {} reached it ({}); the job goes back to the queue", slot.name, claim.job,
+               how);
+  until_stored([&] {
+    store_.requeue(claim.job, claim.attempt, "the worker was gone before the job reached it (" + how + ")",
+                   now_seconds());
+    return Ended::not_stored;
+  });
+}
+
+void WorkerPool::on_result(const Run& run, const json& msg) {
+  tally(until_stored([&] { return store_answer(store_, retry_, run.claim.job, run.claim.attempt, msg, false); }));
+}
 
 void WorkerPool::on_error(const Run& run, const json& msg) {
-  tally(store_answer(store_, retry_, run.claim.job, run.claim.attempt, msg, bool(run.cancel_sent)));
+  tally(until_stored(
+      [&] { return store_answer(store_, retry_, run.claim.job, run.claim.attempt, msg, bool(run.cancel_sent)); }));
 }
 
 // Stores a failed attempt: queued again after the backoff, or failed for good (RetryPolicy).
 void WorkerPool::record_failure(const Claim& c, ErrorCode error, const std::string& message) {
-  tally(store_failure(store_, retry_, c.job, c.attempt, error, message));
+  tally(until_stored([&] { return store_failure(store_, retry_, c.job, c.attempt, error, message); }));
+}
+
+// `store` until the store takes it: while it cannot write (disk full, read-only), the slot holds
+// what it has and tries again, waiting longer each time (up to kStoreRetryMax). Given up only
+// when talusd stops: the attempt is then still `running` in the store, and the next start
+// requeues it (recomputed, never lost nor stored twice).
+Ended WorkerPool::until_stored(const std::function<Ended()>& store) {
+  double wait = kShortestWait;
+  for (;;) {
+    try {
+      return store();
+    } catch (const StoreError& e) {
+      if (stopping_) {
+        spdlog::warn("the store could not take an attempt's end before shutdown ({}); requeued at the next start",
+                     e.what());
+        return Ended::not_stored;
+      }
+      wait = std::min(kStoreRetryMax, wait * 2);
+      std::unique_lock<std::mutex> lock(work_mutex_);
+      work_cv_.wait_for(lock, std::chrono::duration<double>(wait), [&] { return stopping_.load(); });
+    }
+  }
 }
 
 void WorkerPool::tally(Ended e) {

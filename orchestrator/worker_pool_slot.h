@@ -27,6 +27,7 @@ inline constexpr double kGraceKilled = 1.0;
 inline constexpr double kGraceEnded = 2.0;
 inline constexpr double kGraceShutdown = 5.0;
 inline constexpr double kShortestWait = 0.01;  // [s] an idle slot never spins faster than this
+inline constexpr double kStoreRetryMax = 5;     // [s] between two tries to store while the store cannot write
 inline constexpr std::size_t kLogExcerpt = 200;  // characters of a bad line quoted in the log
 
 struct WorkerPool::Slot {
@@ -38,6 +39,7 @@ struct WorkerPool::Slot {
   // Owned by the slot thread (the pid is readable by any).
   WorkerProcess process;
   int spawn_failures = 0;
+  int claim_failures = 0;  // claims in a row the store could not answer (backoff)
 
   mutable std::mutex mutex;  // guards what status() reads, and cancel_requests
   bool busy = false;
@@ -54,6 +56,7 @@ struct WorkerPool::Run {
   std::string wire_id;  // "<job>#<attempt>": a late answer of an earlier attempt is not ours
   PoolClock::time_point started = PoolClock::now();
   PoolClock::time_point last_line = PoolClock::now();  // the hang clock
+  bool reached = false;  // a line of the worker about this run came (it has the run)
   std::string last_mark;                               // what the last line about the job said
   std::optional<PoolClock::time_point> cancel_sent;
 };

@@ -181,6 +181,7 @@ class Worker {
       cancel_job(msg["job"].get<std::string>());
     } else {
       const std::string id = msg["job"].get<std::string>();
+      out_.send(progress_message(id, "received", 0, 0, 0, 0));  // the run reached this worker
       Job j{id, {}};
       try {
         j.scene = parse_scene(msg["scene"]);

@@ -148,3 +148,58 @@ TEST(Daemon, CancelStopsSchedulingAndEndsRunningJobs) {
   EXPECT_EQ(d.post("/v1/campaigns/c99/cancel", "").status, 404);
 }
 
+
+// The probe's full disk, as a store capped at 0.3 MiB (--max-store-mb: SQLite refuses to grow the
+// file past it, as a full disk does): the store's failure is logged once, not at every claim;
+// /healthz answers 503 and /metrics says the store cannot write, while reads still serve; the
+// results workers computed meanwhile are held, not dropped nor charged to their jobs. Once space
+// comes back (the next talusd without the cap), every accepted campaign completes with one
+// result per job.
+TEST(Daemon, AFullStoreIsReportedOnceAndNothingIsLost) {
+  const fs::path data = fresh("full");
+  std::vector<std::string> accepted;
+  {
+    Daemon d(data, {"--max-store-mb", "0.3"});
+    d.keep_data();
+    for (int i = 0; i < 100; ++i) {
+      const Reply r = d.post("/v1/campaigns", tiny_campaign("full-" + std::to_string(i)).dump());
+      if (r.status == 503) {
+        EXPECT_NE(r.body.find("database or disk is full"), std::string::npos) << r.body;
+        break;
+      }
+      ASSERT_EQ(r.status, 201) << r.body;
+      accepted.push_back(r.doc()["id"]);
+    }
+    ASSERT_LT(accepted.size(), 100u) << "the capped store never filled";
+    ASSERT_FALSE(accepted.empty());
+    const auto failures = [&] {
+      const std::string m = d.get("/metrics").body;
+      const std::size_t at = m.find("\ntalus_store_write_failures_total ");
+      return at == std::string::npos ? 0 : std::stoi(m.substr(at + 34));
+    };
+    ASSERT_TRUE(wait_until([&] { return failures() >= 5; }, kCompleteDeadline)) << d.log_tail();
+    const Reply h = d.get("/healthz");
+    EXPECT_EQ(h.status, 503) << h.body;
+    EXPECT_EQ(h.doc()["status"], "store_unwritable") << h.body;
+    EXPECT_EQ(h.doc()["store"]["writable"], false);
+    EXPECT_NE(d.get("/metrics").body.find("\ntalus_store_writable 0\n"), std::string::npos);
+    EXPECT_EQ(d.get("/v1/campaigns").status, 200);  // reads still serve
+    const std::string log = d.log();
+    std::size_t lines = 0;
+    for (std::size_t at = log.find("a write failed"); at != std::string::npos; at = log.find("a write failed", at + 1))
+      ++lines;
+    EXPECT_EQ(lines, 1u) << "logged at every failure, not once: " << d.log_tail();
+  }
+  Daemon d(data);
+  int jobs = 0;
+  for (const std::string& id : accepted) {
+    const json c = d.wait_completed(id);
+    EXPECT_EQ(c["state"], "completed") << c.dump();
+    EXPECT_EQ(c["progress"]["done"], 16) << c.dump();
+    jobs += 16;
+  }
+  EXPECT_EQ(d.get("/healthz").status, 200);
+  const std::string m = d.get("/metrics").body;
+  EXPECT_NE(m.find("\ntalus_results " + std::to_string(jobs) + "\n"), std::string::npos) << m;
+  EXPECT_NE(m.find("\ntalus_store_writable 1\n"), std::string::npos);
+}

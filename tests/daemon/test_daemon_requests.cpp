@@ -219,6 +219,33 @@ TEST(Daemon, BodiesAreCutAtTheLimitHoweverFramed) {
   EXPECT_EQ(d.get("/healthz").status, 200);
 }
 
+// --auth all: the token guards the reads too, but not the liveness probe nor the dashboard page
+// (no data: its requests carry the token); without a token to guard with, talusd refuses to start.
+TEST(Daemon, AuthAllGuardsTheReadsToo) {
+  const fs::path data = fresh("auth-all");
+  fs::create_directories(data);
+  { std::ofstream(data / "token") << "t0ps3cret\n"; }
+  Daemon d(data, {"--auth", "all", "--token-file", (data / "token").string()});
+  const httplib::Headers auth = {{"Authorization", "Bearer t0ps3cret"}};
+  for (const char* path : {"/v1/campaigns", "/metrics", "/v1/workers", "/openapi.yaml", "/v1/samples"}) {
+    SCOPED_TRACE(path);
+    EXPECT_EQ(d.request("GET", path, "", "", {}).status, 401);
+    EXPECT_EQ(d.request("GET", path, "", "", auth).status, 200);
+  }
+  for (const char* path : {"/healthz", "/"}) EXPECT_EQ(d.get(path).status, 200) << path;
+  EXPECT_EQ(d.post("/v1/campaigns", tiny_campaign("auth").dump()).status, 401);
+  EXPECT_EQ(d.post("/v1/campaigns", tiny_campaign("auth").dump(), "application/json", auth).status, 201);
+
+  const fs::path lonely = fresh("auth-all-no-token");
+  fs::create_directories(lonely);
+  const std::string cmd = std::string(TALUSD) + " --auth all --listen 127.0.0.1:0 --data-dir " + lonely.string() +
+                          " --engine " + TALUS_ENGINE + " > " + (lonely / "out.log").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+  EXPECT_NE(read_text(lonely / "out.log").find("--auth all needs a token"), std::string::npos)
+      << read_text(lonely / "out.log");
+}
+
 // The probe's slow clients: 20 connections that send a request line and then a byte at a time,
 // and 20 that send nothing, held open while another client asks. Before, each held one of the 16
 // HTTP threads and /healthz waited for the read timeout; now each holds a thread of its own.

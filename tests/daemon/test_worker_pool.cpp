@@ -95,3 +95,32 @@ TEST(WorkerPool, RunsAJobToAStoredResult) {
   EXPECT_EQ(pool.counters().spawned, 1u);
   EXPECT_EQ(store.campaign("c1")->state(), "completed");
 }
+
+// Workers that die idle, right after their hello, before any job reaches them: whether the pool
+// finds one dead before the claim or its job's message finds the pipe closed, no run of the job
+// happened, so none of its attempts is used (the probe found each such death charged one).
+TEST(WorkerPool, AWorkerDyingIdleNeverUsesAnAttemptOfTheJob) {
+  ::signal(SIGPIPE, SIG_IGN);
+  const fs::path dir = fresh_dir("idle-death");
+  const fs::path script = dir / "dying-engine";
+  {
+    std::ofstream out(script);
+    out << "#!/bin/sh\n"
+        << "echo '{\"type\":\"hello\",\"protocol\":" << talus::protocol::kVersion << ",\"engine\":\"fake\"}'\n"
+        << "exit 0\n";
+  }
+  fs::permissions(script, fs::perms::owner_all);
+  Store store((dir / "talus.db").string());
+  store.submit("x", plan_campaign(one_job_spec(8), {}));
+  PoolOptions o = options(script.string());
+  o.max_attempts = 2;
+  WorkerPool pool(store, o);
+  pool.start();
+  ASSERT_TRUE(wait_until([&] { return pool.counters().crashed >= 6; }))
+      << pool.counters().crashed << " crashed, " << pool.counters().spawned << " spawned, job " << store.job("c1-0-0")->attempts;
+  pool.stop();
+  const auto j = store.job("c1-0-0");
+  EXPECT_EQ(j->state, JobState::queued);  // not failed after --max-attempts deaths
+  EXPECT_EQ(j->attempts, 0);
+  for (const auto& a : store.attempts("c1-0-0")) EXPECT_NE(a.outcome, "retry") << a.message;
+}

@@ -101,11 +101,13 @@ class Worker {
     }
   }
 
-  // The next message that is not a progress report of `job`.
+  // The next message that is not a progress report of `job` (nor the receipt of any run: the
+  // worker says "received" for each run as soon as it has it, queued ones included).
   json next_reply(const std::string& job, double timeout_s = 120) {
     for (;;) {
       json m = next(timeout_s);
       if (m.is_null()) return m;
+      if (m["type"] == "progress" && m["phase"] == "received") continue;
       if (m["type"] == "progress") {
         EXPECT_EQ(m["job"], job);
         ++progress_seen_;
@@ -124,6 +126,7 @@ class Worker {
         ADD_FAILURE() << "expected progress, got " << m.dump();
         return false;
       }
+      if (m["phase"] == "received" && m["job"] != job) continue;  // another run's receipt
       EXPECT_EQ(m["job"], job);
       if (phase.empty() || m["phase"] == phase) return true;
     }
@@ -278,7 +281,7 @@ TEST(WorkerProtocol, SchemaViolationsAreNamedByPointer) {
   scene["run"]["duration"] = -1;
   scene["medium"]["colour"] = "grey";
   w.send(run_message("bad", scene));
-  const json e = w.next(30);
+  const json e = w.next_reply("bad", 30);
   ASSERT_EQ(e["type"], "error") << e.dump();
   EXPECT_EQ(e["code"], "invalid_scene");
   EXPECT_EQ(e["job"], "bad");
@@ -297,7 +300,9 @@ TEST(WorkerProtocol, AbsurdSceneIsRefusedAtOnce) {
   // 200 m x 200 m x 5 m of 5 cm grains: ~6e9 grains.
   json scene = {{"medium", {{"mean_radius", 0.05}, {"length", 200}, {"width", 200}, {"thickness", 5}}}};
   w.send(run_message("absurd", scene));
-  const json e = w.next(30);  // the very next line: no progress, no deposition started
+  const json got = w.next(30);  // the worker has the run
+  EXPECT_EQ(got["phase"], "received") << got.dump();
+  const json e = w.next(30);  // then the very next line: no progress, no deposition started
   ASSERT_EQ(e["type"], "error") << e.dump();
   EXPECT_EQ(e["code"], "invalid_scene");
   EXPECT_TRUE(names(e, "/medium")) << e.dump();
@@ -323,7 +328,7 @@ TEST(WorkerProtocol, ValuesOutsideThePhysicalRangesAreInvalidScenes) {
     scene[json::json_pointer(pointer)] = value;
     const std::string id = "range" + std::to_string(k++);
     w.send(run_message(id, scene));
-    const json e = w.next(30);
+    const json e = w.next_reply(id, 30);
     ASSERT_EQ(e["type"], "error") << e.dump();
     EXPECT_EQ(e["code"], "invalid_scene") << e.dump();
     EXPECT_EQ(e["job"], id);
