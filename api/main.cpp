@@ -321,6 +321,9 @@ bool lock_data_dir(const fs::path& data) {
 
 void configure_http(httplib::Server& server, int threads) {
   server.new_task_queue = [threads] { return new talus::api::ConnectionThreads(std::size_t(threads)); };
+  // An answer's header and body go out in two writes: without TCP_NODELAY the second waits for
+  // the client's delayed ACK (40 ms: every kept-alive request took 44 ms under wrk).
+  server.set_tcp_nodelay(true);
   server.set_keep_alive_max_count(kKeepAliveMaxCount);
   server.set_keep_alive_timeout(kKeepAliveSeconds);
   server.set_read_timeout(kReadWriteTimeoutSeconds, 0);

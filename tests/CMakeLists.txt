@@ -52,3 +52,15 @@ add_test(NAME Dashboard.EndToEndInChromium
                  ${PROJECT_SOURCE_DIR}/schemas/examples/studies/study-2d-small.json
                  ${CMAKE_BINARY_DIR}/artifacts)
 set_tests_properties(Dashboard.EndToEndInChromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+
+# Crash trials, short (deploy/bench/crash_trials.py: 100 of each measured in the README): talusd
+# SIGKILLed, a busy worker SIGKILLed, the store filled as a full disk, each at an instant drawn
+# uniformly over the campaign; every job one result, none stuck, counts adding up, the file's
+# integrity_check ok.
+foreach(what talusd worker disk)
+  add_test(NAME CrashTrials.${what}
+           COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/bench/crash_trials.py --trials 4 --what ${what}
+                   --duration 1 --seed 7 --build ${CMAKE_BINARY_DIR})
+  set_tests_properties(CrashTrials.${what} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+                       PASS_REGULAR_EXPRESSION "4 trials of ${what}: 4 passed, 0 failed")
+endforeach()

@@ -246,6 +246,22 @@ TEST(Daemon, AuthAllGuardsTheReadsToo) {
       << read_text(lonely / "out.log");
 }
 
+// A data directory talusd cannot use is reported with the system's reason, not as one "in use
+// by another talusd" (the probe's read-only directory got that message). Here the lock file
+// cannot be opened (it is a directory); a read-only filesystem fails at the same open.
+TEST(Daemon, AnUnusableDataDirectoryNamesItsRealCause) {
+  const fs::path data = fresh("unusable");
+  fs::create_directories(data / "talusd.lock");
+  const std::string cmd = std::string(TALUSD) + " --listen 127.0.0.1:0 --data-dir " + data.string() + " --engine " +
+                          TALUS_ENGINE + " > " + (data / "out.log").string() + " 2>&1";
+  const int status = std::system(cmd.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+  const std::string out = read_text(data / "out.log");
+  EXPECT_NE(out.find("cannot open"), std::string::npos) << out;
+  EXPECT_NE(out.find("Is a directory"), std::string::npos) << out;
+  EXPECT_EQ(out.find("in use by another talusd"), std::string::npos) << out;
+}
+
 // The probe's slow clients: 20 connections that send a request line and then a byte at a time,
 // and 20 that send nothing, held open while another client asks. Before, each held one of the 16
 // HTTP threads and /healthz waited for the read timeout; now each holds a thread of its own.
@@ -267,6 +283,15 @@ TEST(Daemon, SlowAndIdleClientsDoNotBlockTheOthers) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
     }
   });
+  // Stopped and joined however the test ends (a failed ASSERT returns early).
+  struct Joiner {
+    std::atomic<bool>& done;
+    std::thread& t;
+    ~Joiner() {
+      done = true;
+      if (t.joinable()) t.join();
+    }
+  } joiner{done, trickle};
   httplib::Client c("127.0.0.1", d.port());
   c.set_connection_timeout(5);
   c.set_read_timeout(5);  // well under the server's read timeout (10 s) that freed the old pool
