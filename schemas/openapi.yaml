@@ -275,10 +275,10 @@ paths:
         "200": { description: JavaScript, content: { text/javascript: {} } }
   /healthz:
     get:
-      summary: Liveness, with worker and store summary.
+      summary: Liveness, with worker and store summary (store.writable). Never needs the token, even with --auth all.
       responses:
         "200": { description: Alive, content: { application/json: {} } }
-        "503": { $ref: "#/components/responses/Error" }
+        "503": { description: "The store cannot write (status store_unwritable, store.error and store.since: disk full, read-only), or cannot answer (the error envelope).", content: { application/json: {} } }
   /metrics:
     get:
       summary: Prometheus text metrics.
