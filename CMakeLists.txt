@@ -16,7 +16,7 @@ endif()
 # Bit-identical results across thread counts and runs need no value-changing optimisations:
 # no -ffast-math, and no contraction of a*b+c into FMA that could differ between code paths.
 add_compile_options(-ffp-contract=off)
-# Sanitizer builds (CMakePresets.json: `asan` for AddressSanitizer + UndefinedBehaviorSanitizer
+# Sanitizer builds (deploy/sanitize.sh: `asan` for AddressSanitizer + UndefinedBehaviorSanitizer
 # over every test, `tsan` for ThreadSanitizer over the daemon's): every target instrumented, the
 # first report fatal.
 set(TALUS_SANITIZE "" CACHE STRING "sanitizers for every target, e.g. address,undefined or thread ('' : none)")

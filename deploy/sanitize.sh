@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Sanitizer builds of the tree (CMakeLists.txt: TALUS_SANITIZE), each in a build directory of its
+# own, then their tests:
+#   bash deploy/sanitize.sh asan [TARGET ...]   # AddressSanitizer + UBSan (LeakSanitizer on): build-asan
+#   bash deploy/sanitize.sh tsan [TARGET ...]   # ThreadSanitizer: build-tsan
+# Without targets the whole tree is built and every test runs but the Slurm, dashboard, main-job
+# and crash-trial ones (asan) or the daemon's tests but Slurm's (tsan); with targets only those
+# are built, and the test executables among them run. The first report is fatal.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind=${1:-}
+case $kind in
+  asan) flags=address,undefined; exclude='^(Slurm|Dashboard|MainJob|CrashTrials)\.'; label='' ;;
+  tsan) flags=thread; exclude='^Slurm\.'; label=daemon ;;
+  *) echo "usage: $0 asan|tsan [TARGET ...]" >&2; exit 2 ;;
+esac
+shift
+BUILD=build-$kind
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
+export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTALUS_SANITIZE="$flags" >/dev/null
+if [ $# -eq 0 ]; then
+  cmake --build "$BUILD" -j"$(nproc)"
+  ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"}
+else
+  cmake --build "$BUILD" -j"$(nproc)" --target "$@"
+  for t in "$@"; do
+    exe=$(find "$BUILD/tests" -type f -name "$t" -perm -u+x | head -1)
+    if [ -n "$exe" ]; then "$exe"; fi
+  done
+fi
