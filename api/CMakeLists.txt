@@ -19,9 +19,10 @@ add_library(talus_api STATIC
   campaign_routes.cpp   # submit, list, get, cancel
   chart_axes.cpp        # the study chart's log axes: ranges, decade ticks, the pixel mapping
   chart_marks.cpp       # the study chart's marks: points, labels, the Pareto front, the failed band
-  connection_threads.cpp  # each HTTP connection on a thread of its own, a cap on them
+  connection_threads.cpp  # each HTTP connection on a thread of its own
   csv.cpp               # the CSV table writer and the CSV answers
   fidelity_view.cpp     # what a campaign runs at: fixed knobs, or the pilot and the choice (mode auto)
+  http_server.cpp       # the HTTP server: connection caps, request deadlines, keep-alive
   job_routes.cpp        # a campaign's jobs, a job, its series
   params.cpp            # path ids and query parameters, with their 400s
   prometheus.cpp        # GET /metrics

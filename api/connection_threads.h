@@ -1,9 +1,9 @@
 // How talusd's HTTP server runs its connections: each on a thread of its own, at most `max` at
-// once (--http-threads), the ones beyond waiting for a thread to end. cpp-httplib's own pool
-// serves a fixed number of connections and queues the rest behind them, so 20 clients that send
-// a byte a second (or nothing) held every thread and /healthz timed out; here they hold their own
-// threads and the others are served. A connection still ends only when its client stops or the
-// read timeout passes between two reads (cpp-httplib 0.11 has no whole-request deadline).
+// once, the ones beyond waiting for a thread to end (http_server.h admits at most
+// --http-connections and gives `max` a few more, for the refusals). cpp-httplib's own pool serves
+// a fixed number of connections and queues the rest behind them, so 20 clients that send a byte
+// a second (or nothing) held every thread and /healthz timed out; here they hold their own
+// threads, until their deadline, and the others are served.
 #pragma once
 #include <httplib.h>
 

@@ -30,7 +30,7 @@
 #include <thread>
 
 #include "common/hash.h"
-#include "connection_threads.h"
+#include "http_server.h"
 #include "pilot_store.h"
 #include "server.h"
 #include "slurm_backend.h"
@@ -105,16 +105,10 @@ struct DaemonOptions {
   std::string auth = "writes";            // writes | all
   std::string log_level = "info";
   std::string port_file;
-  int http_threads = 256;
   double max_store_mb = 0;                // 0: the store grows as the disk allows
   std::string backend = talus::orch::kLocalBackend;  // kLocalBackend | kSlurmBackend
 };
 
-// HTTP server settings that are no options. cpp-httplib's own defaults close a kept-alive
-// connection after 5 requests and time out reads after 5 s; the dashboard and scripts poll.
-constexpr int kKeepAliveMaxCount = 100;
-constexpr int kKeepAliveSeconds = 5;
-constexpr int kReadWriteTimeoutSeconds = 10;
 // Accept queue for bursts of connections (see widen_backlog).
 constexpr int kListenBacklog = 1024;
 // Exit statuses.
@@ -126,6 +120,7 @@ struct Options {
   talus::orch::PoolOptions pool;
   talus::orch::SlurmOptions slurm;
   talus::api::ApiOptions api;
+  talus::api::HttpLimits http;
 };
 
 // Declares every option on `app`, bound to the members of `o` (their current values are the
@@ -167,9 +162,23 @@ void declare_options(CLI::App& app, Options& o, unsigned cores) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--cancel-grace", p.cancel_grace, "seconds a worker has to answer a cancel before it is killed")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--http-threads", d.http_threads,
-                 "HTTP connections served at once, each on a thread of its own (a slow client holds only its own; "
-                 "connections beyond wait for one to end)")->capture_default_str()->check(CLI::Range(1, 1024));
+  // The HTTP server's limits (api/http_server.h).
+  talus::api::HttpLimits& h = o.http;
+  app.add_option("--http-connections", h.connections,
+                 "HTTP connections open at once, each on a thread of its own; one beyond is answered 503 "
+                 "too_many_connections")->capture_default_str()->check(CLI::Range(1, 65536));
+  app.add_option("--http-per-client", h.per_client,
+                 "HTTP connections open at once from one client address; one beyond is answered 503 too_many_connections")
+      ->capture_default_str()->check(CLI::Range(1, 65536));
+  app.add_option("--http-header-timeout", h.header_seconds,
+                 "seconds from a request's first byte to the end of its headers (then 408 request_timeout)")
+      ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--http-body-timeout", h.body_seconds,
+                 "seconds from the end of a request's headers to the end of its body (then 408 request_timeout)")
+      ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--http-idle-timeout", h.idle_seconds,
+                 "seconds a connection may wait for its next request before it is closed")
+      ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
   app.add_option("--confidence", a.confidence, "default confidence C of the stats CI")
       ->capture_default_str()->check(CLI::Range(0.5, 0.9999));
   // The Slurm backend (orchestrator/slurm_backend.h).
@@ -319,17 +328,6 @@ bool lock_data_dir(const fs::path& data) {
   return true;
 }
 
-void configure_http(httplib::Server& server, int threads) {
-  server.new_task_queue = [threads] { return new talus::api::ConnectionThreads(std::size_t(threads)); };
-  // An answer's header and body go out in two writes: without TCP_NODELAY the second waits for
-  // the client's delayed ACK (40 ms: every kept-alive request took 44 ms under wrk).
-  server.set_tcp_nodelay(true);
-  server.set_keep_alive_max_count(kKeepAliveMaxCount);
-  server.set_keep_alive_timeout(kKeepAliveSeconds);
-  server.set_read_timeout(kReadWriteTimeoutSeconds, 0);
-  server.set_write_timeout(kReadWriteTimeoutSeconds, 0);
-}
-
 // Binds the endpoint; the bound port, or -1 (logged).
 int bind(httplib::Server& server, const Endpoint& at) {
   int bound = at.port;
@@ -368,8 +366,7 @@ int serve(const Options& o, const Endpoint& at, const sigset_t& stop_signals) {
   else backend = std::make_unique<talus::orch::WorkerPool>(store, o.pool);
   talus::orch::Backend& pool = *backend;
   talus::api::Api api(store, &pool, o.api);
-  httplib::Server server;
-  configure_http(server, o.daemon.http_threads);
+  talus::api::HttpServer server(o.http);
   api.install(server);
   const int bound = bind(server, at);
   if (bound < 0) return kExitUsage;

@@ -108,10 +108,24 @@ void request_families(Exposition& e, const RequestLog::Table& requests) {
   }
 }
 
+void connection_families(Exposition& e, const HttpCounters& http) {
+  e.family("talus_http_connections_open", "gauge", "HTTP connections admitted and not yet closed.");
+  e.sample("talus_http_connections_open", http.open.load());
+  e.family("talus_http_connections_refused_total", "counter",
+           "HTTP connections answered 503 too_many_connections, by the limit they were over "
+           "(total: --http-connections, client: --http-per-client).");
+  e.sample("talus_http_connections_refused_total{limit=\"total\"}", http.refused_total.load());
+  e.sample("talus_http_connections_refused_total{limit=\"client\"}", http.refused_client.load());
+  e.family("talus_http_request_timeouts_total", "counter",
+           "HTTP requests answered 408: headers or body not in by their deadline, or no byte for the read timeout.");
+  e.sample("talus_http_request_timeouts_total", http.timed_out.load());
+}
+
 }  // namespace
 
 std::string prometheus_text(const orch::StoreStats& store, const orch::StoreHealth& health,
-                            const orch::Backend* backend, const RequestLog::Table& requests) {
+                            const orch::Backend* backend, const RequestLog::Table& requests,
+                            const HttpCounters* http) {
   Exposition e;
   store_families(e, store);
   e.family("talus_store_writable", "gauge", "1 while the store's writes succeed, 0 from a failed one (disk full, read-only) until one succeeds.");
@@ -120,6 +134,7 @@ std::string prometheus_text(const orch::StoreStats& store, const orch::StoreHeal
   e.sample("talus_store_write_failures_total", std::int64_t(health.failures));
   if (backend) backend_families(e, *backend);
   request_families(e, requests);
+  if (http) connection_families(e, *http);
   return std::move(e).text();
 }
 

@@ -7,12 +7,15 @@
 #include <string>
 
 #include "backend.h"
+#include "http_server.h"
 #include "records.h"
 #include "router.h"
 
 namespace talus::api {
 
+// backend and http may be null (no worker families, no connection families).
 std::string prometheus_text(const orch::StoreStats& store, const orch::StoreHealth& health,
-                            const orch::Backend* backend, const RequestLog::Table& requests);
+                            const orch::Backend* backend, const RequestLog::Table& requests,
+                            const HttpCounters* http);
 
 }  // namespace talus::api

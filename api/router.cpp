@@ -24,24 +24,6 @@ thread_local Clock::time_point t_request_start{};
 // Methods longer than this are counted as "other" (no unbounded label values from clients).
 constexpr std::size_t kLongestMethod = 10;
 
-const char* reason_phrase(int status) {
-  switch (status) {
-    case 400: return "bad request";
-    case 401: return "unauthorized";
-    case 403: return "forbidden";
-    case 404: return "not found";
-    case 405: return "method not allowed";
-    case 408: return "request timeout";
-    case 413: return "payload too large";
-    case 414: return "URI too long";
-    case 415: return "unsupported media type";
-    case 416: return "range not satisfiable";
-    case 422: return "unprocessable entity";
-    case 500: return "internal error";
-    case 503: return "service unavailable";
-    default: return "error";
-  }
-}
 
 // The error envelope of an answer cpp-httplib gave by itself (no route, body too large, ...).
 ApiError transport_error(const httplib::Request& req, int status) {
@@ -85,13 +67,40 @@ Router::Handler guarded(const Router::Handler* h) {
 
 }  // namespace
 
+const char* reason_phrase(int status) {
+  switch (status) {
+    case 400: return "bad request";
+    case 401: return "unauthorized";
+    case 403: return "forbidden";
+    case 404: return "not found";
+    case 405: return "method not allowed";
+    case 408: return "request timeout";
+    case 413: return "payload too large";
+    case 414: return "URI too long";
+    case 415: return "unsupported media type";
+    case 416: return "range not satisfiable";
+    case 422: return "unprocessable entity";
+    case 500: return "internal error";
+    case 503: return "service unavailable";
+    default: return "error";
+  }
+}
+
 void send_json(httplib::Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(2, ' ', false, json::error_handler_t::replace) + "\n", "application/json");
 }
 
-void send_error(httplib::Response& res, const ApiError& e) {
-  send_json(res, e.status, {{"error", {{"code", e.code}, {"message", e.message}, {"details", e.details}}}});
+namespace {
+json error_json(const ApiError& e) {
+  return {{"error", {{"code", e.code}, {"message", e.message}, {"details", e.details}}}};
+}
+}  // namespace
+
+void send_error(httplib::Response& res, const ApiError& e) { send_json(res, e.status, error_json(e)); }
+
+std::string error_body(const ApiError& e) {
+  return error_json(e).dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 // --- RequestLog --------------------------------------------------------------------------------

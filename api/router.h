@@ -39,6 +39,10 @@ struct ApiError {
 void send_json(httplib::Response& res, int status, const json& body);
 // Writes the error as JSON on the response.
 void send_error(httplib::Response& res, const ApiError& e);
+// The error's body, as send_error writes it (for answers written without a Response).
+std::string error_body(const ApiError& e);
+// The reason phrase of an HTTP status ("request timeout").
+const char* reason_phrase(int status);
 
 // Requests answered, per (route, method): counts by status and the latency histogram.
 class RequestLog {

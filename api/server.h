@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "campaign.h"  // Limits
+#include "http_server.h"
 #include "records.h"   // CampaignRow
 #include "router.h"
 
@@ -50,8 +51,12 @@ class Api {
   // backend may be null (the API over the store alone, as in tests).
   Api(orch::Store& store, orch::Backend* backend, ApiOptions options);
 
-  // Registers every route and the pre-routing, error and logging handlers.
-  void install(httplib::Server& server) { router_.install(server); }
+  // Registers every route and the pre-routing, error and logging handlers; /metrics reports the
+  // server's connection counts.
+  void install(HttpServer& server) {
+    router_.install(server);
+    http_ = &server.counters();
+  }
   const std::vector<Route>& routes() const { return router_.routes(); }
   std::string metrics_text();
 
@@ -108,6 +113,7 @@ class Api {
   orch::Backend* backend_;
   ApiOptions options_;
   Router router_;
+  const HttpCounters* http_ = nullptr;  // the server install() registered on
   std::mutex plans_mutex_;
   std::map<std::string, std::shared_ptr<const common::StudyPlan>> plans_;
 };

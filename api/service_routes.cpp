@@ -56,7 +56,7 @@ void Api::healthz(const httplib::Request& req, httplib::Response& res) {
 }
 
 std::string Api::metrics_text() {
-  return prometheus_text(store_.stats(), store_.health(), backend_, router_.requests().snapshot());
+  return prometheus_text(store_.stats(), store_.health(), backend_, router_.requests().snapshot(), http_);
 }
 
 void Api::metrics(const httplib::Request& req, httplib::Response& res) {

@@ -76,7 +76,7 @@ components:
           type: object
           required: [code, message, details]
           properties:
-            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, no_result, method_not_allowed, unauthorized, payload_too_large, unsupported_media_type, store_unavailable, internal." }
+            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, no_result, method_not_allowed, unauthorized, payload_too_large, bad_request (malformed HTTP), uri_too_long, unsupported_media_type, request_timeout (408: headers or body not in by their deadline), too_many_connections (503 with Retry-After: over --http-connections or --http-per-client), store_unavailable, internal." }
             message: { type: string, description: "What is wrong, naming the field, parameter or id." }
             details: { type: object, description: "violations [{pointer, message}] for 422; parameter; allowed." }
     Progress:

@@ -15,6 +15,7 @@ add_executable(daemon_unit_tests
   test_aggregate.cpp
   test_restitution.cpp
   test_api.cpp
+  test_http_server.cpp
   test_samples.cpp
   test_study_chart.cpp
   test_study_chart_svg.cpp

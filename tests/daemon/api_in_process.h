@@ -1,5 +1,6 @@
 // The unit tests' talusd API in process (test_api.cpp, test_samples.cpp): a fresh Store in a
-// temporary directory, the Api over it without a worker pool, served on an ephemeral port.
+// temporary directory, the Api over it without a worker pool, served by talusd's HttpServer on an
+// ephemeral port.
 #pragma once
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -31,8 +32,8 @@ inline std::string fresh_dir(const std::string& name) {
 // The Api over a fresh Store, served on 127.0.0.1 until destroyed.
 class InProcess {
  public:
-  explicit InProcess(const std::string& name, api::ApiOptions o = {})
-      : store_(fresh_dir(name) + "/talus.db"), api_(store_, nullptr, o) {
+  explicit InProcess(const std::string& name, api::ApiOptions o = {}, api::HttpLimits http = {})
+      : store_(fresh_dir(name) + "/talus.db"), api_(store_, nullptr, o), server_(http) {
     api_.install(server_);
     port_ = server_.bind_to_any_port("127.0.0.1");
     thread_ = std::thread([this] { server_.listen_after_bind(); });
@@ -43,13 +44,15 @@ class InProcess {
     thread_.join();
   }
   httplib::Client client() const { return httplib::Client("127.0.0.1", port_); }
+  int port() const { return port_; }
+  const api::HttpCounters& counters() const { return server_.counters(); }
   orch::Store& store() { return store_; }
   api::Api& api() { return api_; }
 
  private:
   orch::Store store_;
   api::Api api_;
-  httplib::Server server_;
+  api::HttpServer server_;
   int port_ = 0;
   std::thread thread_;
 };

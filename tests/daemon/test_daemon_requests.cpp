@@ -1,18 +1,12 @@
 // talusd at its door: bad requests get a 4xx naming the problem and change nothing; bodies are
 // cut at the limit however they are framed; 200 concurrent GETs and 20 concurrent POSTs while
 // jobs run all get answers.
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-
 #include "daemon_harness.h"
+#include "raw_http.h"
 
 using namespace talus::test;
 
 namespace {
-
-int connect_loopback(int port);
 
 // A raw HTTP exchange on the loopback: `head` sent, then `body_bytes` bytes of `fill` in chunks
 // (stopping early once the server closed), then whatever comes back until the server closes or
@@ -26,7 +20,7 @@ RawReply raw_exchange(int port, const std::string& head, std::size_t body_bytes,
   RawReply out;
   const int fd = connect_loopback(port);
   if (fd < 0) return out;
-  ::send(fd, head.data(), head.size(), MSG_NOSIGNAL);
+  send_text(fd, head);
   const std::string piece(64 * 1024, 'x');
   while (out.sent < body_bytes) {
     pollfd p{fd, POLLIN, 0};
@@ -40,39 +34,13 @@ RawReply raw_exchange(int port, const std::string& head, std::size_t body_bytes,
     }
     frame += piece.substr(0, n);
     if (chunked) frame += "\r\n";
-    if (::send(fd, frame.data(), frame.size(), MSG_NOSIGNAL) < 0) break;
+    if (!send_text(fd, frame)) break;
     out.sent += n;
   }
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
-  char buf[4096];
-  while (std::chrono::steady_clock::now() < deadline) {
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;
-    const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
-    if (n <= 0) break;
-    out.text.append(buf, std::size_t(n));
-    // One whole response is enough (the server may keep the connection open after it).
-    const std::size_t end = out.text.find("\r\n\r\n");
-    const std::size_t at = out.text.find("Content-Length: ");
-    if (end != std::string::npos && at != std::string::npos && at < end &&
-        out.text.size() >= end + 4 + std::stoul(out.text.substr(at + 16)))
-      break;
-  }
+  out.text = read_answer(fd, wait);
   ::close(fd);
-  out.status_line = out.text.substr(0, out.text.find("\r\n"));
+  out.status_line = status_line(out.text);
   return out;
-}
-
-// A connected loopback socket, or -1.
-int connect_loopback(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(std::uint16_t(port));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0) return fd;
-  ::close(fd);
-  return -1;
 }
 
 }  // namespace
@@ -310,7 +278,9 @@ TEST(Daemon, SlowAndIdleClientsDoNotBlockTheOthers) {
 }
 
 TEST(Daemon, ConcurrentRequestsWhileJobsRun) {
-  Daemon d(fresh("load"), {"--http-threads", "16"});
+  // 220 connections at once from one client: over the default per-client cap (64), which would
+  // answer some 503 too_many_connections (test_http_server.cpp tests that).
+  Daemon d(fresh("load"), {"--http-per-client", "256"});
   const std::string busy = submit(d, slow_campaign("load", 3, 10.0));
   ASSERT_TRUE(wait_until([&] { return d.campaign(busy)["progress"]["running"].get<int>() > 0; }, kCompleteDeadline));
 
