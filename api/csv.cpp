@@ -108,4 +108,22 @@ std::string series_csv(const json& series) {
   return csv_table(series["columns"].get<std::vector<std::string>>(), series["rows"]);
 }
 
+std::string energy_propagation_csv(const json& ep) {
+  static const std::vector<std::string> part_columns = {"crown", "part", "r_in", "r_out", "too_small"};
+  std::vector<std::string> columns = {"t"};
+  columns.insert(columns.end(), part_columns.begin(), part_columns.end());
+  const auto values = ep["columns"].get<std::vector<std::string>>();
+  columns.insert(columns.end(), values.begin(), values.end());
+  const json& parts = ep["parts"];
+  json rows = json::array();
+  for (const json& f : ep["frames"])
+    for (std::size_t p = 0; p < parts.size() && p < f["values"].size(); ++p) {
+      json row = json::array({f["t"]});
+      for (const std::string& c : part_columns) row.push_back(parts[p].value(c, json(nullptr)));
+      for (const json& v : f["values"][p]) row.push_back(v);
+      rows.push_back(std::move(row));
+    }
+  return csv_table(columns, rows);
+}
+
 }  // namespace talus::api

@@ -1,6 +1,6 @@
 // The CSV answers of talusd, all written by one table writer on the common/numbers.h convention
 // (numbers "%.10g", non-finite and null as an empty field, a header line of column names): the
-// diagram, the case and location tables (their JSON rows flattened), a job's series.
+// diagram, the case and location tables (their JSON rows flattened), a job's series and analyses.
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
@@ -32,5 +32,9 @@ std::string cases_csv(const nlohmann::json& case_rows);
 std::string locations_csv(const nlohmann::json& location_rows);
 // A stored series {"columns", "rows"}.
 std::string series_csv(const nlohmann::json& series);
+// A stored energy propagation {"parts": [{crown, part, r_in, r_out, too_small}], "columns",
+// "frames": [{t, values: a row of `columns` per part}]}: one line per frame and part, the columns
+// t, crown, part, r_in, r_out, too_small, then `columns`.
+std::string energy_propagation_csv(const nlohmann::json& ep);
 
 }  // namespace talus::api

@@ -1,5 +1,6 @@
 // The job routes: GET /v1/campaigns/{id}/jobs (a campaign's jobs), GET /v1/jobs/{id} (one run:
-// metrics, run info, scene, attempt history, live progress), GET /v1/jobs/{id}/series.
+// metrics, run info, scene, attempt history, live progress), GET /v1/jobs/{id}/series and the
+// analyses its scene asked for (GET /v1/jobs/{id}/energy-propagation).
 #include <httplib.h>
 
 #include "csv.h"
@@ -10,6 +11,41 @@
 #include "views.h"
 
 namespace talus::api {
+
+namespace {
+
+// The analyses a scene may ask for (schemas/scene.schema.json, analysis.*): key and route.
+struct AnalysisRoute {
+  const char* key;
+  const char* route;
+};
+constexpr AnalysisRoute kAnalyses[] = {{"energy_propagation", "energy-propagation"}};
+
+orch::JobRow require_job(orch::Store& store, const std::string& id) {
+  auto j = store.job(id);
+  if (!j) throw ApiError{404, "not_found", "no job " + id, {{"parameter", "id"}}};
+  return std::move(*j);
+}
+
+ApiError no_result(const std::string& id, orch::JobState state) {
+  return {404, "no_result", "job " + id + " has no result (state " + orch::state_name(state) + ")",
+          {{"state", orch::state_name(state)}}};
+}
+
+// The stored analysis `key` of a done job; 404 when there is no such job, no result yet, or
+// the job's scene did not ask for it.
+json stored_analysis(orch::Store& store, const std::string& id, const char* key) {
+  const orch::JobRow j = require_job(store, id);
+  const auto all = store.analysis(id);
+  if (!all) throw no_result(id, j.state);
+  if (!all->is_object() || !all->contains(key))
+    throw ApiError{404, "no_analysis",
+                   "job " + id + " did not ask for " + key + " (its scene has no analysis." + key + ")",
+                   {{"analysis", key}}};
+  return (*all)[key];
+}
+
+}  // namespace
 
 void Api::campaign_jobs(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"state"});
@@ -24,23 +60,25 @@ void Api::campaign_jobs(const httplib::Request& req, httplib::Response& res) {
 void Api::get_job(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {});
   const std::string id = job_param(req);
-  const auto j = store_.job(id);
-  if (!j) throw ApiError{404, "not_found", "no job " + id, {{"parameter", "id"}}};
-  json body = job_json(*j);
-  body["metrics"] = j->metrics;
-  body["validity"] = job_validity_json(*j);
-  body["run"] = j->run;
-  body["scene"] = j->scene;
+  const orch::JobRow j = require_job(store_, id);
+  json body = job_json(j);
+  body["metrics"] = j.metrics;
+  body["validity"] = job_validity_json(j);
+  body["run"] = j.run;
+  body["scene"] = j.scene;
   json attempts = json::array();
   for (const orch::Attempt& a : store_.attempts(id)) attempts.push_back(attempt_json(a));
   body["history"] = attempts;
   json live = nullptr;
-  if (backend_ && j->state == orch::JobState::running) {
+  if (backend_ && j.state == orch::JobState::running) {
     const auto l = backend_->live();
     if (auto it = l.find(id); it != l.end()) live = live_json(it->second);
   }
   body["progress"] = live;
-  body["links"] = {{"series", "/v1/jobs/" + id + "/series"}, {"campaign", "/v1/campaigns/" + j->campaign}};
+  body["links"] = {{"series", "/v1/jobs/" + id + "/series"}, {"campaign", "/v1/campaigns/" + j.campaign}};
+  for (const AnalysisRoute& a : kAnalyses)
+    if (j.scene.is_object() && j.scene.contains("analysis") && j.scene["analysis"].contains(a.key))
+      body["links"][a.key] = "/v1/jobs/" + id + "/" + a.route;
   send_json(res, 200, body);
 }
 
@@ -48,16 +86,23 @@ void Api::series(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"format"});
   const std::string id = job_param(req);
   const std::string format = enum_param(req, "format", {"json", "csv"});
-  const auto j = store_.job(id);
-  if (!j) throw ApiError{404, "not_found", "no job " + id, {{"parameter", "id"}}};
+  const orch::JobRow j = require_job(store_, id);
   const auto s = store_.series(id);
-  if (!s)
-    throw ApiError{404, "no_result", "job " + id + " has no result (state " + orch::state_name(j->state) + ")",
-                   {{"state", orch::state_name(j->state)}}};
+  if (!s) throw no_result(id, j.state);
   if (format == "csv") return res.set_content(series_csv(*s), kCsvContentType);
   json body = *s;
   body["job"] = id;
   send_json(res, 200, body);
+}
+
+void Api::energy_propagation(const httplib::Request& req, httplib::Response& res) {
+  check_params(req, {"format"});
+  const std::string id = job_param(req);
+  const std::string format = enum_param(req, "format", {"json", "csv"});
+  json ep = stored_analysis(store_, id, "energy_propagation");
+  if (format == "csv") return res.set_content(energy_propagation_csv(ep), kCsvContentType);
+  ep["job"] = id;
+  send_json(res, 200, ep);
 }
 
 }  // namespace talus::api

@@ -44,6 +44,7 @@ Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
   router_.add("GET", "/v1/studies/{id}/chart", kReading, h(&Api::study_chart));
   router_.add("GET", "/v1/jobs/{id}", kReading, h(&Api::get_job));
   router_.add("GET", "/v1/jobs/{id}/series", kReading, h(&Api::series));
+  router_.add("GET", "/v1/jobs/{id}/energy-propagation", kReading, h(&Api::energy_propagation));
   router_.add("GET", "/v1/samples", kReading, h(&Api::list_samples));
   router_.add("GET", "/v1/samples/{key}", kReading, h(&Api::get_sample));
   router_.add("GET", "/v1/workers", kReading, h(&Api::workers));

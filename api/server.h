@@ -90,6 +90,7 @@ class Api {
   void campaign_jobs(const httplib::Request&, httplib::Response&);
   void get_job(const httplib::Request&, httplib::Response&);
   void series(const httplib::Request&, httplib::Response&);
+  void energy_propagation(const httplib::Request&, httplib::Response&);
   // sample_routes.cpp
   void list_samples(const httplib::Request&, httplib::Response&);
   void get_sample(const httplib::Request&, httplib::Response&);

@@ -33,7 +33,7 @@ Ended store_answer(Store& store, const RetryPolicy& retry, const std::string& jo
     try {
       if (store.complete(job, attempt, msg.value("metrics", nlohmann::json::object()),
                          msg.value("run", nlohmann::json::object()), msg.value("series", nlohmann::json::object()),
-                         now_seconds()))
+                         now_seconds(), msg.value("analysis", nlohmann::json(nullptr))))
         return Ended::done;
       spdlog::warn("job {} attempt {}: result not stored (no longer the running attempt)", job, attempt);
       return Ended::not_stored;

@@ -423,8 +423,10 @@ std::optional<Claim> Queue::claim(const std::string& worker, const std::string& 
 }
 
 bool Queue::complete(const std::string& job, int attempt, const json& metrics, const json& run,
-                     const json& series, double now) {
+                     const json& series, double now, const json& analysis) {
   const std::string series_blob = deflate_text(dump(series));
+  const std::optional<sql::Blob> analysis_blob =
+      analysis.is_null() ? std::nullopt : std::optional<sql::Blob>(sql::Blob{deflate_text(dump(analysis))});
   const double wall = run.value("wall", 0.0);
   const double steps = double(run.value("steps", std::int64_t(0))) * double(run.value("grains", std::int64_t(0)));
   auto db = db_.write();
@@ -434,8 +436,8 @@ bool Queue::complete(const std::string& job, int attempt, const json& metrics, c
   db->prepare("UPDATE jobs SET state = ?, finished_at = ?, wall = ?, particle_steps = ? WHERE id = ?")
       .bind_all(name(JobState::done), now, wall, steps, job)
       .run();
-  db->prepare("INSERT INTO results(job, metrics, run, series, created) VALUES (?,?,?,?,?)")
-      .bind_all(job, dump(metrics), dump(run), sql::Blob{series_blob}, now)
+  db->prepare("INSERT INTO results(job, metrics, run, series, created, analysis) VALUES (?,?,?,?,?,?)")
+      .bind_all(job, dump(metrics), dump(run), sql::Blob{series_blob}, now, analysis_blob)
       .run();
   log_attempt(*db, job, attempt, a->started, now, a->worker, Outcome::done, "", "");
   const json info = run.contains("sample") ? run["sample"] : json(nullptr);

@@ -80,9 +80,9 @@ class Queue {
   // running --complete--> done, the result inserted in the same transaction. False (nothing
   // written) when that attempt is no longer the running one. In an adaptive campaign, a result
   // that makes its case's verdict significant ends the case's queued jobs `cancelled`
-  // (kNotNeeded), in the same transaction.
+  // (kNotNeeded), in the same transaction. `analysis`: the result's analyses object (null: none).
   bool complete(const std::string& job, int attempt, const json& metrics, const json& run,
-                const json& series, double now);
+                const json& series, double now, const json& analysis = nullptr);
   // running --fail--> queued (retry_at set: not before then) or failed (unset), the reason kept;
   // cancelled for a cancelled campaign. False when not the running attempt.
   bool fail(const std::string& job, int attempt, const std::string& code, const std::string& message,

@@ -281,6 +281,15 @@ std::optional<json> Reads::series(const std::string& job) {
   return json::parse(inflate_text(q.blob(0)));
 }
 
+std::optional<json> Reads::analysis(const std::string& job) {
+  auto db = db_.read();
+  auto q = db->prepare("SELECT analysis FROM results WHERE job = ?");
+  q.bind_all(job);
+  if (!q.step()) return std::nullopt;
+  if (q.is_null(0)) return json(nullptr);
+  return json::parse(inflate_text(q.blob(0)));
+}
+
 std::vector<CaseSpec> Reads::cases(const std::string& campaign) {
   auto db = db_.read();
   auto q = db->prepare("SELECT idx, radius_rm, thickness_rm, sample FROM cases WHERE campaign = ? ORDER BY idx");

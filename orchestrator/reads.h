@@ -49,6 +49,9 @@ class Reads {
   std::vector<Attempt> attempts(const std::string& job);
   // The stored series ({"columns", "rows"}) of a done job.
   std::optional<json> series(const std::string& job);
+  // The stored analyses object of a done job (null when its scene asked for none); nullopt when
+  // the job has no result.
+  std::optional<json> analysis(const std::string& job);
   std::vector<CaseSpec> cases(const std::string& campaign);
   // One sample with the count of its jobs; every sample in the order they were first asked for.
   std::optional<SampleRow> sample(const std::string& key);

@@ -79,7 +79,8 @@ CREATE TABLE IF NOT EXISTS results (
   metrics TEXT NOT NULL,
   run     TEXT NOT NULL,
   series  BLOB NOT NULL,
-  created REAL NOT NULL
+  created REAL NOT NULL,
+  analysis BLOB  -- the run's analyses (zlib JSON, as series); NULL: the scene asked for none
 );
 CREATE TABLE IF NOT EXISTS attempts (
   job      TEXT NOT NULL REFERENCES jobs(id),
@@ -208,6 +209,12 @@ void migrate_to_6(sql::Connection& db) {
     db.exec("ALTER TABLE samples ADD COLUMN rebuilt INTEGER NOT NULL DEFAULT 0");
 }
 
+// Version 6 -> 7: results get the analyses of the run (energy propagation, ...).
+void migrate_to_7(sql::Connection& db) {
+  if (has_table(db, "results") && !has_column(db, "results", "analysis"))
+    db.exec("ALTER TABLE results ADD COLUMN analysis BLOB");
+}
+
 }  // namespace
 
 void install(sql::Connection& db, const std::string& path) {
@@ -222,6 +229,7 @@ void install(sql::Connection& db, const std::string& path) {
   if (found && *found <= 2 && *found >= 1) migrate_from_2(db);
   if (found && *found <= 3 && *found >= 1) migrate_from_3(db);
   if (found && *found <= 5 && *found >= 1) migrate_to_6(db);
+  if (found && *found <= 6 && *found >= 1) migrate_to_7(db);
   if (found && (*found < 1 || *found > kVersion))
     throw std::runtime_error(path + ": store schema version " + std::to_string(*found) + ", this talusd knows " +
                              std::to_string(kVersion) + " (and migrates versions 1 to " +

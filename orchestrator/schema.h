@@ -1,7 +1,7 @@
 // The store's SQL schema, in one place (schema.cpp holds every CREATE): campaigns (spec verbatim
 // and normalized, content hash, kind: a diagram campaign or a fidelity study), cases, jobs (the
 // queue: state, attempts, backoff, timings, worker, error, the content hash of the scene), results
-// (one row per job at most: its primary key is the job), attempts (the history of every attempt),
+// (one row per job at most: its primary key is the job; the analyses the scene asked for, compressed), attempts (the history of every attempt),
 // the runs of each study (the job of each distinct scene), the pilot studies of the campaigns in
 // fidelity mode auto, the batch-scheduler tasks of attempts (Slurm backend), and prepared samples.
 //
@@ -21,7 +21,7 @@
 namespace talus::orch::schema {
 
 // Kept in meta.schema_version; bump it with any change of the tables below.
-inline constexpr int kVersion = 6;
+inline constexpr int kVersion = 7;
 
 // The DDL (every statement IF NOT EXISTS, so it runs on a new or an existing file).
 const std::string& ddl();

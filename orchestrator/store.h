@@ -59,8 +59,8 @@ class Store {
     return queue_.claim(worker, held_sample, busy, now);
   }
   bool complete(const std::string& job, int attempt, const json& metrics, const json& run, const json& series,
-                double now) {
-    return queue_.complete(job, attempt, metrics, run, series, now);
+                double now, const json& analysis = nullptr) {
+    return queue_.complete(job, attempt, metrics, run, series, now, analysis);
   }
   bool fail(const std::string& job, int attempt, const std::string& code, const std::string& message,
             std::optional<double> retry_at, double now) {
@@ -80,6 +80,7 @@ class Store {
   std::optional<JobRow> job(const std::string& id) { return reads_.job(id); }
   std::vector<Attempt> attempts(const std::string& job) { return reads_.attempts(job); }
   std::optional<json> series(const std::string& job) { return reads_.series(job); }
+  std::optional<json> analysis(const std::string& job) { return reads_.analysis(job); }
   std::vector<CaseSpec> cases(const std::string& campaign) { return reads_.cases(campaign); }
   std::optional<SampleRow> sample(const std::string& key) { return reads_.sample(key); }
   std::vector<SampleRow> samples() { return reads_.samples(); }

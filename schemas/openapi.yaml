@@ -76,7 +76,7 @@ components:
           type: object
           required: [code, message, details]
           properties:
-            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, no_result, method_not_allowed, unauthorized, payload_too_large, bad_request (malformed HTTP), uri_too_long, unsupported_media_type, request_timeout (408: headers or body not in by their deadline), too_many_connections (503 with Retry-After: over --http-connections or --http-per-client), store_unavailable, internal." }
+            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, no_result, no_analysis, method_not_allowed, unauthorized, payload_too_large, bad_request (malformed HTTP), uri_too_long, unsupported_media_type, request_timeout (408: headers or body not in by their deadline), too_many_connections (503 with Retry-After: over --http-connections or --http-per-client), store_unavailable, internal." }
             message: { type: string, description: "What is wrong, naming the field, parameter or id." }
             details: { type: object, description: "violations [{pointer, message}] for 422; parameter; allowed." }
     Progress:
@@ -556,6 +556,18 @@ paths:
           schema: { type: string, enum: [json, csv], default: json }
       responses:
         "200": { description: Series, content: { application/json: {}, text/csv: {} } }
+        "400": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+  /v1/jobs/{id}/energy-propagation:
+    get:
+      summary: "The energy propagation of a done job whose scene asked for it (analysis.energy_propagation, MODEL.md 5.6) - the medium in crowns around the impact point, each split into its central (inside the downward cone) and lateral part; parts [{crown, part, r_in, r_out, too_small}], columns, and per frame {t, values (a row of columns per part)}. CSV: one line per frame and part. 404 no_analysis when the scene did not ask for it, no_result before the job is done."
+      parameters:
+        - $ref: "#/components/parameters/JobId"
+        - name: format
+          in: query
+          schema: { type: string, enum: [json, csv], default: json }
+      responses:
+        "200": { description: Energy by part over time, content: { application/json: {}, text/csv: {} } }
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
   /v1/samples:

@@ -362,3 +362,56 @@ TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
   EXPECT_NE(csv.find(",outside_validity,outside_validity_overlap,outside_validity_lateral_walls,"), std::string::npos);
   EXPECT_NE(csv.find(",1,0,2,1,1,0.2,0.6\n"), std::string::npos) << csv;  // failed, pending, the counts
 }
+
+// A job's energy propagation (scene analysis.energy_propagation) as stored with its result: as
+// JSON and as CSV (one line per frame and part); 404 no_analysis for a job that did not ask,
+// no_result before a job is done, not_found for no job; the job's links name it when asked.
+TEST(Api, ServesAJobsEnergyPropagationOnlyWhenItsSceneAskedForIt) {
+  InProcess s("energy-propagation");
+  auto c = s.client();
+  const json spec = {{"dimension", 2},
+                     {"medium", {{"length", 4}}},
+                     {"grid", {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}}},
+                     {"locations", {{"area", 1.0}, {"per_side", 3}}},
+                     {"run", {{"duration", 0.1}}}};
+  auto r = c.Post("/v1/campaigns", spec.dump(), "application/json");
+  ASSERT_EQ(r->status, 201) << r->body;
+  const json ep = {{"parts", {{{"crown", 0}, {"part", "central"}, {"r_in", 0.0}, {"r_out", 0.2}, {"too_small", true}},
+                              {{"crown", 0}, {"part", "lateral"}, {"r_in", 0.0}, {"r_out", 0.2}, {"too_small", true}}}},
+                   {"columns", {"ek", "es"}},
+                   {"frames", {{{"t", 0.0}, {"values", {{1.0, 2.0}, {3.0, 4.0}}}},
+                               {{"t", 0.01}, {"values", {{5.0, 6.0}, {7.0, 8.0}}}}}}};
+  orch::Store& st = s.store();
+  std::vector<std::string> done;
+  for (int k = 0; k < 2; ++k) {
+    auto cl = st.claim("w0", "", {}, orch::now_seconds());
+    ASSERT_TRUE(cl);
+    const json analysis = k == 0 ? json{{"energy_propagation", ep}} : json(nullptr);
+    ASSERT_TRUE(st.complete(cl->job, cl->attempt, {{"max_f_boul", 1.0}}, {{"wall", 1.0}}, json::object(),
+                            orch::now_seconds(), analysis));
+    done.push_back(cl->job);
+  }
+  r = c.Get("/v1/jobs/" + done[0] + "/energy-propagation");
+  ASSERT_EQ(r->status, 200) << r->body;
+  json b = body(r);
+  EXPECT_EQ(b["job"], done[0]);
+  b.erase("job");
+  EXPECT_EQ(b, ep);
+  r = c.Get("/v1/jobs/" + done[0] + "/energy-propagation?format=csv");
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(r->body,
+            "t,crown,part,r_in,r_out,too_small,ek,es\n"
+            "0,0,central,0,0.2,true,1,2\n0,0,lateral,0,0.2,true,3,4\n"
+            "0.01,0,central,0,0.2,true,5,6\n0.01,0,lateral,0,0.2,true,7,8\n");
+  auto expect_404 = [&](const std::string& path, const std::string& code) {
+    const auto a = c.Get(path);
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->status, 404) << path;
+    EXPECT_EQ(body(a)["error"]["code"], code) << a->body;
+  };
+  expect_404("/v1/jobs/" + done[1] + "/energy-propagation", "no_analysis");
+  const auto none = c.Get("/v1/jobs/" + done[1] + "/energy-propagation");
+  EXPECT_NE(body(none)["error"]["message"].get<std::string>().find("analysis.energy_propagation"), std::string::npos);
+  expect_404("/v1/jobs/c1-0-2/energy-propagation", "no_result");
+  expect_404("/v1/jobs/c9-0-0/energy-propagation", "not_found");
+}

@@ -417,3 +417,33 @@ TEST(Store, AdaptiveCaseStopsAddingLocationsOnceItsVerdictIsSignificant) {
     }
   }
 }
+
+// A store of version 6 (results without analyses) opens with its results kept: an earlier
+// result reads back with no analysis, a new one keeps what it was given.
+TEST(Store, VersionSixResultsAreMigratedAndNewOnesKeepTheirAnalysis) {
+  const std::string db = fresh_db("v6");
+  std::string old_job;
+  {
+    Store s(db);
+    s.submit("x", plan_campaign(spec(), {}));
+    const auto c = s.claim("w0", "", {}, now_seconds());
+    ASSERT_TRUE(c);
+    old_job = c->job;
+    ASSERT_TRUE(s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds()));
+  }
+  {
+    sql::Connection raw(db, false, 1000);
+    raw.exec("ALTER TABLE results DROP COLUMN analysis");
+    raw.exec("UPDATE meta SET value = '6' WHERE key = 'schema_version'");
+  }
+  Store s(db);
+  ASSERT_TRUE(s.analysis(old_job));
+  EXPECT_TRUE(s.analysis(old_job)->is_null());
+  EXPECT_EQ(s.series(old_job), kSeries);
+  const auto c = s.claim("w0", "", {}, now_seconds());
+  ASSERT_TRUE(c);
+  const json analysis = {{"energy_propagation", {{"columns", {"ek"}}, {"frames", json::array()}}}};
+  ASSERT_TRUE(s.complete(c->job, c->attempt, kMetrics, kRun, kSeries, now_seconds(), analysis));
+  EXPECT_EQ(s.analysis(c->job), analysis);
+  EXPECT_FALSE(s.analysis("x-9-9"));  // no result: nothing, not null
+}
