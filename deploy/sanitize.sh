@@ -5,7 +5,9 @@
 #   bash deploy/sanitize.sh tsan [TARGET ...]   # ThreadSanitizer: build-tsan
 # Without targets the whole tree is built and every test runs but the Slurm, dashboard, main-job
 # and crash-trial ones (asan) or the daemon's tests but Slurm's (tsan); with targets only those
-# are built, and the test executables among them run. The first report is fatal.
+# are built, and the test executables among them run. The first report is fatal. Built at -O1
+# with line tables only (-g1: file and line in the reports): a third of RelWithDebInfo's compile
+# time (-O2 -g), which the test command's ThreadSanitizer run needs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
@@ -18,7 +20,8 @@ shift
 BUILD=build-$kind
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTALUS_SANITIZE="$flags" >/dev/null
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" -DTALUS_SANITIZE="$flags" >/dev/null
 if [ $# -eq 0 ]; then
   cmake --build "$BUILD" -j"$(nproc)"
   ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"}

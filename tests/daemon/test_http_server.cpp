@@ -195,6 +195,8 @@ TEST(HttpServer, AClientOverItsCapIsRefusedAtOnceAndOthersAreServed) {
   ::close(held.back());
   held.pop_back();
   EXPECT_TRUE(eventually([&] { return status_line(healthz(api.port())) == "HTTP/1.1 200 OK"; }));
+  // Once the served connections closed, the two held ones are what is open.
+  EXPECT_TRUE(eventually([&] { return api.counters().open.load() == 2; }));
   const std::string m = api.api().metrics_text();
   EXPECT_GE(metric(m, "talus_http_connections_refused_total{limit=\"client\"}"), 1) << m;
   EXPECT_EQ(metric(m, "talus_http_connections_refused_total{limit=\"total\"}"), 0) << m;
