@@ -1,6 +1,7 @@
 #include "common/scene_rules.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "common/grain_count.h"
@@ -35,6 +36,41 @@ class Fields {
   json doc_;
   const std::vector<Violation>& refused_;
 };
+
+// What the analysis rules read of the rest of the scene.
+struct Box {
+  double length, width, height, boulder_radius, mean_radius, duration;  // width 0 in 2D
+};
+
+// analysis.energy_propagation (MODEL.md 5.6), when given: frames within the duration, and no
+// more table rows (frames x parts, a row of a dozen numbers as a series row) than a series may
+// have. The parts: two per crown of h, enough to reach from the impact point (on the surface,
+// about H) to the box's farthest corner up to the boulder's top, at most
+// sqrt(L^2 + W^2 + (H + 2 R_b)^2).
+template <class Ok, class Add>
+void energy_propagation_rules(const Fields& f, const Ok& ok, const Add& add, const Box& box,
+                              std::initializer_list<std::string> box_inputs) {
+  const std::string I = "/analysis/energy_propagation/interval", C = "/analysis/energy_propagation/crown_thickness_rm",
+                    T = "/run/duration";
+  if (!f.usable(I)) return;
+  const auto n = short_number;
+  const double interval = f.number(I), frames = box.duration / interval;
+  if (!ok({I, T})) return;
+  if (!(interval <= box.duration)) {
+    add(I, "the energy propagation interval " + n(interval) + " s must not exceed the duration " +
+               n(box.duration) + " s");
+    return;
+  }
+  if (!ok({C}) || !ok(box_inputs)) return;
+  const double h = f.number(C) * box.mean_radius, up = box.height + 2 * box.boulder_radius;
+  const double reach = std::sqrt(box.length * box.length + box.width * box.width + up * up);
+  const double parts = 2 * std::ceil(reach / h);
+  if (!(frames * parts <= kMaxSeriesRows))
+    add(I, "the energy propagation would have about " + n(frames) + " frames x " + n(parts) +
+               " parts (crowns of " + n(h) + " m to " + n(reach) + " m) = " + n(frames * parts) +
+               " rows, more than the limit of " + n(kMaxSeriesRows) +
+               ": make the interval longer or the crowns thicker");
+}
 
 }  // namespace
 
@@ -110,6 +146,8 @@ std::vector<Violation> scene_violations(const json& scene) {
       add("/run/series_interval", "the series would have " + n(duration / interval) + " rows (duration " +
                                       n(duration) + " s / interval " + n(interval) + " s), more than the limit of " +
                                       n(kMaxSeriesRows) + ": make the interval longer");
+    energy_propagation_rules(f, ok, add, {length, three ? width : 0.0, H, rb, rm, duration},
+                             {L, W, D, R, Hp, Rb});
   }
   return out;
 }

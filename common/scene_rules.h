@@ -1,7 +1,8 @@
 // What makes a scene (schemas/scene.schema.json) runnable: the schema, then the checks a schema
 // cannot express (a layer thicker than a grain, a box that holds the grains and the boulder, an
 // impact location that keeps the boulder inside, a series interval within the duration and of at
-// most kMaxSeriesRows rows, a grain count within kMaxGrains). The physical ranges of single
+// most kMaxSeriesRows rows, a grain count within kMaxGrains, an energy propagation interval within
+// the duration and of at most kMaxSeriesRows frames x parts). The physical ranges of single
 // values are the schema's, each with its reason. On plain JSON, so that talusd checks a campaign's scenes exactly as
 // the engine will, without linking it.
 #pragma once
@@ -13,7 +14,8 @@
 namespace talus::common {
 
 // Rows of a run's time series (duration / series_interval) at most: a row is some twenty
-// numbers, so the limit keeps a result's series within some hundred megabytes in memory.
+// numbers, so the limit keeps a result's series within some hundred megabytes in memory. The
+// energy propagation's table (a row of a dozen numbers per frame and part) has the same limit.
 inline constexpr double kMaxSeriesRows = 1e6;
 
 // Every violation of the scene: the schema's, then the semantic checks (a check runs only when

@@ -10,6 +10,7 @@ add_library(talus_engine STATIC
   src/scenes/bed_quality.cpp
   src/scenes/deposition.cpp
   src/scenes/early_stop.cpp
+  src/scenes/energy_propagation.cpp
   src/scenes/impact.cpp
   src/scenes/impact_metrics.cpp
   src/scenes/medium.cpp

@@ -2,6 +2,7 @@
 #include "location_order.h"
 #include "pilot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -23,6 +24,15 @@ const auto fmt = common::short_number;
 
 namespace {
 
+// Whether the campaign's analyses run on case c (analysis.cases, or every case).
+bool analysed(const json& analysis, const CaseSpec& c) {
+  if (!analysis.contains("cases")) return true;
+  for (const json& k : analysis["cases"])
+    if (k["boulder_radius_rm"].get<double>() == c.radius_rm && k["thickness_rm"].get<double>() == c.thickness_rm)
+      return true;
+  return false;
+}
+
 // The spec with defaults (only called on specs the schema accepted).
 Plan expand(const json& spec) {
   Plan p;
@@ -32,11 +42,12 @@ Plan expand(const json& spec) {
     fidelity["auto"] = with_defaults(fidelity.value("auto", json::object()),
                                      campaign_schema().document()["properties"]["fidelity"]["properties"]["auto"]);
   const json& n = p.normalized;
-  // The content hash leaves an empty deposition and the fixed fidelity mode out: a spec hashes as
+  // The content hash leaves an empty deposition and analysis and the fixed fidelity mode out: a spec hashes as
   // it did before campaigns had these options, and an identical resubmission still finds its
   // live campaign.
   json hashed = n;
   if (hashed["deposition"].empty()) hashed.erase("deposition");
+  if (hashed["analysis"].empty()) hashed.erase("analysis");
   if (hashed["fidelity"]["mode"] == "fixed") hashed["fidelity"].erase("mode");
   p.hash = hash_text(hashed.dump());
   p.dimension = n["dimension"].get<int>();
@@ -117,6 +128,19 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
     add("/grid", std::to_string(p.cases.size()) + " cases x " + std::to_string(p.locations.size()) +
                      " locations = " + std::to_string(total) + " jobs, more than the limit of " +
                      std::to_string(limits.max_jobs) + " per campaign");
+  if (n.contains("analysis") && n["analysis"].contains("cases")) {
+    const json& named = n["analysis"]["cases"];
+    for (std::size_t i = 0; i < named.size(); ++i) {
+      const bool found = std::any_of(p.cases.begin(), p.cases.end(), [&](const CaseSpec& c) {
+        return named[i]["boulder_radius_rm"].get<double>() == c.radius_rm &&
+               named[i]["thickness_rm"].get<double>() == c.thickness_rm;
+      });
+      if (!found)
+        add("/analysis/cases/" + std::to_string(i),
+            "R_b/R_m = " + fmt(named[i]["boulder_radius_rm"].get<double>()) + ", H/R_m = " +
+                fmt(named[i]["thickness_rm"].get<double>()) + " is not a case of the grid");
+    }
+  }
   if (!v.empty()) return v;
   for (Violation& pv : pilot_violations(p, spec)) add(pv.pointer, pv.message);
   if (!v.empty()) return v;
@@ -130,6 +154,13 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
     probes.push_back({&p.cases[i], &p.locations.back()});
   }
   for (std::size_t j = 0; j < nh; ++j) probes.push_back({&p.cases[j], &p.locations[p.locations.size() / 2]});
+  // The analyses' scenes too: the first analysed case's (the extremes above may be none of them).
+  if (n.contains("analysis"))
+    for (const CaseSpec& c : p.cases)
+      if (analysed(n["analysis"], c)) {
+        probes.push_back({&c, &p.locations.front()});
+        break;
+      }
   for (const auto& [c, l] : probes) {
     const json scene = job_scene(p, *c, *l);
     for (const Violation& sv : common::scene_violations(scene)) {
@@ -193,6 +224,12 @@ json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
                 {"fidelity", scene_fidelity(n["fidelity"])}};
   const auto deposition = n.find("deposition");
   if (deposition != n.end() && !deposition->empty()) scene["deposition"] = *deposition;
+  const auto analysis = n.find("analysis");
+  if (analysis != n.end() && analysed(*analysis, c)) {
+    json a = *analysis;
+    a.erase("cases");
+    if (!a.empty()) scene["analysis"] = a;
+  }
   return scene;
 }
 

@@ -1,11 +1,16 @@
 // `talus-engine bench` (bench.h): throughput on the reference bed, the reference impact.
 #include "bench.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
 
 #include "energy.h"
 #include "scenes/impact.h"
@@ -62,6 +67,55 @@ void export_scene(const std::string& dir, const Sample& bed, World& w, unsigned 
       {"gravity", 9.81}, {"dt", w.time_step()}, {"steps", steps}};
   std::ofstream(dir + "/scene.json") << j.dump(2) << "\n";
   std::printf("exported %zu grains and the scene to %s\n", bed.size(), dir.c_str());
+}
+
+// The machine a figure was measured on: host, CPU, logical cores, load (it may be shared).
+std::string machine() {
+  char host[256] = "?";
+  ::gethostname(host, sizeof host - 1);
+  std::string cpu = "?", line;
+  std::ifstream info("/proc/cpuinfo");
+  while (std::getline(info, line))
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  std::string load = "?";
+  std::ifstream("/proc/loadavg") >> load;
+  return std::string(host) + ", " + cpu + ", " + std::to_string(std::thread::hardware_concurrency()) +
+         " logical cores, 1-min load average " + load + " at the end";
+}
+
+// The reference impact with analysis.energy_propagation at its defaults against without, in
+// `pairs` alternating runs (the first without is the bench's own): the smallest wall of each,
+// and the analysis' own measuring time inside the runs with it, which a shared machine's load
+// moves far less than it moves whole walls.
+void analysis_cost(const ImpactSpec& plain, SampleStore& store, double first_wall, int pairs) {
+  ImpactSpec with = plain;
+  with.analysis.energy_propagation.emplace();
+  double best_plain = first_wall, best_with = 1e300, own = 0, own_of = 0;
+  std::size_t frames = 0, parts = 0;
+  for (int k = 0; k < pairs; ++k) {
+    const ImpactResult r = run_impact(with, store);
+    const EnergyPropagation& ep = *r.analysis.energy_propagation;
+    best_with = std::min(best_with, r.wall);
+    frames = ep.frames.size();
+    parts = ep.parts.size();
+    own += ep.seconds;
+    own_of += r.wall;
+    std::printf("  with energy propagation: wall %.2f s, of which measuring %.3f s\n", r.wall, ep.seconds);
+    if (k + 1 < pairs) {
+      const double w = run_impact(plain, store).wall;
+      best_plain = std::min(best_plain, w);
+      std::printf("  without: wall %.2f s\n", w);
+    }
+  }
+  std::printf("analysis cost: energy propagation (interval %g s: %zu frames x %zu parts): measuring %.3f s of "
+              "%.2f s of wall in the runs with it, +%.2f %% over the rest; smallest wall %.2f s with, %.2f s "
+              "without (%+.1f %%, %d runs each)\n",
+              EnergyPropagationSpec{}.interval, frames, parts, own, own_of, 100 * own / (own_of - own),
+              best_with, best_plain, 100 * (best_with / best_plain - 1), pairs);
+  std::printf("machine: %s\n", machine().c_str());
 }
 
 }  // namespace
@@ -141,6 +195,7 @@ int run_bench_impact(const BenchOptions& o) {
               m.lateral_ok ? "late enough" : "too close");
   std::printf("energy drift %.3f %% of E_kb0; impulse check %.2g\n", m.energy_drift * 100,
               m.impulse_error);
+  if (o.analysis_pairs > 0) analysis_cost(spec, store, r.wall, o.analysis_pairs);
   return 0;
 }
 

@@ -15,10 +15,13 @@ struct BenchOptions {
   std::string export_dir;  // write the scene for the peers and stop
   double duration = 0.2;   // bench impact: simulated time
   bool twisting = true;    // false: the contact law without its twisting moment, as LIGGGHTS has it
+  int analysis_pairs = 3;  // bench impact: runs without and with the analyses, alternating (0: none)
 };
 
 int run_bench(const BenchOptions& options);
-// `bench impact`: the reference scene through run_impact, as a campaign job would run it.
+// `bench impact`: the reference scene through run_impact, as a campaign job would run it; then
+// the analyses' cost: its wall time with analysis.energy_propagation at its defaults against
+// without, on the machine it names.
 int run_bench_impact(const BenchOptions& options);
 
 }  // namespace talus

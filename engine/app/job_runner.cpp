@@ -36,6 +36,7 @@ void fill_result(json& reply, const Scene& scene, const ImpactSpec& spec, Sample
       reply["metrics"] = metrics_json(r.metrics);
       reply["series"] = common::series_json(r.series.rows);
       reply["run"] = run_info_json(r);
+      if (json a = analysis_json(r.analysis); !a.is_null()) reply["analysis"] = std::move(a);
       if (samples.rejected() > rejected_before) reply["run"]["sample"]["rejected_cache_file"] = samples.last_rejected();
       break;
     }

@@ -1,6 +1,8 @@
 // Results as JSON (result_json.h).
 #include "result_json.h"
 
+#include <cmath>
+
 #include "common/metrics.h"
 #include "common/validity.h"
 
@@ -82,6 +84,39 @@ json run_info_json(const ImpactResult& r) {
           {"auto_domain", r.auto_domain},
           {"domain_attempts", r.domain_attempts},
           {"sample", sample_json(r.sample_info, r.sample_reused)}};
+}
+
+namespace {
+
+json energy_propagation_json(const EnergyPropagation& ep) {
+  json parts = json::array();
+  for (const CrownPart& p : ep.parts)
+    parts.push_back({{"crown", p.crown}, {"part", side_name(p.side)}, {"r_in", p.r_in},
+                     {"r_out", std::isfinite(p.r_out) ? json(p.r_out) : json(nullptr)}, {"too_small", p.too_small}});
+  json frames = json::array();
+  for (const EnergyFrame& f : ep.frames) {
+    json values = json::array();
+    for (const Energy& e : f.parts)
+      values.push_back({e.ek, e.ekb, e.es, e.emgh, e.eds, e.edb, e.edt, e.grains, e.contacts, e.sliding, e.rolling,
+                        e.coordination});
+    frames.push_back({{"t", f.t}, {"values", std::move(values)}});
+  }
+  const Vec3& p = ep.impact_point;
+  return {{"impact_point", {p.x(), p.y(), p.z()}},
+          {"crown_thickness", ep.crown_thickness},
+          {"cone_half_angle_deg", ep.cone_half_angle_deg},
+          {"interval", ep.interval},
+          {"parts", std::move(parts)},
+          {"columns", kEnergyPropagationColumns},
+          {"frames", std::move(frames)}};
+}
+
+}  // namespace
+
+json analysis_json(const AnalysisResult& a) {
+  json out = nullptr;
+  if (a.energy_propagation) out["energy_propagation"] = energy_propagation_json(*a.energy_propagation);
+  return out;
 }
 
 json collision_json(const CollisionResult& c) {

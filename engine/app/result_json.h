@@ -1,6 +1,6 @@
 // An engine run's results as the JSON of a `result` message and of `talus-engine run`'s files:
-// metrics (names: common/metrics.h), run info, the sample, the collision check. The series go
-// through common/series.h.
+// metrics (names: common/metrics.h), run info, the sample, the collision check, the analyses the
+// scene asked for. The series go through common/series.h.
 #pragma once
 #include <nlohmann/json.hpp>
 
@@ -16,5 +16,13 @@ nlohmann::json sample_json(const Sample& sample, bool reused);
 // early_stopped, early_stop_rule, auto_domain, domain_attempts, sample {...}.
 nlohmann::json run_info_json(const ImpactResult& result);
 nlohmann::json collision_json(const CollisionResult& collision);
+// The analyses the scene asked for, {"energy_propagation": {...}} (schemas/messages/
+// result.schema.json); null when it asked for none, so that a result without analyses has no
+// `analysis` at all. Energy propagation: its partition once (impact_point, crown_thickness,
+// cone_half_angle_deg, interval, parts [{crown, part, r_in, r_out (null: open), too_small}]),
+// `columns` (kEnergyPropagationColumns) and per frame {t, values: a row of columns per part}.
+nlohmann::json analysis_json(const AnalysisResult& analysis);
+inline constexpr const char* kEnergyPropagationColumns[] = {
+    "E_k", "E_kb", "E_s", "E_mgh", "E_ds", "E_db", "E_dtw", "grains", "contacts", "sliding", "rolling", "coordination"};
 
 }  // namespace talus::app

@@ -86,6 +86,12 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
       if (!write_output("run", (out / "metrics.json").string(), metrics.dump(2) + "\n") ||
           !write_output("run", (out / "series.csv").string(), common::series_csv(r.series.rows)))
         return 1;
+      // The analyses asked for, compact (frames x parts rows): analysis.json {name, scene, analysis}.
+      if (json a = analysis_json(r.analysis); !a.is_null()) {
+        const json j = {{"name", scene.name}, {"scene", where}, {"analysis", std::move(a)}};
+        if (!write_output("run", (out / "analysis.json").string(), j.dump() + "\n")) return 1;
+        std::printf("wrote %s\n", (out / "analysis.json").c_str());
+      }
       const ImpactMetrics& m = r.metrics;
       std::printf("impact: %zu grains, %llu steps (dt = %.3g s), %.3f s simulated%s in %.1f s\n",
                   r.grains, static_cast<unsigned long long>(r.steps), r.dt, r.simulated,

@@ -108,6 +108,15 @@ Scene map_scene(const Fields& f) {
   s.auto_domain = f.get<std::string>("/fidelity/domain", s.auto_domain ? "auto" : "fixed") == "auto";
   s.domain_margin = f.get<double>("/fidelity/domain_margin", s.domain_margin);
   s.energy_tolerance = f.get<double>("/fidelity/energy_tolerance", s.energy_tolerance);
+
+  // Analyses: each runs when its object is given (left out: none).
+  if (f.usable("/analysis/energy_propagation")) {
+    EnergyPropagationSpec& e = s.analysis.energy_propagation.emplace();
+    const std::string at = "/analysis/energy_propagation/";
+    e.crown_thickness_rm = f.get<double>(at + "crown_thickness_rm", e.crown_thickness_rm);
+    e.cone_half_angle_deg = f.get<double>(at + "cone_half_angle_deg", e.cone_half_angle_deg);
+    e.interval = f.get<double>(at + "interval", e.interval);
+  }
   return sc;
 }
 

@@ -1,20 +1,26 @@
-// Energy bookkeeping (energy.h): the terms of MODEL.md 4 at time t, over a world or a region.
+// Energy bookkeeping (energy.h): the terms of MODEL.md 4 at time t, per part of a partition.
 #include "energy.h"
+
+#include <stdexcept>
 
 #include "world.h"
 
 namespace talus {
 
-Energy measure_energy(const World& world, const Region& region) {
+std::vector<Energy> measure_energy_parts(const World& world, const PartOf& part_of, std::size_t parts) {
   const Bodies& B = world.bodies();
   const ContactSet& cs = world.contacts();
   const double dt = world.dt();
   const Vec3 g = world.settings().gravity;
-  auto inside = [&](const Vec3& p) { return !region || region(p); };
+  auto part = [&](const Vec3& p) {
+    const std::size_t k = part_of(p);
+    if (k >= parts) throw std::out_of_range("measure_energy_parts: a point outside every part");
+    return k;
+  };
 
+  std::vector<Energy> e(parts);
   std::vector<Vec3> x(B.size());
-  std::vector<char> in(B.size());
-  Energy e;
+  std::vector<std::size_t> part_of_body(B.size());
   std::vector<std::size_t> contacts_of(B.size(), 0);
   for (std::size_t i = 0; i < B.size(); ++i) {
     Vec3 v = B.v[i], w = B.w[i];
@@ -29,21 +35,20 @@ Energy measure_energy(const World& world, const Region& region) {
         w -= 0.5 * dt * (B.t[i] * B.inv_i[i]);
       }
     }
-    in[i] = inside(x[i]);
-    if (!in[i]) continue;
+    Energy& p = e[part_of_body[i] = part(x[i])];
     const double kin = 0.5 * B.m[i] * v.squaredNorm() + 0.5 * B.inertia(i) * w.squaredNorm();
-    (B.kind[i] == Kind::grain ? e.ek : e.ekb) += kin;
-    e.emgh -= B.m[i] * g.dot(x[i]);
-    e.eds += B.dissipated[i][0];
-    e.edb += B.dissipated[i][1];
-    e.edt += B.dissipated[i][2];
+    (B.kind[i] == Kind::grain ? p.ek : p.ekb) += kin;
+    p.emgh -= B.m[i] * g.dot(x[i]);
+    p.eds += B.dissipated[i][0];
+    p.edb += B.dissipated[i][1];
+    p.edt += B.dissipated[i][2];
   }
   auto count = [&](const Contact& c, const Vec3& point) {
-    if (!inside(point)) return;
-    e.es += c.strain_energy();
-    ++e.contacts;
-    e.sliding += (c.state & kSliding) != 0;
-    e.rolling += (c.state & (kBending | kTwisting)) != 0;
+    Energy& p = e[part(point)];
+    p.es += c.strain_energy();
+    ++p.contacts;
+    p.sliding += (c.state & kSliding) != 0;
+    p.rolling += (c.state & (kBending | kTwisting)) != 0;
   };
   for (const Contact& c : cs.pairs) {
     if (!c.touching()) continue;
@@ -56,14 +61,19 @@ Energy measure_energy(const World& world, const Region& region) {
     count(c, x[c.a] - (B.r[c.a] - 0.5 * c.un) * c.n);
     ++contacts_of[c.a];
   }
-  std::size_t sum = 0;
-  for (std::size_t i = 0; i < world.grain_count(); ++i)
-    if (in[i]) {
-      ++e.grains;
-      sum += contacts_of[i];
-    }
-  e.coordination = e.grains ? double(sum) / double(e.grains) : 0.0;
+  std::vector<std::size_t> sum(parts, 0);
+  for (std::size_t i = 0; i < world.grain_count(); ++i) {
+    ++e[part_of_body[i]].grains;
+    sum[part_of_body[i]] += contacts_of[i];
+  }
+  for (std::size_t k = 0; k < parts; ++k)
+    e[k].coordination = e[k].grains ? double(sum[k]) / double(e[k].grains) : 0.0;
   return e;
+}
+
+Energy measure_energy(const World& world, const Region& region) {
+  if (!region) return measure_energy_parts(world, [](const Vec3&) { return std::size_t(0); }, 1)[0];
+  return measure_energy_parts(world, [&](const Vec3& p) { return region(p) ? 0 : 1; }, 2)[0];
 }
 
 }  // namespace talus

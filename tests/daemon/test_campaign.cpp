@@ -49,8 +49,9 @@ TEST(CampaignSchema, EveryPropertyHasADescriptionAndOptionalOnesADefault) {
   std::function<void(const json&, const std::string&, bool)> walk = [&](const json& s, const std::string& at,
                                                                           bool required) {
     EXPECT_TRUE(s.contains("description")) << at;
-    // fidelity.auto is filled in with its fields' defaults only when fidelity.mode is auto.
-    if (!required && at != "" && at != "/fidelity/auto") {
+    // fidelity.auto is filled in with its fields' defaults only when fidelity.mode is auto;
+    // analysis.cases omitted means every case, which no list can say.
+    if (!required && at != "" && at != "/fidelity/auto" && at != "/analysis/cases") {
       EXPECT_TRUE(s.contains("default")) << at << " has no default";
     }
     if (!s.contains("properties")) return;
@@ -305,4 +306,42 @@ TEST(CampaignSpec, DepositionReachesTheScenesAndTheSampleKey) {
   // The content hash of a spec without options is unchanged by the (empty) default.
   EXPECT_EQ(empty.hash, plain.hash);
   EXPECT_NE(count.hash, plain.hash);
+}
+
+// The campaign's analyses reach the scenes of the cases it names (every case without a list),
+// as given; a named case the grid does not have is refused at its pointer; without analyses the
+// scenes and the content hash are those of before.
+TEST(CampaignSpec, AnalysesReachTheScenesOfTheirCases) {
+  const Plan plain = plan_campaign(tiny(), {});
+  json all_spec = tiny(), named_spec = tiny();
+  all_spec["analysis"] = {{"energy_propagation", json::object()}};
+  named_spec["analysis"] = {{"energy_propagation", {{"cone_half_angle_deg", 30}}},
+                            {"cases", {{{"boulder_radius_rm", 2}, {"thickness_rm", 8}}}}};
+  const Plan all = plan_campaign(all_spec, {}), named = plan_campaign(named_spec, {});
+  for (const CaseSpec& c : all.cases)
+    EXPECT_EQ(job_scene(all, c, all.locations[0])["analysis"], json({{"energy_propagation", json::object()}}));
+  int analysed = 0;
+  for (const CaseSpec& c : named.cases) {
+    const json scene = job_scene(named, c, named.locations[1]);
+    if (c.radius_rm == 2 && c.thickness_rm == 8) {
+      ++analysed;
+      EXPECT_EQ(scene["analysis"], json({{"energy_propagation", {{"cone_half_angle_deg", 30}}}}));
+    } else {
+      EXPECT_FALSE(scene.contains("analysis")) << c.index;
+    }
+  }
+  EXPECT_EQ(analysed, 1);
+  for (const CaseSpec& c : plain.cases) EXPECT_FALSE(job_scene(plain, c, plain.locations[0]).contains("analysis"));
+  json empty_spec = tiny();
+  empty_spec["analysis"] = json::object();
+  EXPECT_EQ(plan_campaign(empty_spec, {}).hash, plain.hash);
+  EXPECT_NE(all.hash, plain.hash);
+  EXPECT_NE(named.hash, all.hash);
+
+  json unknown = named_spec;
+  unknown["analysis"]["cases"].push_back({{"boulder_radius_rm", 3}, {"thickness_rm", 8}});
+  const auto v = campaign_violations(unknown, {});
+  ASSERT_EQ(v.size(), 1u) << text(v);
+  EXPECT_EQ(v[0].pointer, "/analysis/cases/1");
+  EXPECT_EQ(v[0].message, "R_b/R_m = 3, H/R_m = 8 is not a case of the grid");
 }

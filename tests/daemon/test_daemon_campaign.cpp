@@ -1,6 +1,8 @@
 // talusd end to end: submit a tiny 2D campaign, poll to completion, and check every view
 // (diagram JSON/CSV/SVG, cases, locations, stats, series, jobs, workers, metrics) against the jobs'
 // own metrics.
+#include <algorithm>
+
 #include "common/bouncing.h"
 #include "daemon_harness.h"
 
@@ -224,4 +226,51 @@ TEST(Daemon, ACorruptSampleFileIsRebuiltLoggedAndCounted) {
             std::string::npos)
       << d.get("/metrics").body;
   EXPECT_NE(d.log().find("cache file was refused"), std::string::npos) << d.log_tail();
+}
+
+// A campaign asking for the energy propagation on one case: that case's jobs serve it from the
+// store (the parts partition the sample: at every frame the grains of the parts add up to the
+// run's grains, and crown 0 is flagged), the other jobs answer 404 no_analysis.
+TEST(Daemon, EnergyPropagationOfTheNamedCasesIsServedByTheirJobs) {
+  Daemon d(fresh("energy-propagation"));
+  json spec = tiny_campaign("ep");
+  spec["grid"] = {{"boulder_radius_rm", {1, 2}}, {"thickness_rm", {8}}};
+  spec["locations"]["per_side"] = 1;
+  spec["analysis"] = {{"energy_propagation", {{"interval", 0.02}}},
+                      {"cases", {{{"boulder_radius_rm", 2}, {"thickness_rm", 8}}}}};
+  const std::string id = submit(d, spec);
+  const json c = d.wait_completed(id);
+  ASSERT_EQ(c["state"], "completed") << c.dump() << d.log_tail();
+  int served = 0;
+  const json jobs = d.get("/v1/campaigns/" + id + "/jobs").doc()["jobs"];
+  ASSERT_EQ(jobs.size(), 2u);
+  for (const json& j : jobs) {
+    const std::string job = j["id"];
+    const json full = d.get("/v1/jobs/" + job).doc();
+    const Reply r = d.get("/v1/jobs/" + job + "/energy-propagation");
+    if (full["scene"]["boulder"]["radius_rm"] != 2) {
+      EXPECT_EQ(r.status, 404) << r.body;
+      EXPECT_EQ(r.doc()["error"]["code"], "no_analysis") << r.body;
+      EXPECT_FALSE(full["links"].contains("energy_propagation"));
+      continue;
+    }
+    ++served;
+    ASSERT_EQ(r.status, 200) << r.body;
+    EXPECT_EQ(full["links"]["energy_propagation"], "/v1/jobs/" + job + "/energy-propagation");
+    const json ep = r.doc();
+    ASSERT_GE(ep["frames"].size(), 2u) << r.body.substr(0, 500);
+    EXPECT_EQ(ep["parts"][0]["too_small"], true);
+    EXPECT_EQ(ep["parts"].back()["too_small"], false);
+    const auto col = std::find(ep["columns"].begin(), ep["columns"].end(), "grains") - ep["columns"].begin();
+    for (const json& f : ep["frames"]) {
+      double grains = 0;
+      for (const json& row : f["values"]) grains += row[std::size_t(col)].get<double>();
+      EXPECT_EQ(grains, full["run"]["grains"].get<double>()) << "t = " << f["t"];
+    }
+    const Reply csv = d.get("/v1/jobs/" + job + "/energy-propagation?format=csv");
+    ASSERT_EQ(csv.status, 200);
+    EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'),
+              1 + long(ep["frames"].size() * ep["parts"].size()));
+  }
+  EXPECT_EQ(served, 1);
 }

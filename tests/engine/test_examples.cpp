@@ -118,9 +118,11 @@ TEST(SceneSchema, CompiledInSchemasAreTheFilesOfSchemas) {
 TEST(SceneSchema, EveryPropertyDocumentedClosedAndDefaulted) {
   const json schema = read_json(kSchemas / "scene.schema.json");
   EXPECT_EQ(schema["$schema"], "http://json-schema.org/draft-07/schema#");
-  // Properties without a default: alternatives of a defaulted one, and the optional location.
+  // Properties without a default: alternatives of a defaulted one, the optional location, and
+  // the analyses (given: run; left out: none, the scene's hash unchanged).
   const std::set<std::string> no_default = {"/medium/thickness_rm", "/boulder/radius_rm",
-                                            "/boulder/x", "/boulder/y"};
+                                            "/boulder/x", "/boulder/y", "/analysis",
+                                            "/analysis/energy_propagation"};
   std::function<void(const json&, const std::string&)> walk = [&](const json& s,
                                                                    const std::string& at) {
     EXPECT_TRUE(s.contains("description")) << at;

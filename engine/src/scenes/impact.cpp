@@ -1,9 +1,10 @@
 // The impact run (impact.h): set up the world, then step while recording the series
-// (series_recorder.h) until the duration or an early-stop rule (early_stop.h) ends it, measure
-// (impact_metrics.h); with the automatic domain, on boxes chosen by auto_domain.h. Also the
-// grain-on-boulder collision check (MODEL.md 5.5).
+// (series_recorder.h) and the analyses asked for (energy_propagation.h) until the duration or an
+// early-stop rule (early_stop.h) ends it, measure (impact_metrics.h); with the automatic domain,
+// on boxes chosen by auto_domain.h. Also the grain-on-boulder collision check (MODEL.md 5.5).
 #include "scenes/impact.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -135,6 +136,25 @@ RecorderSetup recorder_setup(const ImpactSpec& spec, const Release& boulder, dou
           .max_steps = max_steps};
 }
 
+// MODEL.md 5.6: crowns around the boulder's lowest point at release, reaching the farthest
+// corner of the box the run uses (bottom to the boulder's top; 2D: the x-z rectangle).
+std::optional<EnergyPropagationRecorder> energy_propagation(const ImpactSpec& spec, const Medium& box,
+                                                            const World& w, const Release& boulder,
+                                                            double dt) {
+  const std::optional<EnergyPropagationSpec>& ep = spec.analysis.energy_propagation;
+  if (!ep) return std::nullopt;
+  const Bodies& B = w.bodies();
+  const double R = B.r[boulder.body];
+  const Vec3 p = B.x[boulder.body] - Vec3(0, 0, R);
+  const bool planar = box.dimension == 2;
+  double reach = 0;
+  for (double x : {0.0, box.length})
+    for (double y : {0.0, planar ? 0.0 : box.width})
+      for (double z : {0.0, boulder.z0 + R}) reach = std::max(reach, (Vec3(x, y, z) - p).norm());
+  return EnergyPropagationRecorder(
+      *ep, Crowns(p, ep->crown_thickness_rm * box.mean_radius, ep->cone_half_angle_deg, reach), dt);
+}
+
 EarlyStop early_stop(const ImpactSpec& spec, double dt, const ImpactFacts& facts) {
   return EarlyStop({.window = spec.window,
                     .dt = dt,
@@ -156,12 +176,16 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
   SeriesRecorder recorder(recorder_setup(spec, boulder, res.dt, max_steps));
   std::optional<EarlyStop> stop;
   if (spec.early_stop) stop = early_stop(spec, res.dt, facts);
+  std::optional<EnergyPropagationRecorder> propagation =
+      energy_propagation(spec, sample.medium, w, boulder, res.dt);
   ProgressTicker ticker(progress, spec.duration);
 
   for (std::uint64_t k = 0; k < max_steps; ++k) {
     if (cancel && cancel->load(std::memory_order_relaxed)) throw Cancelled("cancelled");
     w.step();
-    const BoulderReading& s = recorder.record(w, k + 1 == max_steps);
+    const bool last = k + 1 == max_steps;
+    const BoulderReading& s = recorder.record(w, last);
+    if (propagation) propagation->record(w, last);
     if (stop && recorder.t_prime() >= 0 &&
         stop->observe(recorder.t_prime(), s.t, s.f_boul, s.v_boul)) {
       res.early_stopped = true;
@@ -172,6 +196,7 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
   }
 
   Recording recording = recorder.finish(w);
+  if (propagation) res.analysis.energy_propagation = propagation->finish(w);
   res.metrics = impact_metrics(recording, facts);
   res.early_stop_rule = rule_text(res.stop_rule);
   hide_unknowable(res.stop_rule, w.time(), res.metrics);

@@ -1,10 +1,12 @@
 // Boulder impact on a prepared layer (MODEL.md 5.2-5.3): the scene, its result, and the run
-// (impact.cpp: the driver; series_recorder, early_stop, impact_metrics, auto_domain: its steps).
-// Also the grain-on-boulder collision check of MODEL.md 5.5.
+// (impact.cpp: the driver; series_recorder, early_stop, impact_metrics, auto_domain: its steps;
+// the analyses a scene may ask for: energy_propagation). Also the grain-on-boulder collision
+// check of MODEL.md 5.5.
 #pragma once
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -12,6 +14,7 @@
 #include "common/series.h"
 #include "material.h"
 #include "scenes/deposition.h"
+#include "scenes/energy_propagation.h"
 #include "scenes/impact_metrics.h"
 #include "scenes/stop_rule.h"
 #include "vec.h"
@@ -27,6 +30,11 @@ struct BoulderSpec {
   double incidence_deg = 0;      // angle of the velocity from the downward vertical, in x-z
   Vec3 spin = Vec3::Zero();      // initial spin [rad/s]
   double x = -1, y = -1;         // impact location; < 0: the centre of the box
+};
+
+// The analyses a scene asks for (scene analysis.*), each run only when given.
+struct AnalysisSpec {
+  std::optional<EnergyPropagationSpec> energy_propagation;  // MODEL.md 5.6
 };
 
 struct ImpactSpec {
@@ -46,6 +54,7 @@ struct ImpactSpec {
   double domain_margin = 1.5;         // auto domain: factor on the wave-criterion extent
   double energy_tolerance = 0.05;     // energy drift / boulder's initial kinetic energy
   int threads = 0;
+  AnalysisSpec analysis;              // none unless asked
 };
 
 struct Progress {
@@ -57,9 +66,15 @@ struct Series {
   std::vector<common::SeriesRow> rows;
 };
 
+// What the analyses asked for measured (the box's last run with the automatic domain).
+struct AnalysisResult {
+  std::optional<EnergyPropagation> energy_propagation;
+};
+
 struct ImpactResult {
   ImpactMetrics metrics;
   Series series;
+  AnalysisResult analysis;
   // What the run was.
   double dt = 0, time_step_factor = 0, simulated = 0;
   double wall = 0;                  // whole run, sample preparation included [s]
