@@ -36,7 +36,11 @@ nlohmann::json parse_json_text(std::string_view text) {
   auto element = [&path] {
     if (!path.empty() && !path.back().object) ++path.back().index;
   };
-  const json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
+  const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
+    // depth: the containers around this one (0 for the outermost).
+    const bool opens = event == json::parse_event_t::object_start || event == json::parse_event_t::array_start;
+    if (opens && depth >= kMaxJsonDepth)
+      throw JsonTextError("nested deeper than " + std::to_string(kMaxJsonDepth) + " levels", 0);
     switch (event) {
       case json::parse_event_t::object_start:
         element();

@@ -23,6 +23,11 @@ class JsonTextError : public std::runtime_error {
   std::size_t byte_;
 };
 
+// Deepest nesting of objects and arrays read: far beyond any spec, scene or message (a scene nests
+// 4 levels), and shallow enough that the recursive copies and dumps of a document (nlohmann's are
+// recursive) stay within a thread's stack; 100 000 levels overflowed it (found by the fuzzers).
+inline constexpr int kMaxJsonDepth = 256;
+
 // The document, or throws JsonTextError.
 nlohmann::json parse_json_text(std::string_view text);
 

@@ -192,15 +192,21 @@ std::string study_pointer(const std::string& sp, const StudyVariant& v, const So
   return "/base" + sp;
 }
 
-// The engine's checks on each variant's first, middle and last locations (the boulder's extreme
-// positions and the layer), each distinct scene checked once.
+// The engine's checks on each variant's first, middle and last locations of a grid (the boulder's
+// extreme positions and the layer), or on every location given as points (any of them may be the
+// one outside the box: found by the fuzzers), each distinct scene checked once.
 void scene_checks(const StudyPlan& p, const std::vector<Sources>& sources, std::vector<Violation>& out) {
   std::map<std::string, std::vector<Violation>> checked;
   std::set<std::pair<std::string, std::string>> seen;
   for (std::size_t k = 0; k < p.variants.size(); ++k) {
     const StudyVariant& v = p.variants[k];
     if (v.scenes.empty()) continue;
-    for (std::size_t i : {std::size_t(0), v.scenes.size() / 2, v.scenes.size() - 1}) {
+    std::vector<std::size_t> probes = {0, v.scenes.size() / 2, v.scenes.size() - 1};
+    if (p.normalized["base"]["locations"].contains("points")) {
+      probes.resize(v.scenes.size());
+      for (std::size_t i = 0; i < probes.size(); ++i) probes[i] = i;
+    }
+    for (std::size_t i : probes) {
       const std::string& h = v.scenes[i];
       auto it = checked.find(h);
       if (it == checked.end()) it = checked.emplace(h, scene_violations(p.scenes.at(h))).first;

@@ -23,13 +23,15 @@ add_library(talus_engine STATIC
 target_include_directories(talus_engine PUBLIC src)
 target_link_libraries(talus_engine PUBLIC talus_common Eigen3::Eigen OpenMP::OpenMP_CXX)
 
-# Scenes and results as JSON (scene -> ImpactSpec through the shared checks, results -> JSON)
-# and the mapping of the engine's failures to protocol codes: talus-engine and the tests.
-add_library(talus_engine_app STATIC app/scene.cpp app/result_json.cpp app/failure.cpp)
+# Scenes and results as JSON (scene -> ImpactSpec through the shared checks, results -> JSON),
+# the mapping of the engine's failures to protocol codes, and the worker's channel and reading of
+# its input lines: talus-engine and the tests (the worker's fuzz target).
+add_library(talus_engine_app STATIC app/scene.cpp app/result_json.cpp app/failure.cpp app/request.cpp
+            app/worker_channel.cpp)
 target_include_directories(talus_engine_app PUBLIC app)
 target_link_libraries(talus_engine_app PUBLIC talus_engine talus_common nlohmann_json::nlohmann_json)
 
-add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp app/worker_channel.cpp
+add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp
                app/job_runner.cpp app/run.cpp app/study.cpp app/task.cpp)
 target_compile_definitions(talus-engine PRIVATE TALUS_VERSION="${PROJECT_VERSION}"
                            TALUS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -37,6 +37,9 @@ add_subdirectory(common)
 # talusd: orchestrator, API and daemon tests (tests/daemon/CMakeLists.txt).
 add_subdirectory(daemon)
 
+# Fuzz targets of the inputs from outside: specs, scenes, worker lines, HTTP (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)
+
 # End to end, as a user would: the README's run command on a reduced campaign (talusd on a
 # spare port, stopped at the end), and the dashboard in headless Chromium.
 add_test(NAME MainJob.RunCommandOnReducedCampaign

@@ -1,6 +1,6 @@
 // `talus-engine worker` (worker.h): the main loop (stdin lines, signals, heartbeats), the job
 // queue and its thread. The channel (lines in and out, errors, wake-up) is worker_channel.h,
-// running one job is job_runner.h.
+// what a line asks for is request.h, running one job is job_runner.h.
 #include "worker.h"
 
 #include <omp.h>
@@ -20,10 +20,9 @@
 #include <thread>
 
 #include "common/json_pointer.h"
-#include "common/json_text.h"
 #include "common/protocol.h"
-#include "common/schemas.h"
 #include "job_runner.h"
+#include "request.h"
 #include "scene.h"
 #include "scenes/sample_io.h"
 #include "worker_channel.h"
@@ -124,7 +123,7 @@ class Worker {
       reader.feed(
           std::string_view(chunk, std::size_t(got)),
           [this](std::string line) {
-            handle_line(std::move(line));
+            handle_line(line);
             return !shutdown_;  // nothing after a shutdown is served
           },
           [this] {
@@ -134,7 +133,7 @@ class Worker {
       return false;
     }
     if (got < 0 && (errno == EINTR || errno == EAGAIN)) return false;
-    if (auto last = reader.finish()) handle_line(std::move(*last));
+    if (auto last = reader.finish()) handle_line(*last);
     note("end of input: finishing the queued jobs");
     std::lock_guard<std::mutex> lock(mutex_);
     draining_ = true;
@@ -142,59 +141,22 @@ class Worker {
     return true;
   }
 
-  void handle_line(std::string line) {
-    const auto first = line.find_first_not_of(" \t\r");
-    if (first == std::string::npos) return;  // blank lines are no messages
-    json msg;
-    try {
-      msg = common::parse_json_text(line);
-    } catch (const common::JsonTextError& e) {
-      out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message, std::string("not JSON: ") + e.what()));
-      return;
-    }
-    const json job = msg.is_object() && msg.contains("job") && msg["job"].is_string() ? msg["job"]
-                                                                                     : json(nullptr);
-    if (!msg.is_object()) {
-      out_.send(error_message(nullptr, protocol::ErrorCode::invalid_message, "a message must be a JSON object",
-                              {{"", "must be an object"}}));
-      return;
-    }
-    if (!msg.contains("type") || !msg["type"].is_string()) {
-      const Violation v{"/type", msg.contains("type") ? "must be a string" : "is required"};
-      out_.send(error_message(job, protocol::ErrorCode::invalid_message, common::violations_text({v}), {v}));
-      return;
-    }
-    const std::string type = msg["type"].get<std::string>();
-    if (type != protocol::kRun && type != protocol::kCancel && type != protocol::kShutdown) {
-      const Violation v{"/type", "unknown message type '" + type +
-                                     "' (a worker accepts run, cancel and shutdown)"};
-      out_.send(error_message(job, protocol::ErrorCode::invalid_message, common::violations_text({v}), {v}));
-      return;
-    }
-    if (const std::vector<Violation> v = common::message_schema(type)->validate(msg); !v.empty()) {
-      out_.send(error_message(job, protocol::ErrorCode::invalid_message, type + " message: " + common::violations_text(v), v));
-      return;
-    }
-    if (type == protocol::kShutdown) {
-      shutdown_ = true;
-    } else if (type == protocol::kCancel) {
-      cancel_job(msg["job"].get<std::string>());
-    } else {
-      const std::string id = msg["job"].get<std::string>();
-      out_.send(progress_message(id, "received", 0, 0, 0, 0));  // the run reached this worker
-      Job j{id, {}};
-      try {
-        j.scene = parse_scene(msg["scene"]);
-      } catch (const InvalidScene& e) {
-        out_.send(error_message(job, protocol::ErrorCode::invalid_scene, common::violations_text(e.violations()), e.violations()));
-        return;
-      } catch (const std::exception& e) {
-        out_.send(error_message(job, protocol::ErrorCode::internal, std::string("reading the scene: ") + e.what()));
-        return;
+  // A line from talusd: nothing, an error sent back, or a request served (request.h).
+  void handle_line(const std::string& line) {
+    Request r = read_request(line);
+    const bool reached = r.kind == Request::Kind::run || (r.kind == Request::Kind::error && !r.job.empty());
+    if (reached) out_.send(progress_message(r.job, "received", 0, 0, 0, 0));  // the run reached this worker
+    switch (r.kind) {
+      case Request::Kind::blank: break;
+      case Request::Kind::error: out_.send(r.error); break;
+      case Request::Kind::shutdown: shutdown_ = true; break;
+      case Request::Kind::cancel: cancel_job(r.job); break;
+      case Request::Kind::run: {
+        std::lock_guard<std::mutex> lock(mutex_);
+        queue_.push_back(Job{std::move(r.job), std::move(r.scene)});
+        cv_.notify_all();
+        break;
       }
-      std::lock_guard<std::mutex> lock(mutex_);
-      queue_.push_back(std::move(j));
-      cv_.notify_all();
     }
   }
 

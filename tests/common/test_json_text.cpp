@@ -44,3 +44,13 @@ TEST(JsonText, NumbersBeyondTheDoublesAndBrokenTextAreRefused) {
     EXPECT_EQ(e.byte(), 12u) << e.what();  // where the text ended
   }
 }
+
+// Nesting is bounded (kMaxJsonDepth): 256 levels read, one more is refused as text, and the
+// fuzzers' 100 000 levels (which overflowed the stack of the recursive copy and dump of a
+// document: a crashed talusd) are refused before any of it is built.
+TEST(JsonText, NestingDeeperThanTheLimitIsRefused) {
+  auto nested = [](int levels) { return std::string(std::size_t(levels), '[') + std::string(std::size_t(levels), ']'); };
+  EXPECT_TRUE(parse_json_text(nested(talus::common::kMaxJsonDepth)).is_array());
+  EXPECT_EQ(refusal(nested(talus::common::kMaxJsonDepth + 1)), "nested deeper than 256 levels");
+  EXPECT_EQ(refusal("{\"deposition\": {\"x\": " + nested(100000) + "}}"), "nested deeper than 256 levels");
+}

@@ -20,7 +20,6 @@ add_executable(daemon_unit_tests
   test_study_chart.cpp
   test_study_chart_svg.cpp
   test_slurm_output.cpp
-  test_mutated_inputs.cpp
 )
 target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator GTest::gtest_main)
 target_compile_definitions(daemon_unit_tests PRIVATE
