@@ -52,6 +52,16 @@ std::map<std::string, std::set<std::string>> openapi_operations(const std::strin
   return out;
 }
 
+// A 2D campaign of one case at three locations (jobs c1-0-0 .. c1-0-2 on a fresh store).
+json one_case_spec(const std::string& name) {
+  return {{"name", name},
+          {"dimension", 2},
+          {"medium", {{"length", 4}}},
+          {"grid", {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}}},
+          {"locations", {{"area", 1.0}, {"per_side", 3}}},
+          {"run", {{"duration", 0.1}}}};
+}
+
 }  // namespace
 
 TEST(OpenApi, DocumentsExactlyTheRegisteredRoutes) {
@@ -284,13 +294,7 @@ TEST(Api, RendersStoredResults) {
 TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
   InProcess s("validity");
   auto c = s.client();
-  const json spec = {{"name", "validity"},
-                     {"dimension", 2},
-                     {"medium", {{"length", 4}}},
-                     {"grid", {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}}},
-                     {"locations", {{"area", 1.0}, {"per_side", 3}}},
-                     {"run", {{"duration", 0.1}}}};
-  auto r = c.Post("/v1/campaigns", spec.dump(), "application/json");
+  auto r = c.Post("/v1/campaigns", one_case_spec("validity").dump(), "application/json");
   ASSERT_EQ(r->status, 201) << r->body;
   const json series = {{"columns", {"t", "F_boul"}}, {"rows", {{0.0, 1.0}}}};
   const std::string overlap_message =
@@ -369,12 +373,7 @@ TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
 TEST(Api, ServesAJobsEnergyPropagationOnlyWhenItsSceneAskedForIt) {
   InProcess s("energy-propagation");
   auto c = s.client();
-  const json spec = {{"dimension", 2},
-                     {"medium", {{"length", 4}}},
-                     {"grid", {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}}},
-                     {"locations", {{"area", 1.0}, {"per_side", 3}}},
-                     {"run", {{"duration", 0.1}}}};
-  auto r = c.Post("/v1/campaigns", spec.dump(), "application/json");
+  auto r = c.Post("/v1/campaigns", one_case_spec("energy-propagation").dump(), "application/json");
   ASSERT_EQ(r->status, 201) << r->body;
   const json ep = {{"parts", {{{"crown", 0}, {"part", "central"}, {"r_in", 0.0}, {"r_out", 0.2}, {"too_small", true}},
                               {{"crown", 0}, {"part", "lateral"}, {"r_in", 0.0}, {"r_out", 0.2}, {"too_small", true}}}},
