@@ -34,6 +34,8 @@ constexpr double kStopCheckSeconds = 0.25;
 // How long a closing connection waits for its client to close after the last answer, so that
 // unread bytes do not reset the connection before the client read the answer.
 constexpr double kLingerSeconds = 0.5;
+// How long a connection over a cap waits for one to end before it is refused.
+constexpr double kAdmitGraceSeconds = 0.25;
 // Refusals and timeouts are logged at most this often (/metrics counts every one).
 constexpr double kLogEverySeconds = 10;
 
@@ -236,26 +238,32 @@ HttpServer::HttpServer(HttpLimits limits) : limits_(limits) {
 }
 
 const char* HttpServer::admit(const std::string& client) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (counters_.open.load() >= limits_.connections) {
-    ++counters_.refused_total;
-    return "total";
+  std::unique_lock<std::mutex> lock(mutex_);
+  auto mine = [&] {
+    const auto it = by_client_.find(client);
+    return it == by_client_.end() ? 0 : it->second;
+  };
+  auto fits = [&] { return counters_.open.load() < limits_.connections && mine() < limits_.per_client; };
+  // A client at its cap that closes a connection and opens the next (a kept-alive connection at
+  // its last request) may be here before the old one's thread has left: a short grace, not a 503.
+  if (!fits() && !left_.wait_for(lock, std::chrono::duration<double>(kAdmitGraceSeconds), fits)) {
+    const bool total = counters_.open.load() >= limits_.connections;
+    ++(total ? counters_.refused_total : counters_.refused_client);
+    return total ? "total" : "client";
   }
-  int& mine = by_client_[client];
-  if (mine >= limits_.per_client) {
-    ++counters_.refused_client;
-    return "client";
-  }
-  ++mine;
+  ++by_client_[client];
   ++counters_.open;
   return nullptr;
 }
 
 void HttpServer::leave(const std::string& client) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = by_client_.find(client);
-  if (it != by_client_.end() && --it->second <= 0) by_client_.erase(it);
-  --counters_.open;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = by_client_.find(client);
+    if (it != by_client_.end() && --it->second <= 0) by_client_.erase(it);
+    --counters_.open;
+  }
+  left_.notify_all();
 }
 
 bool HttpServer::process_and_close_socket(socket_t sock) {

@@ -1,7 +1,8 @@
 // talusd's HTTP server: cpp-httplib's request handling with the limits a service open to many
 // clients needs, on each connection (cpp-httplib 0.11 has none of them but a timeout per read):
-//   - admission: at most `connections` open at once, `per_client` from one address; one beyond is
-//     answered 503 `too_many_connections` (Retry-After: 1) at once and closed, never queued;
+//   - admission: at most `connections` open at once, `per_client` from one address; one beyond
+//     (after a 0.25 s grace for one to end: a client reconnecting at its cap) is answered 503
+//     `too_many_connections` (Retry-After: 1) and closed, never queued;
 //   - deadlines: a request's line and headers must arrive within `header_seconds` of its first
 //     byte, its body within `body_seconds` of its headers; past one, 408 `request_timeout` and
 //     the connection is closed (a client trickling a byte a second holds a thread that long, not
@@ -14,6 +15,7 @@
 #include <httplib.h>
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -54,6 +56,7 @@ class HttpServer final : public httplib::Server {
   const HttpLimits limits_;
   HttpCounters counters_;
   std::mutex mutex_;
+  std::condition_variable left_;  // a connection left: one waiting to be admitted may fit
   std::map<std::string, int> by_client_;
   std::atomic<std::int64_t> refusal_logged_{0}, timeout_logged_{0};  // when last logged (steady clock)
 };

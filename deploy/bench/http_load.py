@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from eta_accuracy import ROOT, call, start_talusd  # noqa: E402
@@ -92,6 +93,11 @@ def main():
                   + (f"  socket errors: {w['errors']}" if w["errors"] else ""))
         _, c = call(f"{url}/v1/campaigns/{busy['id']}")
         print(f"campaign {busy['id']} meanwhile: {c['progress']['done']} of {c['progress']['total']} jobs done")
+        # What the server refused or cut (the non-2xx above that are no route's own answer).
+        metrics = urllib.request.urlopen(f"{url}/metrics").read().decode()
+        counts = {name: value for name, value in re.findall(
+            r"^(talus_http_(?:connections_refused_total\{[^}]*\}|request_timeouts_total)) (\d+)$", metrics, re.M)}
+        print("talusd: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     finally:
         proc.terminate()
         proc.wait()
