@@ -237,7 +237,7 @@ HttpServer::HttpServer(HttpLimits limits) : limits_(limits) {
   set_tcp_nodelay(true);
 }
 
-const char* HttpServer::admit(const std::string& client) {
+HttpServer::Over HttpServer::admit(const std::string& client) {
   std::unique_lock<std::mutex> lock(mutex_);
   auto mine = [&] {
     const auto it = by_client_.find(client);
@@ -249,11 +249,11 @@ const char* HttpServer::admit(const std::string& client) {
   if (!fits() && !left_.wait_for(lock, std::chrono::duration<double>(kAdmitGraceSeconds), fits)) {
     const bool total = counters_.open.load() >= limits_.connections;
     ++(total ? counters_.refused_total : counters_.refused_client);
-    return total ? "total" : "client";
+    return total ? Over::total : Over::client;
   }
   ++by_client_[client];
   ++counters_.open;
-  return nullptr;
+  return Over::nothing;
 }
 
 void HttpServer::leave(const std::string& client) {
@@ -268,8 +268,8 @@ void HttpServer::leave(const std::string& client) {
 
 bool HttpServer::process_and_close_socket(socket_t sock) {
   const std::string client = peer_address(sock);
-  if (const char* over = admit(client)) {
-    const bool total = std::strcmp(over, "total") == 0;
+  if (const Over over = admit(client); over != Over::nothing) {
+    const bool total = over == Over::total;
     const std::string why =
         total ? std::to_string(limits_.connections) + " connections are open, the most talusd serves at once"
               : std::to_string(limits_.per_client) + " connections are open from " + client +

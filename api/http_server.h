@@ -49,8 +49,10 @@ class HttpServer final : public httplib::Server {
 
  private:
   bool process_and_close_socket(socket_t sock) override;
-  // Admits a connection from `client`, or says why not (the error code).
-  const char* admit(const std::string& client);
+  // The cap a connection would exceed.
+  enum class Over { nothing, total, client };
+  // Admits a connection from `client` (Over::nothing), or says which cap it is over.
+  Over admit(const std::string& client);
   void leave(const std::string& client);
 
   const HttpLimits limits_;
