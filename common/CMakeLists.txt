@@ -34,6 +34,8 @@ add_library(talus_common STATIC
   json_text.cpp
   json_schema.cpp
   metrics.cpp
+  mohr_coulomb.cpp
+  triaxial.cpp
   numbers.cpp
   protocol.cpp
   scene_hash.cpp
