@@ -4,6 +4,7 @@ add_executable(common_tests
   test_hash.cpp
   test_json_pointer.cpp
   test_json_text.cpp
+  test_mohr_coulomb.cpp
   test_numbers.cpp
   test_protocol_codes.cpp
   test_study.cpp
