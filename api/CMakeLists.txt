@@ -16,7 +16,8 @@ endif()
 
 add_library(talus_api STATIC
   assets.cpp            # the dashboard page and Chart.js
-  campaign_routes.cpp   # submit, list, get, cancel
+  calibration_routes.cpp  # a calibration's tests, envelopes, verdicts
+  campaign_routes.cpp   # submit (impact campaigns and calibrations), list, get, cancel
   chart_axes.cpp        # the study chart's log axes: ranges, decade ticks, the pixel mapping
   chart_marks.cpp       # the study chart's marks: points, labels, the Pareto front, the failed band
   connection_threads.cpp  # each HTTP connection on a thread of its own

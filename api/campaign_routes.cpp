@@ -1,5 +1,5 @@
-// The campaign routes: POST /v1/campaigns (submit; ?dry_run=true: the predicted cost, nothing
-// stored), GET /v1/campaigns (list), GET /v1/campaigns/{id}, POST /v1/campaigns/{id}/cancel.
+// The campaign routes: POST /v1/campaigns (submit an impact campaign or, with "kind":
+// "calibration", a calibration; ?dry_run=true: the predicted cost, nothing stored), GET /v1/campaigns (list), GET /v1/campaigns/{id}, POST /v1/campaigns/{id}/cancel.
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "backend.h"
+#include "calibration.h"
 #include "cost_model.h"
 #include "fidelity_view.h"
 #include "params.h"
@@ -38,6 +39,15 @@ int threads_per_worker(int workers) {
   return std::max(1, int(std::thread::hardware_concurrency()) / std::max(workers, 1));
 }
 
+// The answer of a dry run: `plan` priced on `slots` slots as `priced` (the plan itself, or an auto
+// campaign's at its pilot's reference).
+json dry_run_json(orch::Store& store, const orch::Plan& plan, const orch::Plan& priced, int slots) {
+  const orch::CostModel model(store.done_runs("", orch::kCalibrationJobs));
+  const int threads = threads_per_worker(slots);
+  const orch::PlanCost cost = orch::plan_cost(model, priced, "", slots, threads);
+  return plan_cost_json(plan, cost, model, slots, threads);
+}
+
 }  // namespace
 
 json Api::campaign_json(const orch::CampaignRow& c, bool full) {
@@ -61,6 +71,7 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   // A dry run priced on this many jobs at once (e.g. a cluster's CPUs) instead of this talusd's.
   const int slots = integer_param(req, "slots", backend_ ? backend_->size() : 1, 1, kMaxSlots);
   const json spec = json_body(req, "campaign");
+  if (orch::is_calibration(spec)) return submit_calibration(req, res, spec, dry_run, slots);
   const std::vector<orch::Violation> violations = orch::campaign_violations(spec, options_.limits);
   if (!violations.empty()) throw invalid_spec("invalid_campaign", "campaign", violations);
   const orch::Plan plan = orch::plan_campaign(spec, options_.limits);
@@ -69,16 +80,12 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
   std::vector<std::pair<std::string, common::StudyPlan>> studies;  // the pilot's, planned once
   for (const orch::PilotCase& pc : pilot.cases) studies.emplace_back(pc.study.dump(), common::plan_study(pc.study));
   if (dry_run) {
-    const orch::CostModel model(store_.done_runs("", orch::kCalibrationJobs));
-    const int workers = slots;
-    const int threads = threads_per_worker(workers);
     // Mode auto: predicted at the pilot's reference, the finest candidates (an upper bound).
     const orch::Plan priced =
         automatic ? orch::plan_campaign(orch::chosen_spec(plan.normalized, orch::reference_settings(plan.normalized, pilot)),
                                         options_.limits)
                   : plan;
-    const orch::PlanCost cost = orch::plan_cost(model, priced, "", workers, threads);
-    json body = plan_cost_json(plan, cost, model, workers, threads);
+    json body = dry_run_json(store_, plan, priced, slots);
     if (automatic) body["fidelity"] = pilot_cost_json(plan.normalized, pilot, studies);
     send_json(res, 200, body);
     return;
@@ -99,6 +106,25 @@ void Api::submit(const httplib::Request& req, httplib::Response& res) {
     if (automatic) orch::start_piloted_campaigns(store_);  // every pilot run may be in the store already
     if (backend_) backend_->notify();
   }
+  send_submitted(s, res);
+}
+
+void Api::submit_calibration(const httplib::Request& req, httplib::Response& res, const json& spec, bool dry_run,
+                             int slots) {
+  const std::vector<orch::Violation> violations = orch::calibration_violations(spec, options_.limits);
+  if (!violations.empty()) throw invalid_spec("invalid_campaign", "calibration", violations);
+  const orch::Plan plan = orch::plan_calibration(spec, options_.limits);
+  if (dry_run) return send_json(res, 200, dry_run_json(store_, plan, plan, slots));
+  const orch::Submitted s = store_.submit(req.body, plan);
+  if (s.created) {
+    spdlog::info("calibration {} submitted: {} combinations x {} confining pressures = {} triaxial tests", s.id,
+                 plan.cases.size(), plan.locations.size(), plan.jobs());
+    if (backend_) backend_->notify();
+  }
+  send_submitted(s, res);
+}
+
+void Api::send_submitted(const orch::Submitted& s, httplib::Response& res) {
   const orch::CampaignRow c = require_campaign(s.id);
   json body = campaign_json(c, true);
   body["created"] = s.created;

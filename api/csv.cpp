@@ -1,6 +1,7 @@
 // The CSV table writer and the tables talusd answers with (csv.h).
 #include "csv.h"
 
+#include "calibration_report.h"
 #include "common/numbers.h"
 #include "common/validity.h"
 #include "views.h"
@@ -17,6 +18,14 @@ std::string cell(const json& v) {
   if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
   if (v.is_number()) return common::csv_number(v.get<double>());
   return common::csv_field(v.is_string() ? v.get<std::string>() : v.dump());
+}
+
+// The names of the limits a row's validity {ok, flags} breaks, ';'-separated.
+std::string flag_names(const json& validity) {
+  std::string flags;
+  if (validity.is_object())
+    for (const json& f : validity["flags"]) flags += (flags.empty() ? "" : ";") + f["name"].get<std::string>();
+  return flags;
 }
 
 }  // namespace
@@ -95,13 +104,39 @@ std::string locations_csv(const json& location_rows) {
   json flat = json::array();
   for (json r : location_rows) {
     r["error_code"] = r["error"].is_object() ? r["error"]["code"] : json(nullptr);
-    std::string flags;  // the names of the limits broken, ';'-separated
-    if (r["validity"].is_object())
-      for (const json& f : r["validity"]["flags"]) flags += (flags.empty() ? "" : ";") + f["name"].get<std::string>();
-    r["validity_flags"] = flags;
+    r["validity_flags"] = flag_names(r["validity"]);
     flat.push_back(r);
   }
   return csv_table(columns, flat);
+}
+
+std::string calibration_csv(const json& report) {
+  std::vector<std::string> columns = {"combination"};
+  std::vector<std::string> searched;
+  if (report["search"].is_object())
+    for (const auto& [name, _] : report["search"].items()) searched.push_back(name);
+  columns.insert(columns.end(), searched.begin(), searched.end());
+  columns.insert(columns.end(), {"sigma_3", "job", "state", "error_code"});
+  for (const char* name : orch::kTestMetrics) columns.push_back(name);
+  columns.insert(columns.end(), {"validity_flags", "in_envelope", "excluded"});
+  const std::vector<std::string> envelope = {"circles", "friction_deg_origin", "friction_deg", "cohesion", "r2"};
+  for (const std::string& name : envelope) columns.push_back("envelope_" + name);
+  columns.insert(columns.end(), {"difference_deg", "verdict", "chosen"});
+  json rows = json::array();
+  for (const json& c : report["combinations"])
+    for (json t : c["tests"]) {
+      t["combination"] = c["index"];
+      for (const std::string& name : searched) t[name] = c["values"][name];
+      t["error_code"] = t["error"].is_object() ? t["error"]["code"] : json(nullptr);
+      t["validity_flags"] = flag_names(t["validity"]);
+      for (const std::string& name : envelope)
+        t["envelope_" + name] = c["envelope"].is_object() ? c["envelope"][name] : json(nullptr);
+      t["difference_deg"] = c["difference_deg"];
+      t["verdict"] = c["verdict"]["result"];
+      t["chosen"] = report["chosen"].is_object() && report["chosen"]["combination"] == c["index"];
+      rows.push_back(t);
+    }
+  return csv_table(columns, rows);
 }
 
 std::string series_csv(const json& series) {

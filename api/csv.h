@@ -1,6 +1,7 @@
 // The CSV answers of talusd, all written by one table writer on the common/numbers.h convention
 // (numbers "%.10g", non-finite and null as an empty field, a header line of column names): the
-// diagram, the case and location tables (their JSON rows flattened), a job's series and analyses.
+// diagram, the case and location tables (their JSON rows flattened), a calibration's tests, a job's
+// series and analyses.
 #pragma once
 #include <nlohmann/json.hpp>
 #include <string>
@@ -30,6 +31,11 @@ std::string cases_csv(const nlohmann::json& case_rows);
 // Rows of views.h location_row(): their fields, the error code and validity_flags (the names of
 // the limits broken, ';'-separated).
 std::string locations_csv(const nlohmann::json& location_rows);
+// A calibration's answer (orch::calibration_json): one line per test, its combination and searched
+// values, sigma_3, job, state, error code, orch::kTestMetrics, validity_flags, in_envelope and
+// excluded, then its combination's envelope (envelope_circles, _friction_deg_origin,
+// _friction_deg, _cohesion, _r2), difference_deg, verdict and whether the search chose it.
+std::string calibration_csv(const nlohmann::json& report);
 // A stored series {"columns", "rows"}.
 std::string series_csv(const nlohmann::json& series);
 // A stored energy propagation {"parts": [{crown, part, r_in, r_out, too_small}], "columns",

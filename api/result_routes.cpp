@@ -13,7 +13,7 @@ namespace talus::api {
 
 void Api::diagram(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"alpha_cri", "p_cri", "format"});
-  const orch::CampaignRow c = require_campaign(campaign_param(req));
+  const orch::CampaignRow c = require_campaign(campaign_param(req), orch::kKindCampaign);
   const orch::Criteria k = criteria_params(req, c);
   const std::string format = enum_param(req, "format", {"json", "csv", "svg"});
   const orch::Diagram d = orch::diagram(store_.cases(c.id), int(c.locations), store_.jobs(c.id, std::nullopt, true), k);
@@ -27,7 +27,7 @@ void Api::diagram(const httplib::Request& req, httplib::Response& res) {
 
 void Api::cases(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"alpha_cri", "p_cri", "format"});
-  const orch::CampaignRow c = require_campaign(campaign_param(req));
+  const orch::CampaignRow c = require_campaign(campaign_param(req), orch::kKindCampaign);
   const orch::Criteria k = criteria_params(req, c);
   const std::string format = enum_param(req, "format", {"json", "csv"});
   const std::vector<orch::JobRow> jobs = store_.jobs(c.id, std::nullopt, true);
@@ -47,7 +47,7 @@ void Api::cases(const httplib::Request& req, httplib::Response& res) {
 
 void Api::locations(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"alpha_cri", "format"});
-  const orch::CampaignRow c = require_campaign(campaign_param(req));
+  const orch::CampaignRow c = require_campaign(campaign_param(req), orch::kKindCampaign);
   const int ci = case_param(req, c);
   const orch::Criteria k = criteria_params(req, c);
   const std::string format = enum_param(req, "format", {"json", "csv"});
@@ -65,7 +65,7 @@ void Api::locations(const httplib::Request& req, httplib::Response& res) {
 
 void Api::stats(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"metric", "reference", "confidence"});
-  const orch::CampaignRow c = require_campaign(campaign_param(req));
+  const orch::CampaignRow c = require_campaign(campaign_param(req), orch::kKindCampaign);
   const int ci = case_param(req, c);
   const std::string metric = metric_param(req);
   const double confidence = number_param(req, "confidence", options_.confidence, {0, 1, true, true});

@@ -36,6 +36,7 @@ Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
   router_.add("GET", "/v1/campaigns/{id}/cases", kReading, h(&Api::cases));
   router_.add("GET", "/v1/campaigns/{id}/cases/{case}/locations", kReading, h(&Api::locations));
   router_.add("GET", "/v1/campaigns/{id}/cases/{case}/stats", kReading, h(&Api::stats));
+  router_.add("GET", "/v1/campaigns/{id}/calibration", kReading, h(&Api::calibration));
   router_.add("GET", "/v1/campaigns/{id}/jobs", kReading, h(&Api::campaign_jobs));
   router_.add("GET", "/v1/studies", kReading, h(&Api::list_studies));
   router_.add("POST", "/v1/studies", kMutating, h(&Api::submit_study));
@@ -56,9 +57,14 @@ Api::Api(orch::Store& store, orch::Backend* backend, ApiOptions options)
   router_.add("GET", "/v1/workers", kReading, h(&Api::workers));
 }
 
-orch::CampaignRow Api::require_campaign(const std::string& id) {
+orch::CampaignRow Api::require_campaign(const std::string& id, const char* only) {
   auto c = store_.campaign(id);
-  if (!c || c->kind != orch::kKindCampaign) throw ApiError{404, "not_found", "no campaign " + id, {{"parameter", "id"}}};
+  if (!c || (c->kind != orch::kKindCampaign && c->kind != orch::kKindCalibration))
+    throw ApiError{404, "not_found", "no campaign " + id, {{"parameter", "id"}}};
+  auto what = [](const std::string& kind) { return kind == orch::kKindCalibration ? "a calibration" : "an impact campaign"; };
+  if (only && c->kind != only)
+    throw ApiError{409, "wrong_kind", "campaign " + id + " is " + what(c->kind) + ": this route answers for " + what(only),
+                   {{"parameter", "id"}, {"kind", c->kind}, {"expected", only}}};
   return *c;
 }
 

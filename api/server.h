@@ -3,7 +3,8 @@
 // reading of parameters params.h; the JSON rows views.h; CSV csv.h; SVG svg.h; /metrics
 // prometheus.h. The handlers live by subject: campaign_routes.cpp (submit, list, get, cancel),
 // study_routes.cpp (a fidelity study: submit, list, get, variants, chart, cancel),
-// result_routes.cpp (diagram, cases, locations, stats), job_routes.cpp (a campaign's jobs, a job,
+// result_routes.cpp (diagram, cases, locations, stats), calibration_routes.cpp (a calibration's
+// submission and its tests, envelopes and verdicts), job_routes.cpp (a campaign's jobs, a job,
 // its series, its analyses), frame_files.cpp (a job's ParaView frames: listing, files, zip),
 // sample_routes.cpp (the samples and the engine's report of each preparation),
 // service_routes.cpp (dashboard, assets, health, metrics, OpenAPI, workers).
@@ -85,6 +86,11 @@ class Api {
   void cases(const httplib::Request&, httplib::Response&);
   void locations(const httplib::Request&, httplib::Response&);
   void stats(const httplib::Request&, httplib::Response&);
+  // calibration_routes.cpp (its submission: campaign_routes.cpp)
+  void calibration(const httplib::Request&, httplib::Response&);
+  void submit_calibration(const httplib::Request&, httplib::Response&, const json& spec, bool dry_run, int slots);
+  // campaign_routes.cpp: the answer of a submission (201 created, 200 the identical live one).
+  void send_submitted(const orch::Submitted& s, httplib::Response& res);
   // study_routes.cpp
   void submit_study(const httplib::Request&, httplib::Response&);
   void list_studies(const httplib::Request&, httplib::Response&);
@@ -105,8 +111,9 @@ class Api {
   void list_samples(const httplib::Request&, httplib::Response&);
   void get_sample(const httplib::Request&, httplib::Response&);
 
-  // The campaign (of kind campaign), or 404.
-  orch::CampaignRow require_campaign(const std::string& id);
+  // The campaign (an impact campaign or a calibration), or 404. With `only` (campaign.h's kinds),
+  // one of the other kind is 409 wrong_kind: its results are not of that route.
+  orch::CampaignRow require_campaign(const std::string& id, const char* only = nullptr);
   // The stored analysis `key` of a done job (job_routes.cpp); 404 not_found when there is no such
   // job, no_result before it is done, no_analysis when its scene did not ask for it.
   json stored_analysis(const std::string& job, const char* key);

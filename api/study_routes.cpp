@@ -124,7 +124,7 @@ void Api::list_studies(const httplib::Request& req, httplib::Response& res) {
   check_params(req, {"state"});
   const std::optional<std::string> state = campaign_state_param(req);
   json a = json::array();
-  for (const orch::CampaignRow& c : store_.campaigns(orch::kKindStudy))
+  for (const orch::CampaignRow& c : store_.campaigns({orch::kKindStudy}))
     if (!state || c.state() == *state) a.push_back(study_json(c, false));
   send_json(res, 200, {{"studies", a}});
 }

@@ -114,6 +114,7 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
   const orch::Counts& n = c.counts;
   const double measured_rate = c.done_wall > 0 ? c.done_particle_steps / c.done_wall : kNaN;
   json j = {{"id", c.id},
+            {"kind", c.kind},
             {"name", c.name},
             {"state", c.state()},
             {"created", c.created},
@@ -133,10 +134,13 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
   if (full) {
     j["spec"] = verbatim_spec(c);
     j["normalized"] = c.normalized;
-    j["links"] = {{"diagram", "/v1/campaigns/" + c.id + "/diagram"},
-                  {"cases", "/v1/campaigns/" + c.id + "/cases"},
-                  {"jobs", "/v1/campaigns/" + c.id + "/jobs"},
-                  {"fidelity", "/v1/campaigns/" + c.id + "/fidelity"}};
+    const std::string at = "/v1/campaigns/" + c.id;
+    j["links"] = c.kind == orch::kKindCalibration
+                     ? json{{"calibration", at + "/calibration"}, {"jobs", at + "/jobs"}, {"fidelity", at + "/fidelity"}}
+                     : json{{"diagram", at + "/diagram"},
+                            {"cases", at + "/cases"},
+                            {"jobs", at + "/jobs"},
+                            {"fidelity", at + "/fidelity"}};
   }
   return j;
 }
@@ -181,7 +185,13 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
               {"fraction", orch::kPriorFraction},
               {"dt", "MODEL.md 3 on the spec: f x the smallest sqrt(m / k_n), sqrt(I / k_b) of the smallest grain and "
                      "the boulder against the largest grain, the boulder and a wall"},
-              {"grains", "common::estimated_grains (the solid fraction of the layer over the grain volume)"}}}}},
+              {"grains", "common::estimated_grains (the solid fraction of the layer over the grain volume)"},
+              {"triaxial",
+               {{"grains", "the scene's triaxial.grains"},
+                {"dt", "MODEL.md 3 on the grains alone: f x the smallest sqrt(m / k_n), sqrt(I / k_b) of the smallest "
+                       "grain against the largest grain and a wall"},
+                {"steps", "(max_axial_strain / strain_rate) / dt + compaction_steps"},
+                {"compaction_steps", orch::kPriorCompactionSteps}}}}}}},
           {"normalized", plan.normalized}};
 }
 

@@ -9,7 +9,8 @@ set(_schemas ${PROJECT_SOURCE_DIR}/schemas)
 talus_embed_texts(talus_schemas.h talus::common::schemas
   "kScene=${_schemas}/scene.schema.json"
   "kCampaign=${_schemas}/campaign.schema.json"
-  "kStudy=${_schemas}/study.schema.json")
+  "kStudy=${_schemas}/study.schema.json"
+  "kCalibration=${_schemas}/calibration.schema.json")
 # One schema per message type: schemas/messages/TYPE.schema.json, embedded under its type.
 file(GLOB _message_files CONFIGURE_DEPENDS ${_schemas}/messages/*.schema.json)
 set(_messages "")

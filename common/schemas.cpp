@@ -23,6 +23,11 @@ const JsonSchema& study_schema() {
   return schema;
 }
 
+const JsonSchema& calibration_schema() {
+  static const JsonSchema schema(schemas::kCalibration);
+  return schema;
+}
+
 const JsonSchema* message_schema(const std::string& type) {
   static const auto table = [] {
     std::map<std::string, std::unique_ptr<JsonSchema>> m;

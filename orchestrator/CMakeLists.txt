@@ -1,10 +1,12 @@
-# The orchestrator: campaign specs (validation, expansion), the SQLite store in layers (sqlite,
+# The orchestrator: campaign and calibration specs (validation, expansion), the SQLite store in layers (sqlite,
 # schema, database, queue, reads; store.h is the facade), the backend interface and its local
 # implementation (worker_pool, worker_process, retry_policy), aggregation (diagrams),
 # statistics and the cost model (what a campaign will cost, its ETA).
 
 add_library(talus_orchestrator STATIC
   aggregate.cpp
+  calibration.cpp
+  calibration_report.cpp
   campaign.cpp
   compression.cpp
   answer.cpp

@@ -1,4 +1,5 @@
 #include "campaign.h"
+#include "calibration.h"
 #include "location_order.h"
 #include "pilot.h"
 
@@ -203,6 +204,7 @@ json scene_fidelity(const json& fidelity) {
 }
 
 json job_scene(const Plan& p, const CaseSpec& c, const LocationSpec& l) {
+  if (p.kind == kKindCalibration) return calibration_scene(p.normalized, c.index, l.index);
   const json& n = p.normalized;
   json medium = n["medium"];
   medium["thickness_rm"] = c.thickness_rm;

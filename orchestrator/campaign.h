@@ -15,6 +15,13 @@ namespace talus::orch {
 using common::Violation;
 using nlohmann::json;
 
+// What a campaigns row holds: a diagram campaign (POST /v1/campaigns), a calibration (POST
+// /v1/campaigns with "kind": "calibration", calibration.h: triaxial tests of a contact law) or a
+// fidelity study (POST /v1/studies, common/study.h), whose jobs are its distinct runs.
+inline constexpr const char* kKindCampaign = "campaign";
+inline constexpr const char* kKindCalibration = "calibration";
+inline constexpr const char* kKindStudy = "study";
+
 struct Limits {
   std::size_t max_jobs = 20000;  // jobs of one campaign at most (cases x locations)
 };
@@ -38,6 +45,7 @@ struct LocationSpec {
 };
 
 struct Plan {
+  std::string kind = kKindCampaign;  // or kKindCalibration (calibration.h says how it maps on cases and jobs)
   json normalized;
   std::string hash;    // of the normalized spec (16 hex digits)
   int dimension = 3;
@@ -59,7 +67,7 @@ Plan plan_campaign(const json& spec, const Limits& limits);
 json scene_fidelity(const json& fidelity);
 
 // The impact scene of one job (schemas/scene.schema.json); the campaign's `deposition` is passed
-// on when not empty.
+// on when not empty. A calibration's job: its triaxial scene (calibration.h calibration_scene).
 json job_scene(const Plan& plan, const CaseSpec& c, const LocationSpec& l);
 
 // The key of the sample a scene runs on: "s" + the hash of its dimension, medium (box, law, seed;

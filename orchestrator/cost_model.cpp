@@ -8,6 +8,7 @@
 #include <limits>
 #include <numbers>
 
+#include "calibration.h"
 #include "common/grain_count.h"
 #include "common/verdict_confidence.h"
 
@@ -64,6 +65,20 @@ std::string grains_key(const json& s, const std::string& sample, double radius_r
   return key;
 }
 
+// (The cost model's scene subset has every field, null where a scene has none: Reads::done_runs.)
+bool is_triaxial(const json& scene) { return scene.is_object() && scene.contains("kind") && scene["kind"] == "triaxial"; }
+
+// A triaxial scene as step_prior reads it: the largest grain, of the grains' density, as the
+// boulder.
+json triaxial_step_law(const json& scene) {
+  json s = scene;
+  s["boulder"] = {{"density", number(scene, "/medium/density")}};
+  return s;
+}
+
+// The dt ratio's key of a triaxial scene: apart from the impacts' (radii grow in its compaction).
+std::string triaxial_law_key(const json& scene) { return "triaxial " + step_law_key(triaxial_step_law(scene)); }
+
 }  // namespace
 
 const char* basis_name(Basis b) {
@@ -103,6 +118,10 @@ double step_prior(const json& s, double radius_rm) {
   return f * t;
 }
 
+double triaxial_step_prior(const json& scene) {
+  return step_prior(triaxial_step_law(scene), 1 + number(scene, "/medium/radius_spread"));
+}
+
 CostModel::CostModel(const std::vector<DoneRun>& runs) {
   for (const DoneRun& r : runs) learn(r);
 }
@@ -110,11 +129,18 @@ CostModel::CostModel(const std::vector<DoneRun>& runs) {
 void CostModel::learn(const DoneRun& r) {
   ++done_jobs_;
   const double grains = number(r.run, "/grains"), steps = number(r.run, "/steps");
-  if (positive(grains) && positive(steps) && positive(r.occupancy)) {
+  // An impact's run says its grains, a triaxial test's its particle-steps (common/triaxial.h).
+  const double work = positive(grains) && positive(steps) ? grains * steps : number(r.run, "/particle_steps");
+  if (positive(work) && positive(r.occupancy)) {
     for (Work* w : {&campaign_work_[r.campaign], &store_work_}) {
-      w->particle_steps += grains * steps;
+      w->particle_steps += work;
       w->seconds += r.occupancy;
     }
+  }
+  if (is_triaxial(r.scene)) {
+    const double dt = number(r.run, "/dt"), prior = triaxial_step_prior(r.scene);
+    if (positive(dt) && positive(prior)) dt_ratio_[triaxial_law_key(r.scene)].add(dt / prior);
+    return;
   }
   const double radius_rm = number(r.scene, "/boulder/radius_rm");
   if (positive(grains)) grains_[grains_key(r.scene, r.sample, radius_rm)].add(grains);
@@ -159,7 +185,26 @@ Estimate CostModel::fraction(const json& normalized, const CaseSpec& cs, const s
   return {kPriorFraction, Basis::prior};
 }
 
+JobCost CostModel::triaxial_job(const json& scene, const std::string& campaign) const {
+  JobCost j;
+  j.grains = {number(scene, "/triaxial/grains"), Basis::spec};
+  const double prior = triaxial_step_prior(scene);
+  const auto d = dt_ratio_.find(triaxial_law_key(scene));
+  j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
+                              : Estimate{prior, Basis::prior};
+  j.fraction = {1.0, Basis::spec};
+  j.throughput = throughput(campaign);
+  const double shear = number(scene, "/triaxial/max_axial_strain") / number(scene, "/triaxial/strain_rate");
+  j.steps = shear / j.dt.value + kPriorCompactionSteps;
+  j.particle_steps = j.grains.value * j.steps;
+  j.wall = j.particle_steps / j.throughput.value;
+  return j;
+}
+
 JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& campaign) const {
+  // A calibration's case is a combination of contact values: its first pressure's scene prices
+  // every test of it (the pressure changes neither the grains nor the step).
+  if (is_calibration(n)) return triaxial_job(calibration_scene(n, c.index, 0), campaign);
   JobCost j;
   const auto g = grains_.find(grains_key(n, c.sample, c.radius_rm));
   if (g != grains_.end()) {
@@ -209,7 +254,7 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
   }
   p.core_hours = p.slot_seconds * double(std::max(threads, 1)) / 3600;
   p.wall = schedule_wall(walls, workers);
-  if (plan.normalized["locations"].value("adaptive", false)) {
+  if (plan.kind == kKindCampaign && plan.normalized["locations"].value("adaptive", false)) {
     AdaptiveBound b;
     const double p_cri = plan.normalized["criteria"]["p_cri"].get<double>();
     b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);

@@ -21,7 +21,15 @@
 //   throughput  particle-steps per second of worker-slot time from claim to result, so that it
 //               carries the deposition of new samples and each job's overheads: over the
 //               campaign's done jobs, else the store's, else kPriorThroughput
-// Proved by tests/daemon/test_cost_model.cpp (a held-out campaign, the prior, the critical step).
+// A calibration's job (calibration.h: a triaxial test, scene kind triaxial) has its own priors:
+//   grains      the scene's triaxial.grains (exact: the test makes its sample of that many)
+//   dt          triaxial_step_prior (MODEL.md 3 on its grains alone) times the mean measured ratio
+//               of done triaxial tests with the same step law, else times 1
+//   steps       (max_axial_strain / strain_rate) / dt for the shear, plus kPriorCompactionSteps
+//   fraction    1 (basis spec: a test runs its whole shear)
+// and the same throughput (a triaxial run counts its run.particle_steps).
+// Proved by tests/daemon/test_cost_model.cpp (a held-out campaign, the prior, the critical step)
+// and tests/daemon/test_calibration.cpp (the triaxial prior).
 #pragma once
 #include <cstddef>
 #include <map>
@@ -77,6 +85,16 @@ struct JobCost {
 // takes its sample's actual smallest grain, a little larger, hence the calibrated ratio.
 double step_prior(const nlohmann::json& spec, double radius_rm);
 
+// The steps a triaxial test's compaction takes (radius growth to sigma_3, then rest within
+// triaxial.compaction_tolerance) before its shear, a prior: of the order of the 23 800 steps the
+// reference bed took to settle (README "Performance"), a comparable relaxation of a sample of
+// some ten thousand grains.
+inline constexpr double kPriorCompactionSteps = 2e4;
+
+// The time step of a triaxial scene (its medium, contact and fidelity): step_prior on its grains
+// alone, no boulder (the largest grain stands in for it: it adds no smaller step).
+double triaxial_step_prior(const nlohmann::json& scene);
+
 // The store's last finished done jobs the cost model calibrates on besides the campaign's own:
 // enough to cover several small campaigns' samples and laws, few enough that a poll of a large
 // store stays cheap (the fields are read by SQLite, Reads::done_runs).
@@ -102,6 +120,7 @@ class CostModel {
     double particle_steps = 0, seconds = 0;
   };
   Estimate fraction(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
+  JobCost triaxial_job(const nlohmann::json& scene, const std::string& campaign) const;
   void learn(const DoneRun& r);
 
   std::map<std::pair<std::string, int>, Mean> case_fraction_;  // (campaign, case)

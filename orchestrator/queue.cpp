@@ -132,9 +132,9 @@ std::int64_t next_campaign_seq(sql::Connection& db) {
 void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t seq, const std::string& verbatim,
                      const Plan& plan, double now) {
   db.prepare("INSERT INTO campaigns(seq, id, name, hash, cancelled, created, updated, spec, normalized, "
-             "n_cases, n_locations) VALUES (?,?,?,?,0,?,?,?,?,?,?)")
+             "n_cases, n_locations, kind) VALUES (?,?,?,?,0,?,?,?,?,?,?,?)")
       .bind_all(seq, id, plan.normalized.value("name", std::string()), plan.hash, now, now, verbatim,
-                plan.normalized.dump(), plan.cases.size(), plan.locations.size())
+                plan.normalized.dump(), plan.cases.size(), plan.locations.size(), plan.kind)
       .run();
   auto ins_case = db.prepare("INSERT INTO cases(campaign, idx, radius_rm, thickness_rm, sample) VALUES (?,?,?,?,?)");
   for (const CaseSpec& c : plan.cases) {
@@ -143,13 +143,16 @@ void insert_campaign(sql::Connection& db, const std::string& id, std::int64_t se
   }
 }
 
-// One queued job per case and location, with the scenes of `plan`, and their samples.
+// One queued job per case and location, with the scenes of `plan`, and their samples (a case
+// without one, a calibration's, prepares its own in each job: no samples row).
 void insert_jobs(sql::Connection& db, const std::string& id, std::int64_t seq, const Plan& plan, double now) {
   auto ins_job = db.prepare(kInsertJob);
   auto ins_sample = db.prepare(kInsertSample);
   for (const CaseSpec& c : plan.cases) {
-    ins_sample.bind_all(c.sample, plan.dimension, c.thickness_rm, plan.normalized["medium"].dump()).run();
-    ins_sample.reset();
+    if (!c.sample.empty()) {
+      ins_sample.bind_all(c.sample, plan.dimension, c.thickness_rm, plan.normalized["medium"].dump()).run();
+      ins_sample.reset();
+    }
     for (const LocationSpec& l : plan.locations) {
       const std::string job = id + "-" + std::to_string(c.index) + "-" + std::to_string(l.index);
       const json scene = job_scene(plan, c, l);
@@ -227,7 +230,7 @@ Submitted Queue::submit(const std::string& verbatim, const Plan& plan) {
   auto db = db_.write();
   sql::Transaction t(*db);
   Submitted out;
-  out.id = live_with_hash(*db, kKindCampaign, plan.hash);
+  out.id = live_with_hash(*db, plan.kind.c_str(), plan.hash);
   if (out.id.empty()) {
     const std::int64_t seq = next_campaign_seq(*db);
     out.id = "c" + std::to_string(seq);
@@ -428,7 +431,11 @@ bool Queue::complete(const std::string& job, int attempt, const json& metrics, c
   const std::optional<sql::Blob> analysis_blob =
       analysis.is_null() ? std::nullopt : std::optional<sql::Blob>(sql::Blob{deflate_text(dump(analysis))});
   const double wall = run.value("wall", 0.0);
-  const double steps = double(run.value("steps", std::int64_t(0))) * double(run.value("grains", std::int64_t(0)));
+  // An impact's run says its grains and steps; a triaxial test's its particle_steps
+  // (common/triaxial.h).
+  const double steps = run.contains("grains")
+                           ? double(run.value("steps", std::int64_t(0))) * double(run.value("grains", std::int64_t(0)))
+                           : run.value("particle_steps", 0.0);
   auto db = db_.write();
   sql::Transaction t(*db);
   const auto a = running_attempt(*db, job, attempt);

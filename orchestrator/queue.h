@@ -42,8 +42,8 @@ class Queue {
  public:
   explicit Queue(Database& db) : db_(db) {}
 
-  // Inserts the campaign, its cases and jobs (queued), or returns the live (not cancelled)
-  // campaign with the same content hash.
+  // Inserts the campaign (of plan.kind: an impact campaign or a calibration), its cases and jobs
+  // (queued), or returns the live (not cancelled) campaign of that kind with the same content hash.
   Submitted submit(const std::string& verbatim, const Plan& plan);
   // Fidelity mode auto (pilot.h): inserts the campaign and its cases without jobs, and its pilot
   // studies (verbatim spec and plan each; a live study with the same hash is shared, not

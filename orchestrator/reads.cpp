@@ -135,7 +135,8 @@ SampleRow read_sample(const Statement& s) {
 
 // The fields of a done job the cost model reads: "object.field" of its scene, "field" of its
 // result's run.
-const char* const kSceneFields[] = {"dimension",
+const char* const kSceneFields[] = {"kind",
+                                    "dimension",
                                     "medium.mean_radius",
                                     "medium.radius_spread",
                                     "medium.density",
@@ -147,8 +148,11 @@ const char* const kSceneFields[] = {"dimension",
                                     "run.duration",
                                     "fidelity.time_step_factor",
                                     "fidelity.early_stop",
-                                    "fidelity.domain"};
-const char* const kRunFields[] = {"dt", "steps", "grains", "simulated", "wall"};
+                                    "fidelity.domain",
+                                    "triaxial.grains",
+                                    "triaxial.strain_rate",
+                                    "triaxial.max_axial_strain"};
+const char* const kRunFields[] = {"dt", "steps", "grains", "simulated", "wall", "particle_steps"};
 
 // SQL that rebuilds the JSON text in `column` with only these fields (nested as they were), so
 // SQLite does the reading of the large stored documents and C++ parses a few numbers.
@@ -188,11 +192,14 @@ std::optional<CampaignRow> Reads::campaign(const std::string& id) {
   return rows.front();
 }
 
-std::vector<CampaignRow> Reads::campaigns(const char* kind) {
+std::vector<CampaignRow> Reads::campaigns(std::initializer_list<const char*> kinds) {
+  json names = json::array();
+  for (const char* k : kinds) names.push_back(k);
   auto db = db_.read();
   sql::Transaction t(*db, false);
-  auto q = db->prepare(std::string("SELECT ") + kCampaignColumns + " FROM campaigns c WHERE c.kind = ? ORDER BY c.seq");
-  q.bind_all(kind);
+  auto q = db->prepare(std::string("SELECT ") + kCampaignColumns +
+                       " FROM campaigns c WHERE c.kind IN (SELECT value FROM json_each(?)) ORDER BY c.seq");
+  q.bind_all(names.dump());
   std::vector<CampaignRow> out;
   while (q.step()) out.push_back(read_campaign(q));
   add_counts(*db, out, nullptr);
@@ -326,9 +333,9 @@ StoreStats Reads::stats() {
     s.jobs[*st] = q.integer(1);
     if (*st == JobState::done) s.particle_steps = q.real(2);
   }
-  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns WHERE kind = ?), (SELECT count(*) FROM results), "
+  auto c = db->prepare("SELECT (SELECT count(*) FROM campaigns WHERE kind IN (?, ?)), (SELECT count(*) FROM results), "
                        "(SELECT total(rebuilt) FROM samples)");
-  c.bind_all(kKindCampaign);
+  c.bind_all(kKindCampaign, kKindCalibration);
   c.step();
   s.campaigns = c.integer(0);
   s.results = c.integer(1);

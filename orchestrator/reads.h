@@ -8,6 +8,7 @@
 #pragma once
 #include <cstddef>
 #include <mutex>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -26,8 +27,8 @@ struct DoneRun {
   std::string job, campaign, sample;
   int case_index = 0;
   double occupancy = 0;  // [s] its worker slot's time from claim to result (the store's clock)
-  json scene;            // its scene's dimension, medium, contact, boulder, run and fidelity
-  json run;              // its result's run.dt, steps, grains, simulated and wall
+  json scene;            // its scene's kind, dimension, medium, contact, boulder, run, fidelity, triaxial
+  json run;              // its result's run.dt, steps, grains, simulated, wall and particle_steps
 };
 
 class Reads {
@@ -35,7 +36,9 @@ class Reads {
   explicit Reads(Database& db) : db_(db) {}
 
   std::optional<CampaignRow> campaign(const std::string& id);  // of any kind (records.h)
-  std::vector<CampaignRow> campaigns(const char* kind = kKindCampaign);  // of one kind, in submission order
+  // Of these kinds (default: what GET /v1/campaigns lists, impact campaigns and calibrations), in
+  // submission order.
+  std::vector<CampaignRow> campaigns(std::initializer_list<const char*> kinds = {kKindCampaign, kKindCalibration});
   // The distinct runs of a study with their jobs' outcomes, in run order (reused runs sort by
   // their own job's case index).
   std::vector<StudyRun> study_runs(const std::string& study);

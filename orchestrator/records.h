@@ -17,11 +17,6 @@ namespace talus::orch {
 
 double now_seconds();  // Unix time [s]
 
-// What a campaigns row holds: a diagram campaign (POST /v1/campaigns) or a fidelity study (POST
-// /v1/studies, common/study.h), whose jobs are its distinct runs.
-inline constexpr const char* kKindCampaign = "campaign";
-inline constexpr const char* kKindStudy = "study";
-
 struct CampaignRow {
   std::string id;
   std::int64_t seq = 0;
@@ -29,7 +24,7 @@ struct CampaignRow {
   std::string hash;
   bool cancelled = false;
   double created = 0, updated = 0;
-  std::string kind = kKindCampaign;
+  std::string kind = kKindCampaign;  // campaign.h's kinds
   std::string spec;        // verbatim
   json normalized;
   std::int64_t cases = 0, locations = 0;  // a study: its variants and its distinct runs

@@ -16,7 +16,7 @@ namespace talus::orch::schema {
 namespace {
 
 // @JOB_STATES@ is replaced by the quoted names of job_state.h, so the CHECK and the state
-// machine cannot disagree; @CAMPAIGN_KIND@ by records.h's kKindCampaign.
+// machine cannot disagree; @CAMPAIGN_KIND@ by campaign.h's kKindCampaign.
 const char* const kTemplate = R"sql(
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS campaigns (

@@ -507,7 +507,7 @@ void SlurmBackend::submit() {
         it = campaigns.emplace(c.campaign, std::make_pair(store_.campaign(c.campaign), store_.cases(c.campaign))).first;
       const auto& [row, cases] = it->second;
       const std::optional<JobRow> job = store_.job(c.job);
-      if (row && row->kind == kKindCampaign && job && job->case_index >= 0 && job->case_index < int(cases.size())) {
+      if (row && row->kind != kKindStudy && job && job->case_index >= 0 && job->case_index < int(cases.size())) {
         if (!model) model.emplace(store_.done_runs("", kCalibrationJobs));
         const JobCost j = model->job(row->normalized, cases[std::size_t(job->case_index)], c.campaign);
         const double full_wall = j.fraction.value > 0 ? j.wall / j.fraction.value : j.wall;  // no early stop
@@ -578,12 +578,14 @@ void SlurmBackend::submit_array(const std::vector<Claim>& claims, int time_limit
 // The preparation jobs the array must wait for: one per sample of the claims that no done job has
 // used yet, the one already submitted while Slurm shows it pending or running (or has not been
 // polled since), else a new one. A preparation that ended COMPLETED, or that Slurm has forgotten,
-// left the sample in the cache; one that failed is submitted again.
+// left the sample in the cache; one that failed is submitted again. A job without a sample (a
+// calibration's triaxial test, calibration.h) needs none.
 std::vector<std::string> SlurmBackend::prepare_samples(const std::vector<Claim>& claims, const std::string& dir) {
   std::map<std::string, int> first;  // sample -> its first line in the manifest
   for (std::size_t i = 0; i < claims.size(); ++i) first.emplace(claims[i].sample, int(i));
   std::vector<std::string> after;
   for (const auto& [sample, line] : first) {
+    if (sample.empty()) continue;  // a calibration's triaxial test compacts its own sample
     const std::optional<SampleRow> row = store_.sample(sample);
     if (row && row->runs > 0) continue;  // a done job ran on it: it is in the cache
     if (auto p = preparations_.find(sample); p != preparations_.end()) {

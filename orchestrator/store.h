@@ -72,7 +72,9 @@ class Store {
 
   // --- reads (reads.h) ---
   std::optional<CampaignRow> campaign(const std::string& id) { return reads_.campaign(id); }
-  std::vector<CampaignRow> campaigns(const char* kind = kKindCampaign) { return reads_.campaigns(kind); }
+  std::vector<CampaignRow> campaigns(std::initializer_list<const char*> kinds = {kKindCampaign, kKindCalibration}) {
+    return reads_.campaigns(kinds);
+  }
   std::vector<StudyRun> study_runs(const std::string& study) { return reads_.study_runs(study); }
   std::vector<JobRow> jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics) {
     return reads_.jobs(campaign, case_index, with_metrics);

@@ -76,7 +76,7 @@ components:
           type: object
           required: [code, message, details]
           properties:
-            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, no_result, no_analysis, file_missing (a listed frame file not on disk), method_not_allowed, unauthorized, payload_too_large, bad_request (malformed HTTP), uri_too_long, unsupported_media_type, request_timeout (408: headers or body not in by their deadline), too_many_connections (503 with Retry-After: over --http-connections or --http-per-client), store_unavailable, internal." }
+            code: { type: string, description: "Stable code: invalid_json, invalid_campaign, invalid_study, invalid_id, invalid_parameter, not_found, wrong_kind (409: a calibration asked for an impact campaign's results, or the other way round), no_result, no_analysis, file_missing (a listed frame file not on disk), method_not_allowed, unauthorized, payload_too_large, bad_request (malformed HTTP), uri_too_long, unsupported_media_type, request_timeout (408: headers or body not in by their deadline), too_many_connections (503 with Retry-After: over --http-connections or --http-per-client), store_unavailable, internal." }
             message: { type: string, description: "What is wrong, naming the field, parameter or id." }
             details: { type: object, description: "violations [{pointer, message}] for 422; parameter; allowed." }
     Progress:
@@ -93,6 +93,7 @@ components:
       type: object
       properties:
         id: { type: string }
+        kind: { type: string, enum: [campaign, calibration], description: "campaign: an impact campaign (diagram, cases, ...); calibration: triaxial tests of a contact law (GET .../calibration). A calibration's cases are its search combinations, its locations its confining pressures." }
         name: { type: string }
         state: { type: string, enum: [queued, running, completed, cancelled, piloting], description: "piloting: fidelity mode auto, its pilot studies run and it has no jobs yet (GET .../fidelity)." }
         fidelity: { type: object, description: "mode (fixed | auto), state (fixed | piloting | chosen | cancelled), settings (the knobs its jobs run at; null while piloting): GET /v1/campaigns/{id}/fidelity has the evidence." }
@@ -214,7 +215,7 @@ components:
             lateral_walls: { type: integer }
     CampaignSpec:
       type: object
-      description: schemas/campaign.schema.json (only `grid` is required).
+      description: "schemas/campaign.schema.json (an impact campaign: only `grid` is required); or, with kind calibration, schemas/calibration.schema.json (triaxial tests of a contact law: kind and confining_pressures required)."
     StudySpec:
       type: object
       description: "schemas/study.schema.json: a base case (one campaign case, its deposition options included), axes of knobs (the fidelities time_step_factor, domain, early_stop, series_interval, dimension, mean_radius, rolling_resistance; the preparation deposition_method and seed; locations), an optional reference, design one_at_a_time (default) or grid, max_variants, analysis {metric, cost}. Examples: schemas/examples/studies/."
@@ -308,8 +309,8 @@ paths:
                   campaigns: { type: array, items: { $ref: "#/components/schemas/Campaign" } }
         "400": { $ref: "#/components/responses/Error" }
     post:
-      summary: Submit a campaign spec (or, with dry_run=true, predict its cost).
-      description: Validated against schemas/campaign.schema.json and the semantic checks (grid sizes, job limit, the engine's scene checks on the expanded scenes). 201 with the new campaign; 200 with the existing one when a live campaign has the same normalized content. With dry_run=true the same validation (the same 4xx), then 200 with the predicted cost (CampaignCost) and nothing stored.
+      summary: Submit a campaign spec or a calibration (or, with dry_run=true, predict its cost).
+      description: Validated against schemas/campaign.schema.json (a body with kind calibration - schemas/calibration.schema.json, one triaxial job per search combination and confining pressure) and the semantic checks (grid sizes, job limit, distinct pressures and search values, a search needs a target, the engine's scene checks on the expanded scenes). 201 with the new campaign; 200 with the existing one when a live campaign has the same normalized content. With dry_run=true the same validation (the same 4xx), then 200 with the predicted cost (CampaignCost) and nothing stored.
       security: [{ bearer: [] }]
       parameters:
         - name: dry_run
@@ -388,6 +389,7 @@ paths:
             image/svg+xml: {}
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
+        "409": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/cases:
     get:
       summary: One row per (R_b, H) case - bounce fraction, verdict, n/mean/s of max F_boul, rebound velocity, penetration, T_imp.
@@ -402,6 +404,7 @@ paths:
         "200": { description: Cases, content: { application/json: {}, text/csv: {} } }
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
+        "409": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/cases/{case}/locations:
     get:
       summary: Per-location rows of a case - coordinates, state, local verdict, t', min window force, W, metrics, undefined (metric -> why the run could not know it; such a metric is null), validity (schema Validity; CSV validity_flags, the flag names ';'-separated).
@@ -416,6 +419,7 @@ paths:
         "200": { description: Locations, content: { application/json: {}, text/csv: {} } }
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
+        "409": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/cases/{case}/stats:
     get:
       summary: Statistics of a metric over the locations of a case (MODEL.md 5.4).
@@ -438,6 +442,21 @@ paths:
         "200": { description: Statistics, content: { application/json: {} } }
         "400": { $ref: "#/components/responses/Error" }
         "404": { $ref: "#/components/responses/Error" }
+        "409": { $ref: "#/components/responses/Error" }
+  /v1/campaigns/{id}/calibration:
+    get:
+      summary: A calibration's triaxial tests, Mohr-Coulomb envelopes and verdict against its target, from stored results.
+      description: "Per combination of searched contact values (index, values, contact), its tests in confining-pressure order (sigma_3, job, state, error, peak_q, peak_axial_strain, peak_friction_deg, dilatancy_deg, young_modulus, porosity, max_inertial_number, sigma3_max_deviation, peak_sigma_1, peak_sigma_3, validity, in_envelope, excluded - why a test is left out of the envelope: not finished, failed, not quasi-static, sigma_3 not held, no peak), the envelope over the tests in it (circles, friction_deg_origin, friction_deg, cohesion, r2; null with no_envelope saying why), difference_deg (friction_deg_origin - target) and verdict {result: pass, fail, pending or null without a target, reason}; chosen (a search: the combination nearest the target once none is pending) and the calibration's verdict. CSV: one line per test with its combination's envelope, verdict and whether it was chosen. 409 wrong_kind for an impact campaign."
+      parameters:
+        - $ref: "#/components/parameters/CampaignId"
+        - name: format
+          in: query
+          schema: { type: string, enum: [json, csv], default: json }
+      responses:
+        "200": { description: The calibration, content: { application/json: {}, text/csv: {} } }
+        "400": { $ref: "#/components/responses/Error" }
+        "404": { $ref: "#/components/responses/Error" }
+        "409": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/jobs:
     get:
       summary: The jobs of a campaign (state, attempts, timings, worker, backend, Slurm task (schema SlurmTask), error).

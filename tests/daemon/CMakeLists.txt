@@ -5,6 +5,7 @@ include(GoogleTest)
 add_executable(daemon_unit_tests
   test_stats.cpp
   test_campaign.cpp
+  test_calibration.cpp
   test_store.cpp
   test_store_study.cpp
   test_pilot.cpp

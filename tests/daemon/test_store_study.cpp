@@ -86,7 +86,7 @@ TEST(StoreStudy, EachDistinctSceneIsOneQueuedJob) {
   }
   // A study is not a campaign: the campaign listing leaves it out, the study listing has it.
   EXPECT_TRUE(s.campaigns().empty());
-  EXPECT_EQ(s.campaigns(kKindStudy).size(), 1u);
+  EXPECT_EQ(s.campaigns({kKindStudy}).size(), 1u);
   // The same study again is the live one.
   const Submitted again = s.submit_study("{}", plan);
   EXPECT_FALSE(again.created);
