@@ -18,6 +18,7 @@ std::optional<double> friction_angle_deg(double sigma_1, double sigma_3) {
 }
 
 double dilatancy_angle_deg(double slope) {
+  if (slope >= 1) return -90;  // contracting at least as fast as it shortens: the formula's limit
   return std::asin(std::clamp(slope / (slope - 2), -1.0, 1.0)) * kDeg;
 }
 

@@ -13,7 +13,7 @@ std::optional<double> friction_angle_deg(double sigma_1, double sigma_3);
 
 // Dilatancy angle of axisymmetric compression from the slope of volumetric against axial strain
 // (compression positive): sin psi = (d eps_v / d eps_1) / (d eps_v / d eps_1 - 2) [deg]; positive
-// when the sample dilates (slope < 0), negative when it contracts.
+// when the sample dilates (slope < 0), negative when it contracts; -90 from slope 1 on.
 double dilatancy_angle_deg(double slope);
 
 struct MohrCircle {

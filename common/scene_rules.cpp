@@ -197,6 +197,17 @@ std::vector<Violation> scene_violations(const json& scene) {
     force_chain_rules(f, ok, add, duration, grains, grains_known);
     frame_rules(f, ok, add, duration, grains, grains_known);
   }
+  if (kind == "triaxial") {
+    const std::string E = "/triaxial/max_axial_strain", I = "/triaxial/series_strain";
+    const double strain = f.number(E), every = f.number(I);
+    if (ok({E, I}) && !(every <= strain))
+      add(I, "the series' axial strain step " + n(every) + " must not exceed max_axial_strain " + n(strain));
+    if (ok({E, I}) && !(strain / every <= kMaxSeriesRows))
+      add(I, "the series would have " + n(strain / every) + " rows (max_axial_strain / series_strain), more than the limit of " +
+                 n(kMaxSeriesRows) + ": make the step longer");
+  } else if (lookup(scene, "/triaxial")) {
+    add("/triaxial", "only a scene of kind triaxial has a triaxial test (this one is " + kind + ")");
+  }
   return out;
 }
 

@@ -16,24 +16,37 @@ std::vector<double> values(const SeriesRow& r) {
           r.e_k, r.e_s,    r.e_mgh,  r.e_ds,   r.e_db,   r.e_dtw,   r.coordination};
 }
 
-nlohmann::json series_json(const std::vector<SeriesRow>& rows) {
+nlohmann::json table_json(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows) {
   nlohmann::json out = nlohmann::json::array();
-  for (const SeriesRow& row : rows) {
+  for (const std::vector<double>& row : rows) {
     nlohmann::json r = nlohmann::json::array();
-    for (double v : values(row)) r.push_back(json_number(v));
+    for (double v : row) r.push_back(json_number(v));
     out.push_back(std::move(r));
   }
-  return {{"columns", series_columns()}, {"rows", std::move(out)}};
+  return {{"columns", columns}, {"rows", std::move(out)}};
 }
 
-std::string series_csv(const std::vector<SeriesRow>& rows) {
-  std::string out = csv_line(series_columns());
-  for (const SeriesRow& row : rows) {
+std::string table_csv(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows) {
+  std::string out = csv_line(columns);
+  for (const std::vector<double>& row : rows) {
     std::vector<std::string> fields;
-    for (double v : values(row)) fields.push_back(csv_number(v));
+    for (double v : row) fields.push_back(csv_number(v));
     out += csv_line(fields);
   }
   return out;
 }
+
+namespace {
+std::vector<std::vector<double>> table(const std::vector<SeriesRow>& rows) {
+  std::vector<std::vector<double>> t;
+  t.reserve(rows.size());
+  for (const SeriesRow& row : rows) t.push_back(values(row));
+  return t;
+}
+}  // namespace
+
+nlohmann::json series_json(const std::vector<SeriesRow>& rows) { return table_json(series_columns(), table(rows)); }
+
+std::string series_csv(const std::vector<SeriesRow>& rows) { return table_csv(series_columns(), table(rows)); }
 
 }  // namespace talus::common

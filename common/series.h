@@ -30,9 +30,14 @@ struct SeriesRow {
 const std::vector<std::string>& series_columns();
 std::vector<double> values(const SeriesRow& row);
 
-// {"columns": [...], "rows": [[...], ...]}; non-finite values become null.
+// Any table of numbers as the protocol carries series (a triaxial test's too, common/triaxial.h):
+// {"columns": [...], "rows": [[...], ...]} with non-finite values null; and as CSV, a header line
+// of the column names, then one line per row (common/numbers.h convention).
+nlohmann::json table_json(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows);
+std::string table_csv(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows);
+
+// The impact series as table_json and table_csv.
 nlohmann::json series_json(const std::vector<SeriesRow>& rows);
-// A header line of the column names, then one line per row (common/numbers.h convention).
 std::string series_csv(const std::vector<SeriesRow>& rows);
 
 }  // namespace talus::common

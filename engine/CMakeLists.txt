@@ -22,6 +22,7 @@ add_library(talus_engine STATIC
   src/scenes/particle_stress.cpp
   src/scenes/sample_io.cpp
   src/scenes/series_recorder.cpp
+  src/scenes/triaxial.cpp
   src/scenes/vtk_xml.cpp
   src/stability.cpp
   src/synced_state.cpp

@@ -25,6 +25,7 @@ add_executable(protocol_tests
   engine/test_energy_propagation.cpp
   engine/test_force_chains.cpp
   engine/test_frames.cpp
+  engine/test_triaxial.cpp
 )
 target_link_libraries(protocol_tests PRIVATE talus_engine_app GTest::gtest_main)
 target_compile_definitions(protocol_tests PRIVATE

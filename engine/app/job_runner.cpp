@@ -49,6 +49,17 @@ void fill_result(json& reply, const Scene& scene, const ImpactSpec& spec, Sample
       reply["run"] = {{"wall", seconds_since(t0)}};
       break;
     }
+    case SceneKind::triaxial: {
+      TriaxialSpec test = scene.triaxial;
+      test.threads = spec.threads;  // with the worker's thread count
+      const TriaxialResult r = run_triaxial(
+          test,
+          [&](const TriaxialProgress& p) { progress(p.stage, p.time, p.fraction, p.particle_steps_per_s); }, &cancel);
+      reply["metrics"] = triaxial_metrics_json(test, r);
+      reply["series"] = triaxial_series_json(r);
+      reply["run"] = triaxial_run_json(test, r);
+      break;
+    }
     case SceneKind::collision: {
       const CollisionResult c = grain_on_boulder(spec.medium, spec.contact, spec.boulder.radius);
       reply["metrics"] = collision_json(c);

@@ -2,8 +2,12 @@
 #include "result_json.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "common/metrics.h"
+#include "common/mohr_coulomb.h"
+#include "common/series.h"
+#include "common/triaxial.h"
 #include "common/validity.h"
 
 namespace talus::app {
@@ -177,6 +181,101 @@ json analysis_json(const AnalysisResult& a) {
 
 json collision_json(const CollisionResult& c) {
   return {{"measured", c.measured}, {"analytic", c.analytic}, {"rebound_ratio", c.rebound_ratio}};
+}
+
+namespace {
+
+namespace tx = common::triaxial;
+
+std::vector<std::vector<double>> triaxial_table(const TriaxialResult& r) {
+  std::vector<std::vector<double>> rows;
+  rows.reserve(r.rows.size());
+  for (const TriaxialRow& w : r.rows)
+    rows.push_back({w.t, w.axial_strain, w.q, w.volumetric_strain, w.sigma_1, w.sigma_3, w.coordination,
+                    w.inertial_number, w.porosity});
+  return rows;
+}
+
+std::string fixed(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+json triaxial_metrics_json(const TriaxialSpec& spec, const TriaxialResult& r) {
+  json m = {{"confining_pressure", spec.confining_pressure},
+            {"grains", spec.grains},
+            {"dimension", spec.medium.dimension},
+            {"porosity", r.compaction.porosity},
+            {"compaction",
+             {{"mean_stress", r.compaction.mean_stress},
+              {"stress_error", r.compaction.stress_error},
+              {"time", r.compaction.time},
+              {"steps", r.compaction.steps},
+              {"radius_scale", r.compaction.radius_scale}}},
+            {"max_inertial_number", r.max_inertial_number},
+            {"sigma3_max_deviation", r.sigma3_max_deviation}};
+  json undefined = json::object();
+  const TriaxialPeak peak = triaxial_peak(r.rows);
+  if (r.rows.empty()) {
+    for (const char* name : {"peak_q", "peak_axial_strain", "peak_sigma_1", "peak_sigma_3", "peak_friction_deg",
+                             "final_q", "final_friction_deg"}) {
+      m[name] = nullptr;
+      undefined[name] = "the shear recorded no row";
+    }
+  } else {
+    const TriaxialRow& p = r.rows[peak.row];
+    const TriaxialRow& last = r.rows.back();
+    m["peak_q"] = p.q;
+    m["peak_axial_strain"] = p.axial_strain;
+    m["peak_sigma_1"] = p.sigma_1;
+    m["peak_sigma_3"] = p.sigma_3;
+    m["peak_friction_deg"] = peak.friction_deg;
+    m["final_q"] = last.q;
+    m["final_friction_deg"] = common::friction_angle_deg(last.sigma_1, last.sigma_3).value_or(0);
+  }
+  if (peak.dilatancy_deg) {
+    m["dilatancy_deg"] = *peak.dilatancy_deg;
+    m["dilatancy_axial_strain"] = peak.dilatancy_axial_strain;
+  } else {
+    m["dilatancy_deg"] = m["dilatancy_axial_strain"] = nullptr;
+    undefined["dilatancy_deg"] = undefined["dilatancy_axial_strain"] =
+        "fewer rows than the slope window of " + fixed(kDilatancyWindow) + " axial strain";
+  }
+  if (r.young_modulus) {
+    m["young_modulus"] = *r.young_modulus;
+  } else {
+    m["young_modulus"] = nullptr;
+    undefined["young_modulus"] = r.young_modulus_reason;
+  }
+  std::vector<common::ValidityFlag> flags;
+  if (!(r.max_inertial_number < tx::kMaxInertialNumber))
+    flags.push_back({tx::kQuasiStatic, "inertial number reached " + fixed(r.max_inertial_number) + " (limit " +
+                                           fixed(tx::kMaxInertialNumber) + "): lower strain_rate"});
+  if (r.sigma3_max_deviation > tx::kConfinementTolerance)
+    flags.push_back({tx::kConfinement, "the lateral stress strayed " + fixed(100 * r.sigma3_max_deviation) +
+                                           " % from sigma_3 (limit " + fixed(100 * tx::kConfinementTolerance) +
+                                           " %)"});
+  m["validity"] = common::validity_json(flags);
+  m[common::kUndefinedReasons] = undefined;
+  return m;
+}
+
+json triaxial_series_json(const TriaxialResult& r) { return common::table_json(tx::series_columns(), triaxial_table(r)); }
+
+std::string triaxial_series_csv(const TriaxialResult& r) { return common::table_csv(tx::series_columns(), triaxial_table(r)); }
+
+json triaxial_run_json(const TriaxialSpec& spec, const TriaxialResult& r) {
+  return {{"wall", r.wall},
+          {"steps", r.steps},
+          {"dt", r.dt},
+          {"time_step_factor", spec.time_step_factor},
+          {"threads", r.threads},
+          {"particle_steps", r.particle_steps},
+          {"particle_steps_per_s", r.wall > 0 ? r.particle_steps / r.wall : 0},
+          {"time", r.time}};
 }
 
 }  // namespace talus::app

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scenes/impact.h"
+#include "scenes/triaxial.h"
 
 namespace talus::app {
 
@@ -16,6 +17,12 @@ nlohmann::json sample_json(const Sample& sample, bool reused);
 // early_stopped, early_stop_rule, auto_domain, domain_attempts, sample {...}.
 nlohmann::json run_info_json(const ImpactResult& result);
 nlohmann::json collision_json(const CollisionResult& collision);
+// A triaxial test (common/triaxial.h has the fields): its metrics with the strength derived from
+// the series, validity and `undefined`; its series; its run info.
+nlohmann::json triaxial_metrics_json(const TriaxialSpec& spec, const TriaxialResult& result);
+nlohmann::json triaxial_series_json(const TriaxialResult& result);
+std::string triaxial_series_csv(const TriaxialResult& result);
+nlohmann::json triaxial_run_json(const TriaxialSpec& spec, const TriaxialResult& result);
 // The analyses the scene asked for, {"energy_propagation": {...}, "force_chains": {...}} (schemas/messages/
 // result.schema.json); null when it asked for none, so that a result without analyses has no
 // `analysis` at all. Energy propagation: its partition once (impact_point, crown_thickness,

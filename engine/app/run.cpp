@@ -124,6 +124,37 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
       std::printf("wrote %s\n", (out / "sample.json").c_str());
       break;
     }
+    case SceneKind::triaxial: {
+      TriaxialSpec test = scene.triaxial;
+      if (o.threads > 0) test.threads = o.threads;
+      const TriaxialResult r = run_triaxial(
+          test,
+          [&](const TriaxialProgress& p) {
+            if (impact_tick.due())
+              std::fprintf(stderr, "%s: t = %.3f s (%.1f %%), %.3g particle-steps/s\n", p.stage, p.time,
+                           100 * p.fraction, p.particle_steps_per_s);
+          },
+          &g_interrupted);
+      const json metrics = triaxial_metrics_json(test, r);
+      const json j = {{"kind", "triaxial"}, {"name", scene.name}, {"scene", where}, {"metrics", metrics},
+                      {"run", triaxial_run_json(test, r)}};
+      if (!write_output("run", (out / "metrics.json").string(), j.dump(2) + "\n") ||
+          !write_output("run", (out / "series.csv").string(), triaxial_series_csv(r)))
+        return 1;
+      std::printf("triaxial: %d grains at sigma_3 = %.4g Pa, porosity %.3f after compaction (%llu steps), "
+                  "%llu steps in all (dt = %.3g s) in %.1f s\n",
+                  test.grains, test.confining_pressure, r.compaction.porosity,
+                  static_cast<unsigned long long>(r.compaction.steps), static_cast<unsigned long long>(r.steps), r.dt,
+                  r.wall);
+      std::printf("peak q = %s Pa at eps_1 = %s, peak friction angle %s deg, dilatancy angle %s deg, E_0 = %s Pa, "
+                  "max inertial number %.3g, sigma_3 held within %.2f %%%s\n",
+                  metrics["peak_q"].dump().c_str(), metrics["peak_axial_strain"].dump().c_str(),
+                  metrics["peak_friction_deg"].dump().c_str(), metrics["dilatancy_deg"].dump().c_str(),
+                  metrics["young_modulus"].dump().c_str(), r.max_inertial_number, 100 * r.sigma3_max_deviation,
+                  metrics["validity"]["ok"].get<bool>() ? "" : " (NOT VALID: see metrics.json validity)");
+      std::printf("wrote %s and %s\n", (out / "metrics.json").c_str(), (out / "series.csv").c_str());
+      break;
+    }
     case SceneKind::collision: {
       const CollisionResult c = grain_on_boulder(spec.medium, spec.contact, spec.boulder.radius);
       const json j = {{"kind", "collision"},

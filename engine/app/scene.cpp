@@ -13,6 +13,7 @@ const char* kind_name(SceneKind kind) {
     case SceneKind::impact: return "impact";
     case SceneKind::deposition: return "deposition";
     case SceneKind::collision: return "collision";
+    case SceneKind::triaxial: return "triaxial";
   }
   return "impact";
 }
@@ -39,8 +40,9 @@ Scene map_scene(const Fields& f) {
   Scene sc;
   ImpactSpec& s = sc.spec;
   const std::string kind = f.get<std::string>("/kind", "impact");
-  sc.kind = kind == "deposition" ? SceneKind::deposition
+  sc.kind = kind == "deposition"  ? SceneKind::deposition
             : kind == "collision" ? SceneKind::collision
+            : kind == "triaxial"  ? SceneKind::triaxial
                                   : SceneKind::impact;
   sc.name = f.get<std::string>("/name", "");
 
@@ -129,6 +131,20 @@ Scene map_scene(const Fields& f) {
     FrameSpec& fr = s.analysis.frames.emplace();
     fr.interval = f.get<double>("/analysis/frames/interval", fr.interval);
   }
+
+  TriaxialSpec& tx = sc.triaxial;
+  tx.medium = s.medium;
+  tx.contact = s.contact;
+  tx.time_step_factor = s.time_step_factor;
+  tx.threads = s.threads;
+  const std::string at = "/triaxial/";
+  tx.grains = f.get<int>(at + "grains", tx.grains);
+  tx.confining_pressure = f.get<double>(at + "confining_pressure", tx.confining_pressure);
+  tx.strain_rate = f.get<double>(at + "strain_rate", tx.strain_rate);
+  tx.max_axial_strain = f.get<double>(at + "max_axial_strain", tx.max_axial_strain);
+  tx.damping = f.get<double>(at + "damping", tx.damping);
+  tx.compaction_tolerance = f.get<double>(at + "compaction_tolerance", tx.compaction_tolerance);
+  tx.series_strain = f.get<double>(at + "series_strain", tx.series_strain);
   return sc;
 }
 

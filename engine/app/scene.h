@@ -8,6 +8,7 @@
 
 #include "common/json_schema.h"
 #include "scenes/impact.h"
+#include "scenes/triaxial.h"
 
 namespace talus::app {
 
@@ -19,13 +20,14 @@ class InvalidScene : public common::Invalid {
   explicit InvalidScene(std::vector<Violation> violations) : Invalid("invalid scene", std::move(violations)) {}
 };
 
-enum class SceneKind { impact, deposition, collision };
+enum class SceneKind { impact, deposition, collision, triaxial };
 const char* kind_name(SceneKind kind);
 
 struct Scene {
   SceneKind kind = SceneKind::impact;
   std::string name;
   ImpactSpec spec;  // medium, deposition (thickness, ...), contact, boulder, run, fidelity
+  TriaxialSpec triaxial;  // kind triaxial: its medium, contact, step and threads are spec's
 };
 
 // Validates (throws InvalidScene listing every violation) and maps to the engine's types.

@@ -6,20 +6,28 @@
 namespace talus {
 
 void Bodies::push(const Vec3& pos, double radius, double density, std::uint16_t mat, Kind k) {
-  const double mass = density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
   x.push_back(pos);
   v.push_back(Vec3::Zero());
   w.push_back(Vec3::Zero());
   f.push_back(Vec3::Zero());
   t.push_back(Vec3::Zero());
-  r.push_back(radius);
-  m.push_back(mass);
-  inv_m.push_back(1 / mass);
-  inv_i.push_back(1 / (0.4 * mass * radius * radius));
+  r.push_back(0);
+  m.push_back(0);
+  inv_m.push_back(0);
+  inv_i.push_back(0);
+  set_radius(size() - 1, radius, density);
   material.push_back(mat);
   kind.push_back(k);
   motion.push_back(Motion::dynamic);
   dissipated.push_back({0, 0, 0});
+}
+
+void Bodies::set_radius(std::size_t i, double radius, double density) {
+  const double mass = density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  r[i] = radius;
+  m[i] = mass;
+  inv_m[i] = 1 / mass;
+  inv_i[i] = 1 / (0.4 * mass * radius * radius);
 }
 
 namespace {

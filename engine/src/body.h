@@ -31,6 +31,8 @@ struct Bodies {
   std::size_t size() const { return x.size(); }
   double inertia(std::size_t i) const { return inv_i[i] > 0 ? 1 / inv_i[i] : 0; }
   void push(const Vec3& pos, double radius, double density, std::uint16_t mat, Kind k);
+  // A new radius, with the mass and inertia of a sphere of that density.
+  void set_radius(std::size_t i, double radius, double density);
   void erase_if(const std::vector<char>& remove);
 };
 

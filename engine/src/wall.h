@@ -1,4 +1,5 @@
-// Fixed rigid planar walls (MODEL.md 1): infinite mass, never move.
+// Rigid planar walls (MODEL.md 1): infinite mass. The walls of an impact never move; a triaxial
+// test's walls translate at the velocity its servo or its press gives them (MODEL.md 5.8).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -13,6 +14,7 @@ struct Wall {
   std::uint16_t material = 0;
   bool moments = false;  // carries rolling and twisting moments (off by default, MODEL.md 2)
   std::string name;
+  Vec3 velocity = Vec3::Zero();  // translation per second, set between steps (World::set_wall_velocity)
 
   double distance(const Vec3& x) const { return (x - point).dot(normal); }
 };

@@ -90,6 +90,43 @@ void World::remove_grains(const std::vector<char>& remove) {
   structure_changed();
 }
 
+void World::scale_grain_radii(double factor) {
+  if (!(factor > 0)) throw std::invalid_argument("radius factor must be positive");
+  Bodies& B = bodies_;
+  double rmax = 0;
+  for (std::size_t i = 0; i < n_grains_; ++i) {
+    B.set_radius(i, B.r[i] * factor, materials_[B.material[i]].density);
+    rmax = std::max(rmax, B.r[i]);
+  }
+  grown_ += std::max(0.0, rmax - rmax / factor);
+  for (Contact& c : contacts_.pairs)
+    c.k = pair_constants(materials_[B.material[c.a]], B.r[c.a], materials_[B.material[c.b]], B.r[c.b]);
+  for (Contact& c : contacts_.walls) {
+    const Wall& w = walls_[c.b];
+    c.k = pair_constants(materials_[B.material[c.a]], B.r[c.a], materials_[w.material], B.r[c.a], w.moments);
+  }
+  if (!dt_fixed_) dt_ = 0;
+}
+
+void World::set_wall_velocity(std::size_t wall, const Vec3& velocity) {
+  walls_.at(wall).velocity = velocity;
+  if (settings_.dimension == 2) walls_[wall].velocity.y() = 0;
+}
+
+std::vector<World::WallLoad> World::wall_loads() const {
+  std::vector<WallLoad> loads(walls_.size());
+  const std::vector<Contact>& wc = contacts_.walls;
+  for (std::size_t k = 0; k < wc.size() && k < wall_live_.size(); ++k) {
+    const Contact& c = wc[k];
+    if (!c.touching()) continue;
+    WallLoad& l = loads[c.b];
+    l.force -= wall_out_[k].f;
+    l.stiffness += c.k.kn;
+    ++l.contacts;
+  }
+  return loads;
+}
+
 void World::structure_changed() {
   lists_stale_ = true;
   if (!dt_fixed_) dt_ = 0;
@@ -121,10 +158,13 @@ void World::prepare() {
       for (double r : bodies_.r) rmax = std::max(rmax, r);
     skin_ = settings_.skin > 0 ? settings_.skin : kSkinPerRadius * rmax;
   }
-  if (lists_stale_ || 2 * max_disp_ > skin_) {
+  // Two bodies approach by at most twice the largest displacement and radius growth; a body and
+  // a wall by those once plus the wall's translation.
+  const double drift = max_disp_ + grown_;
+  if (lists_stale_ || 2 * drift > skin_ || drift + moved_ > skin_) {
     broad_.rebuild(bodies_, n_grains_, walls_, materials_, skin_, active_threads_, contacts_);
     lists_stale_ = false;
-    max_disp_ = 0;
+    max_disp_ = grown_ = moved_ = 0;
   }
 }
 
@@ -132,6 +172,7 @@ void World::step() {
   prepare();
   compute_contacts();
   integrate();
+  move_walls();
   time_ += dt_;
   ++steps_;
   if (bad_bodies_ > 0 || worst_overlap_ > settings_.max_overlap) raise_guard();
@@ -208,7 +249,7 @@ void World::compute_contacts() {
       ContactMotion m;
       m.n = wall.normal;
       m.un = un;
-      m.v_rel = v[i] - (r[i] - 0.5 * un) * w[i].cross(m.n);
+      m.v_rel = v[i] - wall.velocity - (r[i] - 0.5 * un) * w[i].cross(m.n);
       m.dtheta = w[i] * dt;
       m.spin = 0.5 * dt * w[i].dot(m.n);
       apply_contact_law(c, m, dt);
@@ -294,6 +335,16 @@ void World::integrate() {
   }
   bad_bodies_ = bad;
   max_disp_ = std::sqrt(disp2);
+}
+
+void World::move_walls() {
+  double moved = 0;
+  for (Wall& w : walls_) {
+    if (w.velocity == Vec3::Zero()) continue;
+    w.point += w.velocity * dt_;
+    moved = std::max(moved, w.velocity.norm() * dt_);
+  }
+  moved_ += moved;
 }
 
 // Which guard fired, with its diagnosis. A runaway body is a blow-up. An overlap beyond the

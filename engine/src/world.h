@@ -53,6 +53,22 @@ class World {
   // Bottom z = 0 and the sides of the L x W box (2D: bottom, x = 0 and x = L).
   void add_box(double length, double width, std::uint16_t material = 0, bool moments = false);
   void remove_grains(const std::vector<char>& remove);
+  // Every grain's radius times `factor`, with its mass and inertia (radius growth: the compaction
+  // of a triaxial sample, MODEL.md 5.8). Live contacts keep their history and take the new
+  // radii's constants; the step is recomputed when automatic.
+  void scale_grain_radii(double factor);
+
+  // A wall's translation velocity from the next step on (walls start at rest).
+  void set_wall_velocity(std::size_t wall, const Vec3& velocity);
+  // What the bodies did to each wall in the last step: the force on the wall (the sum of its
+  // contacts' forces, opposite to what they put on the bodies), the sum of its touching contacts'
+  // normal stiffnesses, and their number.
+  struct WallLoad {
+    Vec3 force = Vec3::Zero();
+    double stiffness = 0;
+    std::size_t contacts = 0;
+  };
+  std::vector<WallLoad> wall_loads() const;
 
   Bodies& bodies() { return bodies_; }
   const Bodies& bodies() const { return bodies_; }
@@ -83,6 +99,7 @@ class World {
   void prepare();
   void compute_contacts();
   void integrate();
+  void move_walls();
   [[noreturn]] void raise_guard() const;
   struct Exchange {
     Vec3 f, ta, tb;
@@ -106,6 +123,8 @@ class World {
   BroadPhase broad_;
   bool lists_stale_ = true;
   double max_disp_ = 0;
+  double grown_ = 0;   // largest radius growth since the lists were built [m]
+  double moved_ = 0;   // largest wall translation since the lists were built [m]
   double skin_ = 0;
   double dt_ = 0;
   bool dt_fixed_ = false;
