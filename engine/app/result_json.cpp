@@ -270,6 +270,7 @@ std::string triaxial_series_csv(const TriaxialResult& r) { return common::table_
 json triaxial_run_json(const TriaxialSpec& spec, const TriaxialResult& r) {
   return {{"wall", r.wall},
           {"steps", r.steps},
+          {"grains", spec.grains},
           {"dt", r.dt},
           {"time_step_factor", spec.time_step_factor},
           {"threads", r.threads},

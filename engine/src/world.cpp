@@ -93,19 +93,35 @@ void World::remove_grains(const std::vector<char>& remove) {
 void World::scale_grain_radii(double factor) {
   if (!(factor > 0)) throw std::invalid_argument("radius factor must be positive");
   Bodies& B = bodies_;
+  const std::vector<Material>& mats = materials_;
+  const std::int64_t n = std::int64_t(n_grains_);
   double rmax = 0;
-  for (std::size_t i = 0; i < n_grains_; ++i) {
-    B.set_radius(i, B.r[i] * factor, materials_[B.material[i]].density);
+#pragma omp parallel for schedule(static) num_threads(active_threads_) reduction(max : rmax)
+  for (std::int64_t i = 0; i < n; ++i) {
+    B.set_radius(std::size_t(i), B.r[i] * factor, mats[B.material[i]].density);
     rmax = std::max(rmax, B.r[i]);
   }
   grown_ += std::max(0.0, rmax - rmax / factor);
-  for (Contact& c : contacts_.pairs)
-    c.k = pair_constants(materials_[B.material[c.a]], B.r[c.a], materials_[B.material[c.b]], B.r[c.b]);
-  for (Contact& c : contacts_.walls) {
-    const Wall& w = walls_[c.b];
-    c.k = pair_constants(materials_[B.material[c.a]], B.r[c.a], materials_[w.material], B.r[c.a], w.moments);
+  std::vector<Contact>& pairs = contacts_.pairs;
+  std::vector<Contact>& wc = contacts_.walls;
+#pragma omp parallel num_threads(active_threads_)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      Contact& c = pairs[k];
+      c.k = pair_constants(mats[B.material[c.a]], B.r[c.a], mats[B.material[c.b]], B.r[c.b]);
+    }
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < wc.size(); ++k) {
+      Contact& c = wc[k];
+      const Wall& w = walls_[c.b];
+      c.k = pair_constants(mats[B.material[c.a]], B.r[c.a], mats[w.material], B.r[c.a], w.moments);
+    }
   }
-  if (!dt_fixed_) dt_ = 0;
+  // The critical step scales with the radii (sqrt(m / k_n) with m ~ r^3, k_n ~ r): an automatic
+  // step is taken again once they have changed by 1 % since it was, not at every growth.
+  scaled_since_step_ *= factor;
+  if (!dt_fixed_ && std::abs(scaled_since_step_ - 1) > 0.01) dt_ = 0;
 }
 
 void World::set_wall_velocity(std::size_t wall, const Vec3& velocity) {
@@ -144,6 +160,7 @@ double World::time_step() {
     const CriticalStep c = critical_step();
     if (!std::isfinite(c.dt)) throw std::logic_error("no contact is possible: fix the time step");
     dt_ = settings_.time_step_factor * c.dt;
+    scaled_since_step_ = 1;
   }
   return dt_;
 }

@@ -55,7 +55,7 @@ class World {
   void remove_grains(const std::vector<char>& remove);
   // Every grain's radius times `factor`, with its mass and inertia (radius growth: the compaction
   // of a triaxial sample, MODEL.md 5.8). Live contacts keep their history and take the new
-  // radii's constants; the step is recomputed when automatic.
+  // radii's constants; an automatic step is taken again once the radii changed by 1 %.
   void scale_grain_radii(double factor);
 
   // A wall's translation velocity from the next step on (walls start at rest).
@@ -125,6 +125,7 @@ class World {
   double max_disp_ = 0;
   double grown_ = 0;   // largest radius growth since the lists were built [m]
   double moved_ = 0;   // largest wall translation since the lists were built [m]
+  double scaled_since_step_ = 1;  // radius growth since the automatic step was taken
   double skin_ = 0;
   double dt_ = 0;
   bool dt_fixed_ = false;

@@ -25,14 +25,14 @@ constexpr double kPi = std::numbers::pi;
 
 constexpr double kPacking3 = 0.62, kPacking2 = 0.82;  // of the drawn radii in the box
 constexpr double kLatticeFill = 0.9;     // start radii: at most this part of half the lattice spacing
-constexpr double kGrowthGain = 5;       // growth rate: fastest x gain x (1 - p / sigma_3), within +-fastest
+constexpr double kAffineResponse = 0.6;  // x E_n: d p / d (ln r) of an affine network
 constexpr double kLooseGrowth = 0.1;     // x sigma_3 / E_n: the fastest growth per step
 constexpr double kControlCrossings = 1;  // the growth rate is set again every this many wave crossings
 constexpr double kNetwork = 1;          // coordination from which a network carries stress
 constexpr double kLooseSpeedUp = 4;      // growth that much faster until it first does
-constexpr double kJammedGrowth = 0.8;    // x sigma_3 / E_n: the most a cycle grows once jammed
+constexpr double kJammedGrowth = 2;      // the most a jammed cycle grows: x sigma_3 on an affine network
 constexpr double kLooseGrowthFloor = 2e-5;  // per step, whatever sigma_3 (low pressures end in time)
-constexpr double kBalance = 0.01;        // out-of-balance / contact force, compacted
+constexpr double kBalance = 0.02;        // out-of-balance / contact force, compacted
 constexpr double kServoGain = 0.25;
 constexpr double kServoIntegral = 0.005;  // per step
 constexpr double kServoSpeed = 5;        // x strain rate x L_0 [m/s]
@@ -295,9 +295,15 @@ TriaxialResult run_triaxial(const TriaxialSpec& spec, const std::function<void(c
   const std::uint64_t cycle = std::clamp<std::uint64_t>(
       std::uint64_t(std::ceil(kControlCrossings * side / (wave * world.time_step()))), 10, 500);
   const double fastest = std::max(kLooseGrowth * sigma_3 / spec.contact.normal_modulus, kLooseGrowthFloor);
-  // Once jammed, a cycle's growth at most what would add half of sigma_3 to an affine network
-  // (dp = Z E_n phi dr/r / (2 pi), Z phi / (2 pi) about 0.6).
-  const double jammed_fastest = std::min(fastest, kJammedGrowth * sigma_3 / spec.contact.normal_modulus / double(cycle));
+  // Once jammed, the growth of a cycle is half of what the network's measured response (mean
+  // stress per relative radius growth, from the last cycle that grew and gained stress) says
+  // brings the stress to sigma_3. The response starts at the affine one, dp = Z E_n phi dr/r /
+  // (2 pi) with Z phi / (2 pi) about 0.6, and may fall to a hundredth of it (a frictionless packing
+  // rearranges as it grows); a cycle never grows more than would give an affine network
+  // kJammedGrowth x sigma_3.
+  const double affine = kAffineResponse * spec.contact.normal_modulus;
+  const double jammed_cycle = kJammedGrowth * sigma_3 / affine;
+  double response = affine, last_growth = 0, last_p = 0;
   double scale = start_scale;
   double p = 0, balance = 1;
   bool jammed = false;  // a network has carried stress
@@ -315,9 +321,14 @@ TriaxialResult run_triaxial(const TriaxialSpec& spec, const std::function<void(c
     // Within the tolerance the radii hold still and the sample settles.
     jammed = jammed || coordination(t, world.grain_count()) >= kNetwork;
     const double error = 1 - p / sigma_3;
-    const double rate = !jammed ? fastest * kLooseSpeedUp
-                        : std::abs(error) <= spec.compaction_tolerance ? 0.0
-                        : jammed_fastest * std::clamp(kGrowthGain * error, -1.0, 1.0);
+    if (last_growth > 0 && p > last_p) response = std::clamp((p - last_p) / last_growth, affine / 100, affine);
+    const double growth = !jammed ? fastest * kLooseSpeedUp * double(cycle)
+                          : std::abs(error) <= spec.compaction_tolerance
+                              ? 0.0
+                              : std::clamp(0.5 * (sigma_3 - p) / response, -jammed_cycle, jammed_cycle);
+    last_growth = jammed ? growth : 0;
+    last_p = p;
+    const double rate = growth / double(cycle);
     const double per_step = 1 + rate;
     Vec3 sum = Vec3::Zero();
     for (std::uint64_t k = 0; k < cycle; ++k) {

@@ -10,14 +10,20 @@
 //    fraction of 0.62 (2D 0.82); the grains start on a jittered lattice at a fraction of their
 //    radii and grow until the walls feel sigma_3, so the final radii differ from the drawn ones by
 //    radius_scale (reported).
-//  - Growth: per cycle (a few wave crossings of the box) the radii grow by the correction that a
-//    uniform growth of a network of coordination Z and packing fraction phi gives the mean stress,
-//    dp = Z E_n phi dr/r / (2 pi) (linear contacts, MODEL.md 2), halved, and never faster than
-//    0.1 sigma_3 / E_n per step (so that grains meet at speeds whose dynamic overlap stays a small
-//    part of the target's). Compacted: the mean wall stress within `compaction_tolerance` of
-//    sigma_3 and the mean out-of-balance force below 1 % of the mean contact normal force.
+//  - Growth, per control cycle (one wave crossing of the box; the stresses are the cycle's means):
+//    until a network forms (coordination 1), 4 x 0.1 sigma_3 / E_n per step (at least 2e-5);
+//    then half the growth that the network's measured response (mean stress per relative growth
+//    over the last cycle, between a hundredth of and the affine dp = Z E_n phi dr/r / (2 pi),
+//    about 0.6 E_n dr/r) says brings the mean stress to sigma_3, at most what would add 2 sigma_3
+//    to an affine network, none within the tolerance. Then the walls, servo-controlled as in the
+//    shear, even out the axes of a small sample (several per cent apart at the mean) with the
+//    radii held. Compacted: every axis within `compaction_tolerance` of sigma_3 and the mean
+//    out-of-balance force below 2 % of the mean contact normal force (a frictionless packing
+//    creeps: 1 % took twice the steps for nothing the shear keeps).
 //  - Servo: each lateral wall moves by 0.25 of the displacement its contacts' stiffness says
-//    would bring its stress to sigma_3, at most 5 x rate x L_0 per second.
+//    would bring its stress to sigma_3 plus an integral term (0.005 of those per step, so that a
+//    wall that must keep moving holds sigma_3 without a standing error), at most 5 x rate x L_0
+//    per second.
 //  - 2D stresses are per unit depth of one mean grain diameter 2 R_m.
 //  - Coordination counts every touching contact, walls included: (2 pairs + wall contacts) / N.
 #pragma once
