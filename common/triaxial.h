@@ -28,6 +28,23 @@
 
 namespace talus::common::triaxial {
 
+inline constexpr const char* kKind = "triaxial";  // the scene's and the result's kind
+
+// Metric names (metrics.*), those a calibration reads.
+inline constexpr const char* kPeakQ = "peak_q";
+inline constexpr const char* kPeakAxialStrain = "peak_axial_strain";
+inline constexpr const char* kPeakSigma1 = "peak_sigma_1";
+inline constexpr const char* kPeakSigma3 = "peak_sigma_3";
+inline constexpr const char* kPeakFriction = "peak_friction_deg";
+inline constexpr const char* kFinalQ = "final_q";
+inline constexpr const char* kFinalFriction = "final_friction_deg";
+inline constexpr const char* kDilatancy = "dilatancy_deg";
+inline constexpr const char* kDilatancyStrain = "dilatancy_axial_strain";
+inline constexpr const char* kYoungModulus = "young_modulus";
+inline constexpr const char* kCompactedPorosity = "porosity";
+inline constexpr const char* kMaxInertial = "max_inertial_number";
+inline constexpr const char* kSigma3Deviation = "sigma3_max_deviation";
+
 // Series columns, in order.
 inline constexpr const char* kTime = "t";                        // [s] since the start of the shear
 inline constexpr const char* kAxialStrain = "axial_strain";      // eps_1 = 1 - H / H_0

@@ -7,6 +7,7 @@
 #include "common/hash.h"
 #include "common/scene_rules.h"
 #include "common/schemas.h"
+#include "common/triaxial.h"
 
 namespace talus::orch {
 
@@ -116,7 +117,7 @@ json calibration_scene(const json& n, int k, int pressure) {
   triaxial["confining_pressure"] = sigma_3;
   return {{"name", n["name"].get<std::string>() + " combination " + std::to_string(k) + " sigma_3 " +
                        short_number(sigma_3.get<double>()) + " Pa"},
-          {"kind", "triaxial"},
+          {"kind", common::triaxial::kKind},
           {"dimension", n["dimension"]},
           {"medium", n["medium"]},
           {"contact", contact},

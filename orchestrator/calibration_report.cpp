@@ -30,7 +30,7 @@ std::string exclusion(const JobRow& j) {
     if (f.name == common::triaxial::kQuasiStatic) return "not quasi-static: " + f.reason;
     if (f.name == common::triaxial::kConfinement) return "sigma_3 not held: " + f.reason;
   }
-  for (const char* peak : {"peak_sigma_1", "peak_sigma_3"})
+  for (const char* peak : {common::triaxial::kPeakSigma1, common::triaxial::kPeakSigma3})
     if (!is_number(j.metrics, peak)) {
       const json reasons = j.metrics.is_object() ? j.metrics.value(common::kUndefinedReasons, json::object()) : json();
       return std::string("no peak (") + peak + (reasons.contains(peak) ? ": " + reasons[peak].get<std::string>() : "") +
@@ -46,7 +46,7 @@ void judge(CombinationResult& c, const json& target) {
   for (const TriaxialTest& t : c.tests) {
     unfinished += t.job.state == JobState::queued || t.job.state == JobState::running;
     if (t.excluded.empty())
-      circles.push_back({t.job.metrics["peak_sigma_3"].get<double>(), t.job.metrics["peak_sigma_1"].get<double>()});
+      circles.push_back({t.job.metrics[common::triaxial::kPeakSigma3].get<double>(), t.job.metrics[common::triaxial::kPeakSigma1].get<double>()});
   }
   c.envelope = common::fit_envelope(circles);
   if (!c.envelope)

@@ -24,16 +24,18 @@
 #include <vector>
 
 #include "common/mohr_coulomb.h"
+#include "common/triaxial.h"
 #include "records.h"
 
 namespace talus::orch {
 
 // The stored metrics of a triaxial test a calibration reports per test (common/triaxial.h's
 // result vocabulary), in column order.
-inline constexpr const char* kTestMetrics[] = {"peak_q",         "peak_axial_strain", "peak_friction_deg",
-                                               "dilatancy_deg",  "young_modulus",     "porosity",
-                                               "max_inertial_number", "sigma3_max_deviation",
-                                               "peak_sigma_1",   "peak_sigma_3"};
+inline constexpr const char* kTestMetrics[] = {
+    common::triaxial::kPeakQ,           common::triaxial::kPeakAxialStrain, common::triaxial::kPeakFriction,
+    common::triaxial::kDilatancy,       common::triaxial::kYoungModulus,    common::triaxial::kCompactedPorosity,
+    common::triaxial::kMaxInertial,     common::triaxial::kSigma3Deviation, common::triaxial::kPeakSigma1,
+    common::triaxial::kPeakSigma3};
 
 // The verdict values; "" is no verdict (no target).
 inline constexpr const char* kPass = "pass";

@@ -10,6 +10,7 @@
 
 #include "calibration.h"
 #include "common/grain_count.h"
+#include "common/triaxial.h"
 #include "common/verdict_confidence.h"
 
 namespace talus::orch {
@@ -66,7 +67,7 @@ std::string grains_key(const json& s, const std::string& sample, double radius_r
 }
 
 // (The cost model's scene subset has every field, null where a scene has none: Reads::done_runs.)
-bool is_triaxial(const json& scene) { return scene.is_object() && scene.contains("kind") && scene["kind"] == "triaxial"; }
+bool is_triaxial(const json& scene) { return scene.is_object() && scene.contains("kind") && scene["kind"] == common::triaxial::kKind; }
 
 // A triaxial scene as step_prior reads it: the largest grain, of the grains' density, as the
 // boulder.

@@ -208,47 +208,47 @@ json triaxial_metrics_json(const TriaxialSpec& spec, const TriaxialResult& r) {
   json m = {{"confining_pressure", spec.confining_pressure},
             {"grains", spec.grains},
             {"dimension", spec.medium.dimension},
-            {"porosity", r.compaction.porosity},
+            {tx::kCompactedPorosity, r.compaction.porosity},
             {"compaction",
              {{"mean_stress", r.compaction.mean_stress},
               {"stress_error", r.compaction.stress_error},
               {"time", r.compaction.time},
               {"steps", r.compaction.steps},
               {"radius_scale", r.compaction.radius_scale}}},
-            {"max_inertial_number", r.max_inertial_number},
-            {"sigma3_max_deviation", r.sigma3_max_deviation}};
+            {tx::kMaxInertial, r.max_inertial_number},
+            {tx::kSigma3Deviation, r.sigma3_max_deviation}};
   json undefined = json::object();
   const TriaxialPeak peak = triaxial_peak(r.rows);
   if (r.rows.empty()) {
-    for (const char* name : {"peak_q", "peak_axial_strain", "peak_sigma_1", "peak_sigma_3", "peak_friction_deg",
-                             "final_q", "final_friction_deg"}) {
+    for (const char* name : {tx::kPeakQ, tx::kPeakAxialStrain, tx::kPeakSigma1, tx::kPeakSigma3, tx::kPeakFriction,
+                             tx::kFinalQ, tx::kFinalFriction}) {
       m[name] = nullptr;
       undefined[name] = "the shear recorded no row";
     }
   } else {
     const TriaxialRow& p = r.rows[peak.row];
     const TriaxialRow& last = r.rows.back();
-    m["peak_q"] = p.q;
-    m["peak_axial_strain"] = p.axial_strain;
-    m["peak_sigma_1"] = p.sigma_1;
-    m["peak_sigma_3"] = p.sigma_3;
-    m["peak_friction_deg"] = peak.friction_deg;
-    m["final_q"] = last.q;
-    m["final_friction_deg"] = common::friction_angle_deg(last.sigma_1, last.sigma_3).value_or(0);
+    m[tx::kPeakQ] = p.q;
+    m[tx::kPeakAxialStrain] = p.axial_strain;
+    m[tx::kPeakSigma1] = p.sigma_1;
+    m[tx::kPeakSigma3] = p.sigma_3;
+    m[tx::kPeakFriction] = peak.friction_deg;
+    m[tx::kFinalQ] = last.q;
+    m[tx::kFinalFriction] = common::friction_angle_deg(last.sigma_1, last.sigma_3).value_or(0);
   }
   if (peak.dilatancy_deg) {
-    m["dilatancy_deg"] = *peak.dilatancy_deg;
-    m["dilatancy_axial_strain"] = peak.dilatancy_axial_strain;
+    m[tx::kDilatancy] = *peak.dilatancy_deg;
+    m[tx::kDilatancyStrain] = peak.dilatancy_axial_strain;
   } else {
-    m["dilatancy_deg"] = m["dilatancy_axial_strain"] = nullptr;
-    undefined["dilatancy_deg"] = undefined["dilatancy_axial_strain"] =
+    m[tx::kDilatancy] = m[tx::kDilatancyStrain] = nullptr;
+    undefined[tx::kDilatancy] = undefined[tx::kDilatancyStrain] =
         "fewer rows than the slope window of " + fixed(kDilatancyWindow) + " axial strain";
   }
   if (r.young_modulus) {
-    m["young_modulus"] = *r.young_modulus;
+    m[tx::kYoungModulus] = *r.young_modulus;
   } else {
-    m["young_modulus"] = nullptr;
-    undefined["young_modulus"] = r.young_modulus_reason;
+    m[tx::kYoungModulus] = nullptr;
+    undefined[tx::kYoungModulus] = r.young_modulus_reason;
   }
   std::vector<common::ValidityFlag> flags;
   if (!(r.max_inertial_number < tx::kMaxInertialNumber))

@@ -13,6 +13,7 @@
 
 #include "common/json_text.h"
 #include "common/series.h"
+#include "common/triaxial.h"
 #include "failure.h"
 #include "result_json.h"
 #include "scene.h"
@@ -136,7 +137,7 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
           },
           &g_interrupted);
       const json metrics = triaxial_metrics_json(test, r);
-      const json j = {{"kind", "triaxial"}, {"name", scene.name}, {"scene", where}, {"metrics", metrics},
+      const json j = {{"kind", common::triaxial::kKind}, {"name", scene.name}, {"scene", where}, {"metrics", metrics},
                       {"run", triaxial_run_json(test, r)}};
       if (!write_output("run", (out / "metrics.json").string(), j.dump(2) + "\n") ||
           !write_output("run", (out / "series.csv").string(), triaxial_series_csv(r)))
@@ -148,9 +149,9 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
                   r.wall);
       std::printf("peak q = %s Pa at eps_1 = %s, peak friction angle %s deg, dilatancy angle %s deg, E_0 = %s Pa, "
                   "max inertial number %.3g, sigma_3 held within %.2f %%%s\n",
-                  metrics["peak_q"].dump().c_str(), metrics["peak_axial_strain"].dump().c_str(),
-                  metrics["peak_friction_deg"].dump().c_str(), metrics["dilatancy_deg"].dump().c_str(),
-                  metrics["young_modulus"].dump().c_str(), r.max_inertial_number, 100 * r.sigma3_max_deviation,
+                  metrics[common::triaxial::kPeakQ].dump().c_str(), metrics[common::triaxial::kPeakAxialStrain].dump().c_str(),
+                  metrics[common::triaxial::kPeakFriction].dump().c_str(), metrics[common::triaxial::kDilatancy].dump().c_str(),
+                  metrics[common::triaxial::kYoungModulus].dump().c_str(), r.max_inertial_number, 100 * r.sigma3_max_deviation,
                   metrics["validity"]["ok"].get<bool>() ? "" : " (NOT VALID: see metrics.json validity)");
       std::printf("wrote %s and %s\n", (out / "metrics.json").c_str(), (out / "series.csv").c_str());
       break;
