@@ -31,6 +31,7 @@ gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1
 
 add_executable(daemon_integration_tests
   test_cost_model.cpp
+  test_daemon_calibration.cpp
   test_daemon_campaign.cpp
   test_daemon_recovery.cpp
   test_daemon_requests.cpp
