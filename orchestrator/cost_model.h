@@ -85,11 +85,10 @@ struct JobCost {
 // takes its sample's actual smallest grain, a little larger, hence the calibrated ratio.
 double step_prior(const nlohmann::json& spec, double radius_rm);
 
-// The steps a triaxial test's compaction takes (radius growth to sigma_3, then rest within
-// triaxial.compaction_tolerance) before its shear, a prior: of the order of the 23 800 steps the
-// reference bed took to settle (README "Performance"), a comparable relaxation of a sample of
-// some ten thousand grains.
-inline constexpr double kPriorCompactionSteps = 2e4;
+// The steps a triaxial test's compaction takes (radius growth to sigma_3, the axes evened out,
+// rest) before its shear, a prior: measured 73 580 on the reference test (10 000 grains, 100 kPa,
+// README "Calibration") and 37 539 on 1 000 grains.
+inline constexpr double kPriorCompactionSteps = 7e4;
 
 // The time step of a triaxial scene (its medium, contact and fidelity): step_prior on its grains
 // alone, no boulder (the largest grain stands in for it: it adds no smaller step).
