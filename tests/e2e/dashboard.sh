@@ -96,6 +96,19 @@ jcheck "energy propagation panel shown" '<div id="ep-box">'
 jcheck "force chain panel shown" '<div id="fc-box">'
 jcheck "2D chain network drawn (SVG polylines)" '<polyline fill="none" stroke="hsl\([0-9]+,70%,40%\)"'
 jcheck "frames zip linked" "href=\"/v1/jobs/$job/frames.zip\""
+# A calibration of two tiny biaxial tests: its view (#campaign=<id>) must show its title, the
+# verdict against the target, the envelope's row and the tests' job links.
+cid=$(curl -sf -X POST -H 'Content-Type: application/json' "$URL/v1/campaigns" --data '{"kind": "calibration",
+  "name": "tiny calibration", "dimension": 2, "triaxial": {"grains": 150, "max_axial_strain": 0.01,
+  "series_strain": 0.001}, "confining_pressures": [100000, 200000], "target": {"friction_deg": 25,
+  "tolerance_deg": 20}}' | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')
+wait_completed "/v1/campaigns/$cid"
+"$CHROME" "${flags[@]}" --enable-logging=stderr --v=0 --dump-dom "$URL/#campaign=$cid" > "$data/cal-dom.html" 2>> "$data/chrome.log" || true
+"$CHROME" "${flags[@]}" --screenshot="$ART/calibration.png" "$URL/#campaign=$cid" > /dev/null 2>&1 || true
+ccheck() { if grep -E -q -- "$2" "$data/cal-dom.html"; then echo "ok: $1"; else echo "FAIL: $1 (no '$2' in the calibration DOM)"; fail=1; fi; }
+ccheck "calibration opened" 'id="cal-title">tiny calibration · calibration<'
+ccheck "verdict shown" 'id="cal-result">(pass|fail)<'
+ccheck "tests linked to their jobs" ">$cid-0-1<"
 if grep -E "Uncaught|CONSOLE.*(Error|error)" "$data/chrome.log" > "$data/console-errors"; then
   echo "FAIL: console errors:"; cat "$data/console-errors"; fail=1
 else
