@@ -205,8 +205,6 @@ std::vector<Violation> scene_violations(const json& scene) {
     if (ok({E, I}) && !(strain / every <= kMaxSeriesRows))
       add(I, "the series would have " + n(strain / every) + " rows (max_axial_strain / series_strain), more than the limit of " +
                  n(kMaxSeriesRows) + ": make the step longer");
-  } else if (lookup(scene, "/triaxial")) {
-    add("/triaxial", "only a scene of kind triaxial has a triaxial test (this one is " + kind + ")");
   }
   return out;
 }

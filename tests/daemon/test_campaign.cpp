@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 
+#include "calibration.h"
 #include "campaign.h"
 #include "common/hash.h"
 #include "common/scene_rules.h"
@@ -120,6 +121,18 @@ TEST(CampaignSpec, ExamplesValidateAndExpand) {
     if (e.path().extension() != ".json") continue;
     SCOPED_TRACE(e.path().string());
     const json spec = read_json(e.path());
+    if (talus::orch::is_calibration(spec)) {  // its own kind: its own checks and expansion
+      const auto v = talus::orch::calibration_violations(spec, {});
+      EXPECT_TRUE(v.empty()) << text(v);
+      const Plan p = talus::orch::plan_calibration(spec, {});
+      EXPECT_GT(p.jobs(), 0u);
+      for (const CaseSpec& c : p.cases) {
+        const auto sv = talus::common::scene_violations(job_scene(p, c, p.locations.front()));
+        EXPECT_TRUE(sv.empty()) << text(sv);
+      }
+      ++n;
+      continue;
+    }
     const auto v = campaign_violations(spec, {});
     EXPECT_TRUE(v.empty()) << text(v);
     const Plan p = plan_campaign(spec, {});

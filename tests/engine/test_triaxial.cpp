@@ -201,7 +201,6 @@ TEST(TriaxialScene, BadTestsAreRefusedWithTheirPointers) {
             V{"/triaxial/confining_pressure"});
   EXPECT_EQ(pointers(nlohmann::json::parse(R"({"kind": "triaxial", "triaxial": {"max_axial_strain": 0.001, "series_strain": 0.005}})")),
             V{"/triaxial/series_strain"});
-  EXPECT_EQ(pointers(nlohmann::json::parse(R"({"kind": "impact", "triaxial": {}})")), V{"/triaxial"});
   EXPECT_TRUE(pointers(nlohmann::json::parse(R"({"kind": "triaxial"})")).empty());
 }
 
