@@ -166,6 +166,33 @@ TEST(Triaxial, BiaxialCompactsAndHoldsSigma3) {
   EXPECT_GT(triaxial_peak(r.rows).friction_deg, 10);
 }
 
+// Determinism: the same test on one thread and on two gives the same numbers, bit for bit
+// (a sample above kParallelFromBodies, so that the two-thread run does run in parallel; biaxial
+// at 1 MPa and the loosest tolerance, where it compacts soonest). Also: a high pressure compacts
+// without crushing the sample while its network forms (a loose growth of 8 % a cycle once did).
+TEST(Triaxial, SameNumbersWhateverTheThreadCount) {
+  TriaxialSpec t = small(45, true, 1e6);
+  t.medium.dimension = 2;
+  t.grains = int(kParallelFromBodies) + 100;
+  t.compaction_tolerance = 0.02;
+  t.max_axial_strain = 0.001;
+  t.series_strain = 2e-4;
+  const TriaxialResult one = run_triaxial(t);
+  t.threads = 2;
+  const TriaxialResult two = run_triaxial(t);
+  ASSERT_EQ(two.threads, 2);
+  EXPECT_EQ(one.steps, two.steps);
+  EXPECT_EQ(one.compaction.steps, two.compaction.steps);
+  EXPECT_EQ(one.compaction.radius_scale, two.compaction.radius_scale);
+  ASSERT_EQ(one.rows.size(), two.rows.size());
+  for (std::size_t i = 0; i < one.rows.size(); ++i) {
+    EXPECT_EQ(one.rows[i].q, two.rows[i].q) << i;
+    EXPECT_EQ(one.rows[i].volumetric_strain, two.rows[i].volumetric_strain) << i;
+    EXPECT_EQ(one.rows[i].sigma_3, two.rows[i].sigma_3) << i;
+    EXPECT_EQ(one.rows[i].coordination, two.rows[i].coordination) << i;
+  }
+}
+
 // The schema's defaults (filled in from schemas/scene.schema.json) are the engine's.
 TEST(TriaxialScene, SchemaDefaultsAreTheEngines) {
   const nlohmann::json filled = common::with_defaults(nlohmann::json{{"kind", "triaxial"}}, common::scene_schema().document());

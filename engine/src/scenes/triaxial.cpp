@@ -30,6 +30,8 @@ constexpr double kLooseGrowth = 0.1;     // x sigma_3 / E_n: the fastest growth 
 constexpr double kControlCrossings = 1;  // the growth rate is set again every this many wave crossings
 constexpr double kNetwork = 1;          // coordination from which a network carries stress
 constexpr double kLooseSpeedUp = 4;      // growth that much faster until it first does
+constexpr double kLooseCycleGrowth = 0.02;  // but at most this much a control cycle: a network that
+                                            // forms within one is found before it is crushed
 constexpr double kJammedGrowth = 2;      // the most a jammed cycle grows: x sigma_3 on an affine network
 constexpr double kLooseGrowthFloor = 2e-5;  // per step, whatever sigma_3 (low pressures end in time)
 constexpr double kBalance = 0.02;        // out-of-balance / contact force, compacted
@@ -322,7 +324,7 @@ TriaxialResult run_triaxial(const TriaxialSpec& spec, const std::function<void(c
     jammed = jammed || coordination(t, world.grain_count()) >= kNetwork;
     const double error = 1 - p / sigma_3;
     if (last_growth > 0 && p > last_p) response = std::clamp((p - last_p) / last_growth, affine / 100, affine);
-    const double growth = !jammed ? fastest * kLooseSpeedUp * double(cycle)
+    const double growth = !jammed ? std::min(fastest * kLooseSpeedUp * double(cycle), kLooseCycleGrowth)
                           : std::abs(error) <= spec.compaction_tolerance
                               ? 0.0
                               : std::clamp(0.5 * (sigma_3 - p) / response, -jammed_cycle, jammed_cycle);

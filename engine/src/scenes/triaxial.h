@@ -11,7 +11,8 @@
 //    radii and grow until the walls feel sigma_3, so the final radii differ from the drawn ones by
 //    radius_scale (reported).
 //  - Growth, per control cycle (one wave crossing of the box; the stresses are the cycle's means):
-//    until a network forms (coordination 1), 4 x 0.1 sigma_3 / E_n per step (at least 2e-5);
+//    until a network forms (coordination 1), 4 x 0.1 sigma_3 / E_n per step (at least 2e-5), at
+//    most 2 % a cycle;
 //    then half the growth that the network's measured response (mean stress per relative growth
 //    over the last cycle, between a hundredth of and the affine dp = Z E_n phi dr/r / (2 pi),
 //    about 0.6 E_n dr/r) says brings the mean stress to sigma_3, at most what would add 2 sigma_3
