@@ -86,9 +86,9 @@ struct JobCost {
 double step_prior(const nlohmann::json& spec, double radius_rm);
 
 // The steps a triaxial test's compaction takes (radius growth to sigma_3, the axes evened out,
-// rest) before its shear, a prior: the mean of the reference calibration's three (73 580, 21 791
-// and 28 866 steps at 100, 200 and 300 kPa on 10 000 grains, README "Calibration").
-inline constexpr double kPriorCompactionSteps = 4e4;
+// rest) before its shear, a prior: the mean of the reference calibration's three (75 561, 50 091
+// and 33 394 steps at 100, 200 and 300 kPa on 10 000 grains, README "Calibration").
+inline constexpr double kPriorCompactionSteps = 5.3e4;
 
 // The time step of a triaxial scene (its medium, contact and fidelity): step_prior on its grains
 // alone, no boulder (the largest grain stands in for it: it adds no smaller step).

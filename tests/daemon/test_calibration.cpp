@@ -199,7 +199,7 @@ TEST(Calibration, DryRunPricesEachTestOnItsGrainsAndSteps) {
   // The default law (MODEL.md 3 by hand): the stiffest partner of the smallest grain (r = 0.1333 m,
   // m = 26.80 kg) is the largest (r = 0.2667 m): k_n = 2 E_n a b / (a + b) = 3.556e7 N/m,
   // sqrt(m / k_n) = 8.683e-4 s, so dt = 0.2 x that = 1.7366e-4 s; the shear 0.1 / 0.01 = 10 s is
-  // 57 582 steps, plus the 40 000 of compaction: 97 582 steps of 500 grains per test.
+  // 57 582 steps, plus the 53 000 of compaction: 110 582 steps of 500 grains per test.
   InProcess s("calibration-cost");
   auto c = s.client();
   auto r = c.Post("/v1/campaigns?dry_run=true&slots=1", calibration_spec().dump(), "application/json");
@@ -208,7 +208,7 @@ TEST(Calibration, DryRunPricesEachTestOnItsGrainsAndSteps) {
   const json d = body(r);
   EXPECT_EQ(d["jobs"], 3);
   EXPECT_NEAR(d["per_case"][0]["dt"].get<double>(), 1.7366e-4, 1e-8) << d["per_case"][0].dump();
-  EXPECT_NEAR(d["total"]["particle_steps"].get<double>(), 3 * 500 * 97582.36, 3 * 500 * 1.0);
+  EXPECT_NEAR(d["total"]["particle_steps"].get<double>(), 3 * 500 * 110582.36, 3 * 500 * 1.0);
   EXPECT_TRUE(s.store().campaigns().empty());
 }
 
