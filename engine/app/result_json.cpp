@@ -2,8 +2,8 @@
 #include "result_json.h"
 
 #include <cmath>
-#include <sstream>
 
+#include "common/json_schema.h"
 #include "common/metrics.h"
 #include "common/mohr_coulomb.h"
 #include "common/series.h"
@@ -196,12 +196,6 @@ std::vector<std::vector<double>> triaxial_table(const TriaxialResult& r) {
   return rows;
 }
 
-std::string fixed(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 json triaxial_metrics_json(const TriaxialSpec& spec, const TriaxialResult& r) {
@@ -242,7 +236,7 @@ json triaxial_metrics_json(const TriaxialSpec& spec, const TriaxialResult& r) {
   } else {
     m[tx::kDilatancy] = m[tx::kDilatancyStrain] = nullptr;
     undefined[tx::kDilatancy] = undefined[tx::kDilatancyStrain] =
-        "fewer rows than the slope window of " + fixed(kDilatancyWindow) + " axial strain";
+        "fewer rows than the slope window of " + common::short_number(kDilatancyWindow) + " axial strain";
   }
   if (r.young_modulus) {
     m[tx::kYoungModulus] = *r.young_modulus;
@@ -252,11 +246,11 @@ json triaxial_metrics_json(const TriaxialSpec& spec, const TriaxialResult& r) {
   }
   std::vector<common::ValidityFlag> flags;
   if (!(r.max_inertial_number < tx::kMaxInertialNumber))
-    flags.push_back({tx::kQuasiStatic, "inertial number reached " + fixed(r.max_inertial_number) + " (limit " +
-                                           fixed(tx::kMaxInertialNumber) + "): lower strain_rate"});
+    flags.push_back({tx::kQuasiStatic, "inertial number reached " + common::short_number(r.max_inertial_number) + " (limit " +
+                                           common::short_number(tx::kMaxInertialNumber) + "): lower strain_rate"});
   if (r.sigma3_max_deviation > tx::kConfinementTolerance)
-    flags.push_back({tx::kConfinement, "the lateral stress strayed " + fixed(100 * r.sigma3_max_deviation) +
-                                           " % from sigma_3 (limit " + fixed(100 * tx::kConfinementTolerance) +
+    flags.push_back({tx::kConfinement, "the lateral stress strayed " + common::short_number(100 * r.sigma3_max_deviation) +
+                                           " % from sigma_3 (limit " + common::short_number(100 * tx::kConfinementTolerance) +
                                            " %)"});
   m["validity"] = common::validity_json(flags);
   m[common::kUndefinedReasons] = undefined;
