@@ -45,7 +45,7 @@ json fidelity_json(const orch::CampaignRow& c, const std::vector<orch::CampaignR
   j["pilot"] = studies;
   j["auto"] = c.normalized["fidelity"]["auto"];
   if (c.fidelity.is_object()) {
-    for (const char* k : {"basis", "candidate", "reason", "tolerance", "pinned", "tuned", "pilot_cases", "candidates"})
+    for (const char* k : {"basis", "candidate", "reason", "tolerance", "alpha_range", "pinned", "tuned", "pilot_cases", "candidates"})
       j[k] = c.fidelity.value(k, json(nullptr));
   } else {
     j["reason"] = c.cancelled ? "cancelled before its pilot was over" : "the pilot studies are running";

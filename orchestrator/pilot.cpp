@@ -199,6 +199,11 @@ std::vector<Violation> pilot_violations(const Plan& plan, const json& spec) {
                  "have one candidate in fidelity.auto"});
     return v;
   }
+  const double alpha_min = n["fidelity"]["auto"]["alpha_min"].get<double>(),
+               alpha_cri = n["criteria"]["alpha_cri"].get<double>();
+  if (alpha_min > alpha_cri)
+    v.push_back({"/fidelity/auto/alpha_min", fmt(alpha_min) + " is above criteria.alpha_cri " + fmt(alpha_cri) +
+                                                 ": the campaign's own verdicts would go unchecked"});
   const int k = n["fidelity"]["auto"]["locations"].get<int>();
   if (std::size_t(k) > plan.locations.size())
     v.push_back({"/fidelity/auto/locations", std::to_string(k) + " pilot locations, more than the campaign's " +
@@ -227,6 +232,17 @@ std::vector<Violation> pilot_violations(const Plan& plan, const json& spec) {
 
 json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vector<PilotStudy>& studies) {
   const double tolerance = normalized["fidelity"]["auto"]["tolerance"].get<double>();
+  // A campaign stored before alpha_min was a field compares from 0, as it was submitted to.
+  const double alpha_min = normalized["fidelity"]["auto"].value("alpha_min", 0.0);
+  const double alpha_max = normalized["criteria"]["alpha_max"].get<double>();
+  // The case verdicts agree where no alpha_cri of [alpha_min, alpha_max] of the study's grid
+  // (by 0.01) disagrees; the grid's values are k / 100, so half a step is the slack.
+  auto verdicts_agree = [&](const json& verdicts) -> json {
+    if (!verdicts["cases"].is_number()) return nullptr;
+    for (const json& alpha : verdicts["disagree_alphas"])
+      if (alpha.get<double>() >= alpha_min - 0.005) return false;
+    return true;
+  };
   std::vector<json> reports;
   json evidence = json::array();
   std::vector<bool> used;
@@ -263,7 +279,7 @@ json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vect
       if (!used[s]) continue;
       const json& v = reports[s]["variants"][k];
       const json& e = v["errors"].is_object() ? v["errors"]["max_f_boul"]["of_mean"] : json(nullptr);
-      const json& agree = v["verdicts"]["cases"];
+      const json agree = verdicts_agree(v["verdicts"]);
       const double steps = v["cost"]["particle_steps"].get<double>();
       cost += steps;
       const std::string where = "R_b " + fmt(pilot.cases[s].radius_rm) + " R_m, H " + fmt(pilot.cases[s].thickness_rm) + " R_m";
@@ -272,7 +288,8 @@ json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vect
                             {"thickness_rm", pilot.cases[s].thickness_rm},
                             {"status", v["status"]},
                             {"max_f_boul_error", e},
-                            {"verdicts_agree", agree.is_number() ? json(agree.get<double>() == 1.0) : json(nullptr)},
+                            {"verdicts_agree", agree},
+                            {"disagree_alphas", v["verdicts"]["disagree_alphas"]},
                             {"particle_steps", steps}});
       if (v["status"] != "done") {
         c["reasons"].push_back(where + ": " + v["status"].get<std::string>() +
@@ -284,9 +301,9 @@ json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vect
       else if (e.get<double>() > tolerance)
         c["reasons"].push_back(where + ": mean max F_boul off by " + fmt(100 * e.get<double>()) + " % (tolerance " +
                                fmt(100 * tolerance) + " %)");
-      if (!agree.is_number() || agree.get<double>() != 1.0)
-        c["reasons"].push_back(where + ": case verdict differs from the reference's at some alpha_cri of [0, " +
-                               fmt(normalized["criteria"]["alpha_max"].get<double>()) + "]");
+      if (agree != json(true))
+        c["reasons"].push_back(where + ": case verdict differs from the reference's at some alpha_cri of [" +
+                               fmt(alpha_min) + ", " + fmt(alpha_max) + "]");
     }
     c["particle_steps"] = cost;
     if (head["id"] == "reference") reference_cost = cost;
@@ -303,6 +320,7 @@ json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vect
               {"tuned", pilot.tuned},
               {"pinned", pilot.pinned},
               {"tolerance", tolerance},
+              {"alpha_range", {alpha_min, alpha_max}},
               {"pilot_cases", evidence},
               {"candidates", candidates}};
   const bool any_used = std::find(used.begin(), used.end(), true) != used.end();

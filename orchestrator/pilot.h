@@ -8,7 +8,8 @@
 // of each study is the finest candidate of each knob. A candidate is accepted when, on every
 // pilot case, all its runs are done, its mean max F_boul is within `auto.tolerance` of the
 // reference's (relative error of the mean over the locations: what a cell is judged by) and its
-// case verdict is the reference's at every alpha_cri of [0, criteria.alpha_max]; the campaign
+// case verdict is the reference's at every alpha_cri of [auto.alpha_min, criteria.alpha_max]
+// (below alpha_min, 0.05 by default, a verdict turns on a window force of exactly zero); the campaign
 // runs at the accepted candidate of least particle-steps over the pilot, the reference when no
 // other is accepted (or when the reference itself did not finish: said in the reason). A pilot
 // location where the reference run left the model's validity (outside_validity) is outside the
@@ -63,12 +64,14 @@ struct PilotStudy {
 
 // The choice from finished pilot studies (pilot_cases' order):
 //   {"mode": "auto", "basis": "pilot" | "reference", "candidate": variant id, "settings":
-//    {knob: campaign value}, "pinned", "tuned", "tolerance", "reason", "pilot_cases": [{"study",
+//    {knob: campaign value}, "pinned", "tuned", "tolerance", "alpha_range" ([alpha_min, alpha_max]: where
+//    verdicts are compared), "reason", "pilot_cases": [{"study",
 //    "radius_rm", "thickness_rm", "locations" (compared), "outside_validity" (left out), "used"}],
 //    "candidates": [{"id", "settings", "accepted", "reasons": [...], "particle_steps",
 //                    "cost_ratio" (to the reference), "cases": [{"study", "radius_rm",
 //                    "thickness_rm", "status", "max_f_boul_error", "verdicts_agree",
-//                    "particle_steps"}]}]}
+//                    "disagree_alphas" (every alpha_cri of [0, alpha_max] whose case verdict
+//                    differs), "particle_steps"}]}]}
 json choose_fidelity(const json& normalized, const Pilot& pilot, const std::vector<PilotStudy>& studies);
 
 // The settings of the pilot's reference (the finest candidates), as the choice's `settings` are.

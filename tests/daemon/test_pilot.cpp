@@ -256,6 +256,48 @@ TEST(Pilot, ChoosesTheCheapestCandidateWithinToleranceOnEveryCase) {
   EXPECT_EQ(c1["settings"], (json{{"time_step_factor", 0.2}, {"domain", "fixed"}}));
 }
 
+// The knife edge at alpha_cri = 0: the reference's boulder is clear of every grain for a window
+// (smallest window force 0), the cheaper candidates' touch at 2 % of W. Their case verdicts differ
+// at alpha_cri 0 and 0.01 only: accepted with alpha_min's default 0.05, refused with 0.
+TEST(Pilot, VerdictsBelowAlphaMinDoNotRefuseACandidate) {
+  Answer edge;
+  edge.error = [](const json&) { return 0.0; };
+  auto edge_metrics = [](const json& scene) {
+    const bool reference = tsf(scene) == 0.2 && !auto_domain(scene);
+    return json{{"max_f_boul", 1.0e6}, {"t_prime", 0.02}, {"window_forces", {5.0, reference ? 0.0 : 0.2}}, {"weight", 10.0}};
+  };
+  auto answered_edge = [&](const Plan& plan, const Pilot& pilot) {
+    std::vector<PilotStudy> studies = answered(plan, pilot, edge);
+    for (PilotStudy& st : studies)
+      for (auto& [hash, o] : st.outcomes) o.metrics = edge_metrics(st.plan.scenes.at(hash));
+    return studies;
+  };
+  const json spec = auto_campaign();
+  const Plan plan = plan_campaign(spec, {});
+  const Pilot pilot = plan_pilot(plan, spec);
+  const json choice = choose_fidelity(plan.normalized, pilot, answered_edge(plan, pilot));
+  EXPECT_EQ(choice["alpha_range"], (json{0.05, 0.2}));
+  EXPECT_EQ(choice["settings"], (json{{"time_step_factor", 0.4}, {"domain", "auto"}})) << choice.dump(1);
+  const json* cheapest = candidate(choice, choice["settings"]);
+  ASSERT_TRUE(cheapest);
+  EXPECT_EQ((*cheapest)["cases"][0]["disagree_alphas"], (json{0.0, 0.01}));
+  EXPECT_TRUE((*cheapest)["cases"][0]["verdicts_agree"].get<bool>());
+
+  json strict = spec;
+  strict["fidelity"]["auto"] = {{"alpha_min", 0}};
+  const Plan sp = plan_campaign(strict, {});
+  const Pilot spl = plan_pilot(sp, strict);
+  const json c0 = choose_fidelity(sp.normalized, spl, answered_edge(sp, spl));
+  EXPECT_EQ(c0["candidate"], "reference") << c0.dump(1);
+  EXPECT_EQ(c0["alpha_range"], (json{0.0, 0.2}));
+
+  // alpha_min above the campaign's own alpha_cri would leave its verdicts unchecked: refused there.
+  json above = spec;
+  above["fidelity"]["auto"] = {{"alpha_min", 0.25}};
+  above["criteria"]["alpha_max"] = 0.3;
+  EXPECT_EQ(pointers(campaign_violations(above, {})), std::set<std::string>{"/fidelity/auto/alpha_min"});
+}
+
 TEST(Pilot, AReferenceThatDidNotFinishRunsTheCampaignAtTheReference) {
   const json spec = auto_campaign();
   const Plan plan = plan_campaign(spec, {});
