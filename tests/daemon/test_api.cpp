@@ -371,7 +371,7 @@ TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
   const json d = body(c.Get("/v1/campaigns/c1/diagram"));
   EXPECT_EQ(d["cases"][0]["outside_validity"],
             json::parse(R"({"jobs": 2, "by_limit": {"overlap": 1, "lateral_walls": 1}})"));
-  EXPECT_EQ(d["outside_validity_cases"], json({0}));
+  EXPECT_EQ(d["outside_validity_cases"], json::array({0}));
   const std::string svg = c.Get("/v1/campaigns/c1/diagram?format=svg")->body;
   EXPECT_NE(svg.find("class=\"outside-validity\""), std::string::npos);
   EXPECT_NE(svg.find(">outside validity</text>"), std::string::npos);
