@@ -3,28 +3,36 @@
 # own, then their tests:
 #   bash deploy/sanitize.sh asan [TARGET ...]   # AddressSanitizer + UBSan (LeakSanitizer on): build-asan
 #   bash deploy/sanitize.sh tsan [TARGET ...]   # ThreadSanitizer: build-tsan
-# Without targets the whole tree is built and every test runs but the Slurm, dashboard, main-job
-# and crash-trial ones (asan) or the daemon's tests but Slurm's (tsan); with targets only those
-# are built, and the test executables among them run. The first report is fatal. Built at -O1
-# with line tables only (-g1: file and line in the reports): a third of RelWithDebInfo's compile
-# time (-O2 -g), which the test command's ThreadSanitizer run needs.
+# Without targets the whole tree is built and every test runs but the main job's (asan: its
+# deploy/run.sh builds the tree anew in Release) or the daemon's tests but Slurm's (tsan); with
+# targets only those are built, and the test executables among them run. The first report is
+# fatal. Built at -O1 with line tables only (-g1: file and line in the reports): a third of
+# RelWithDebInfo's compile time (-O2 -g), which the test command's ThreadSanitizer run needs.
+# asan builds with clang 14: GCC 12's UBSan doubles a TU's compile time, clang's adds about half.
+# Sanitized runs are slow (the engine's contact loop about 10 times, UBSan's checks): each test
+# may take TALUS_SANITIZE_TIMEOUT seconds (1800) instead of its own limit.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
 case $kind in
-  asan) flags=address,undefined; exclude='^(Slurm|Dashboard|MainJob|CrashTrials)\.'; label='' ;;
-  tsan) flags=thread; exclude='^Slurm\.'; label=daemon ;;
+  asan) flags=address,undefined; exclude='^MainJob\.'; label=''; compiler=clang ;;
+  tsan) flags=thread; exclude='^Slurm\.'; label=daemon; compiler=default ;;
   *) echo "usage: $0 asan|tsan [TARGET ...]" >&2; exit 2 ;;
 esac
 shift
 BUILD=build-$kind
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
+if [ "$compiler" = clang ]; then
+  bash deploy/setup.sh clang-14 libclang-rt-14-dev
+  export CC=clang-14 CXX=clang++-14
+fi
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" -DTALUS_SANITIZE="$flags" >/dev/null
 if [ $# -eq 0 ]; then
   cmake --build "$BUILD" -j"$(nproc)"
-  ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"}
+  ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"} \
+    --timeout "${TALUS_SANITIZE_TIMEOUT:-1800}"
 else
   cmake --build "$BUILD" -j"$(nproc)" --target "$@"
   for t in "$@"; do
