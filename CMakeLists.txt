@@ -24,6 +24,14 @@ if(TALUS_SANITIZE)
   add_compile_options(-fsanitize=${TALUS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${TALUS_SANITIZE})
 endif()
+# A test's time limit, given in seconds at full speed: sanitized code runs several times slower
+# (UBSan's checks slow the engine's contact loop about 10 times), so there it is 10 times longer.
+function(talus_timeout var seconds)
+  if(TALUS_SANITIZE)
+    math(EXPR seconds "${seconds} * 10")
+  endif()
+  set(${var} ${seconds} PARENT_SCOPE)
+endfunction()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)

@@ -9,8 +9,8 @@
 # fatal. Built at -O1 with line tables only (-g1: file and line in the reports): a third of
 # RelWithDebInfo's compile time (-O2 -g), which the test command's ThreadSanitizer run needs.
 # asan builds with clang 14: GCC 12's UBSan doubles a TU's compile time, clang's adds about half.
-# Sanitized runs are slow (the engine's contact loop about 10 times, UBSan's checks): each test
-# may take TALUS_SANITIZE_TIMEOUT seconds (1800) instead of its own limit.
+# Sanitized runs are slow (the engine's contact loop about 10 times, UBSan's checks): the tests'
+# limits are 10 times longer in a sanitized tree (CMakeLists.txt: talus_timeout).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
@@ -31,8 +31,7 @@ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWI
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" -DTALUS_SANITIZE="$flags" >/dev/null
 if [ $# -eq 0 ]; then
   cmake --build "$BUILD" -j"$(nproc)"
-  ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"} \
-    --timeout "${TALUS_SANITIZE_TIMEOUT:-1800}"
+  ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"}
 else
   cmake --build "$BUILD" -j"$(nproc)" --target "$@"
   for t in "$@"; do

@@ -13,7 +13,10 @@ add_executable(engine_tests
 )
 target_link_libraries(engine_tests PRIVATE talus_engine GTest::gtest_main)
 include(GoogleTest)
-gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
+talus_timeout(t1500 1500)
+talus_timeout(t300 300)
+talus_timeout(t600 600)
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t1500})
 
 # The worker protocol, the scene schema and its examples, and `talus-engine run`: drives the
 # built talus-engine through pipes.
@@ -32,14 +35,14 @@ target_compile_definitions(protocol_tests PRIVATE
   TALUS_ENGINE="$<TARGET_FILE:talus-engine>"
   TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")
 add_dependencies(protocol_tests talus-engine)
-gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+gtest_discover_tests(protocol_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t300})
 
 # Frames for ParaView read by VTK's own XML reader (python3-vtk9 installs into Debian's
 # /usr/bin/python3, whatever python3 comes first on the PATH).
 add_test(NAME Frames.VtkReadsEveryFrame
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/engine/read_frames.py --engine $<TARGET_FILE:talus-engine>
                  --scene ${PROJECT_SOURCE_DIR}/schemas/examples/impact.json --out ${CMAKE_BINARY_DIR}/frames-vtk)
-set_tests_properties(Frames.VtkReadsEveryFrame PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "^ok: ")
+set_tests_properties(Frames.VtkReadsEveryFrame PROPERTIES TIMEOUT ${t300} PASS_REGULAR_EXPRESSION "^ok: ")
 
 # The shared vocabulary (tests/common/CMakeLists.txt).
 add_subdirectory(common)
@@ -57,7 +60,7 @@ add_test(NAME MainJob.RunCommandOnReducedCampaign
                  TALUS_DATA=${CMAKE_BINARY_DIR}/e2e-run
                  TALUS_CAMPAIGN=${PROJECT_SOURCE_DIR}/schemas/examples/campaigns/campaign-2d-tiny.json
                  bash ${PROJECT_SOURCE_DIR}/deploy/run.sh)
-set_tests_properties(MainJob.RunCommandOnReducedCampaign PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+set_tests_properties(MainJob.RunCommandOnReducedCampaign PROPERTIES TIMEOUT ${t600} RUN_SERIAL TRUE
                      PASS_REGULAR_EXPRESSION "bouncing occurrence diagram")
 add_test(NAME Dashboard.EndToEndInChromium
          COMMAND bash ${PROJECT_SOURCE_DIR}/tests/e2e/dashboard.sh $<TARGET_FILE:talusd>
@@ -65,7 +68,7 @@ add_test(NAME Dashboard.EndToEndInChromium
                  ${PROJECT_SOURCE_DIR}/schemas/examples/campaigns/campaign-2d-tiny.json
                  ${PROJECT_SOURCE_DIR}/schemas/examples/studies/study-2d-small.json
                  ${CMAKE_BINARY_DIR}/artifacts)
-set_tests_properties(Dashboard.EndToEndInChromium PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+set_tests_properties(Dashboard.EndToEndInChromium PROPERTIES TIMEOUT ${t300} RUN_SERIAL TRUE)
 
 # Crash trials, short (deploy/bench/crash_trials.py: 100 of each measured in the README): talusd
 # SIGKILLed, a busy worker SIGKILLed, the store filled as a full disk, each at an instant drawn
@@ -75,6 +78,6 @@ foreach(what talusd worker disk)
   add_test(NAME CrashTrials.${what}
            COMMAND python3 ${PROJECT_SOURCE_DIR}/deploy/bench/crash_trials.py --trials 4 --what ${what}
                    --duration 1 --seed 7 --build ${CMAKE_BINARY_DIR})
-  set_tests_properties(CrashTrials.${what} PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE
+  set_tests_properties(CrashTrials.${what} PROPERTIES TIMEOUT ${t300} RUN_SERIAL TRUE
                        PASS_REGULAR_EXPRESSION "4 trials of ${what}: 4 passed, 0 failed")
 endforeach()

@@ -27,7 +27,9 @@ target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator Pkg
 target_compile_definitions(daemon_unit_tests PRIVATE
   TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TALUS_STATS_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/stats_vectors.json")
-gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 LABELS daemon)
+talus_timeout(t120 120)
+talus_timeout(t900 900)
+gtest_discover_tests(daemon_unit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t120} LABELS daemon)
 
 add_executable(daemon_integration_tests
   test_cost_model.cpp
@@ -48,4 +50,4 @@ target_compile_definitions(daemon_integration_tests PRIVATE
 add_dependencies(daemon_integration_tests talusd talus-engine)
 # Each test runs its own daemon with two workers: run them one at a time (2-core machines).
 gtest_discover_tests(daemon_integration_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE LABELS daemon)
+                     PROPERTIES TIMEOUT ${t900} RUN_SERIAL TRUE LABELS daemon)

@@ -105,7 +105,8 @@ function(talus_fuzz name)
   list(JOIN args "\n" lines)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${exe}.args "${lines}\n")
   add_test(NAME Fuzz.${name} COMMAND ${exe} ${runs} ${args})
-  set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+  talus_timeout(t300 300)
+  set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${t300})
 endfunction()
 
 # Inputs per run: some 15 s each with the driver on 2 cores in a Release build (measured with the
