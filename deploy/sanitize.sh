@@ -1,34 +1,29 @@
 #!/usr/bin/env bash
 # Sanitizer builds of the tree (CMakeLists.txt: TALUS_SANITIZE), each in a build directory of its
-# own, then their tests:
+# own from its CMake preset (an initial cache: deploy/cmake/asan.cmake, tsan.cmake), then their tests:
 #   bash deploy/sanitize.sh asan [TARGET ...]   # AddressSanitizer + UBSan (LeakSanitizer on): build-asan
 #   bash deploy/sanitize.sh tsan [TARGET ...]   # ThreadSanitizer: build-tsan
 # Without targets the whole tree is built and every test runs but the main job's (asan: its
 # deploy/run.sh builds the tree anew in Release) or the daemon's tests but Slurm's (tsan); with
 # targets only those are built, and the test executables among them run. The first report is
-# fatal. Built at -O1 with line tables only (-g1: file and line in the reports): a third of
-# RelWithDebInfo's compile time (-O2 -g), which the test command's ThreadSanitizer run needs.
-# asan builds with clang 14: GCC 12's UBSan doubles a TU's compile time, clang's adds about half.
+# fatal.
 # Sanitized runs are slow (the engine's contact loop about 10 times, UBSan's checks): the tests'
 # limits are 10 times longer in a sanitized tree (CMakeLists.txt: talus_timeout).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 kind=${1:-}
 case $kind in
-  asan) flags=address,undefined; exclude='^MainJob\.'; label=''; compiler=clang ;;
-  tsan) flags=thread; exclude='^Slurm\.'; label=daemon; compiler=default ;;
+  asan) exclude='^MainJob\.'; label='' ;;
+  tsan) exclude='^Slurm\.'; label=daemon ;;
   *) echo "usage: $0 asan|tsan [TARGET ...]" >&2; exit 2 ;;
 esac
 shift
 BUILD=build-$kind
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1
-if [ "$compiler" = clang ]; then
-  bash deploy/setup.sh clang-14 libclang-rt-14-dev
-  export CC=clang-14 CXX=clang++-14
-fi
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
-  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" -DTALUS_SANITIZE="$flags" >/dev/null
+if [ "$kind" = asan ]; then bash deploy/setup.sh clang-14 libclang-rt-14-dev; fi
+# The build's settings (compiler, flags, sanitizers): the preset deploy/cmake/$kind.cmake.
+cmake -C "deploy/cmake/$kind.cmake" -S . -B "$BUILD" >/dev/null
 if [ $# -eq 0 ]; then
   cmake --build "$BUILD" -j"$(nproc)"
   ctest --test-dir "$BUILD" --output-on-failure -j"$(nproc)" -E "$exclude" ${label:+-L "$label"}
