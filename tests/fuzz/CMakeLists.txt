@@ -105,8 +105,7 @@ function(talus_fuzz name)
   list(JOIN args "\n" lines)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${exe}.args "${lines}\n")
   add_test(NAME Fuzz.${name} COMMAND ${exe} ${runs} ${args})
-  talus_timeout(t300 300)
-  set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${t300})
+  set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${t300})  # t300: tests/CMakeLists.txt
 endfunction()
 
 # Inputs per run: some 15 s each with the driver on 2 cores in a Release build (measured with the
