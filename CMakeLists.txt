@@ -23,6 +23,10 @@ set(TALUS_SANITIZE "" CACHE STRING "sanitizers for every target, e.g. address,un
 if(TALUS_SANITIZE)
   add_compile_options(-fsanitize=${TALUS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${TALUS_SANITIZE})
+  # Eigen's fixed-size vector expressions are fast only when inlined, and its EIGEN_STRONG_INLINE
+  # is a plain `inline` outside MSVC: with the checks at -O1 clang keeps its evaluators as calls
+  # (the engine's contact loop ~19 times slower than Release; 4.5 times once forced inline).
+  add_compile_definitions("EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
 endif()
 # A test's time limit, given in seconds at full speed: sanitized code runs several times slower
 # (UBSan's checks slow the engine's contact loop about 10 times), so there it is 10 times longer.
