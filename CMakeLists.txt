@@ -37,6 +37,16 @@ function(talus_timeout var seconds)
   set(${var} ${seconds} PARENT_SCOPE)
 endfunction()
 
+# Precompiled headers: the third-party headers most of a target's files parse (nlohmann/json in 141
+# of the 181 files, ~1.8 s each; GoogleTest in the tests, cpp-httplib in the API), parsed once per
+# target. -DTALUS_PCH=OFF parses them in every file (e.g. to check that each includes what it uses).
+option(TALUS_PCH "precompile the third-party headers most files parse" ON)
+function(talus_precompile target)
+  if(TALUS_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -44,6 +44,7 @@ target_include_directories(talus_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_
 target_compile_definitions(talus_api PRIVATE TALUS_CHARTJS_PATH="${TALUS_CHARTJS}" TALUS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(talus_api PUBLIC talus_orchestrator PkgConfig::HTTPLIB spdlog::spdlog Threads::Threads)
 target_link_libraries(talus_api PRIVATE PkgConfig::LIBZIP)
+talus_precompile(talus_api <nlohmann/json.hpp> <httplib.h>)
 
 add_executable(talusd main.cpp)
 target_link_libraries(talusd PRIVATE talus_api CLI11::CLI11)

@@ -48,6 +48,7 @@ add_library(talus_common STATIC
   verdict_confidence.cpp
   study.cpp study_errors.cpp study_knobs.cpp study_report.cpp study_scene.cpp pareto.cpp axis_boundary.cpp
 )
+talus_precompile(talus_common <nlohmann/json.hpp>)
 target_include_directories(talus_common PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(talus_common PUBLIC nlohmann_json::nlohmann_json PRIVATE valijson Boost::headers)

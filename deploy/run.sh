@@ -13,7 +13,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/setup.sh
 BUILD=${BUILD_DIR:-build}
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+# A new build directory is configured Release; an existing one is built as it is configured (the
+# test command runs this in its sanitized tree).
+[ -f "$BUILD/CMakeCache.txt" ] || cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD" -j"$(nproc)" --target talusd talus-engine
 CAMPAIGN=${TALUS_CAMPAIGN:-schemas/examples/campaigns/campaign-2d-diagram.json}
 PORT=${TALUS_PORT:-8080}

@@ -30,6 +30,7 @@ add_library(talus_engine STATIC
   src/world.cpp
 )
 target_include_directories(talus_engine PUBLIC src)
+talus_precompile(talus_engine <nlohmann/json.hpp> <Eigen/Core>)
 target_link_libraries(talus_engine PUBLIC talus_common Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # Scenes and results as JSON (scene -> ImpactSpec through the shared checks, results -> JSON),
@@ -38,6 +39,7 @@ target_link_libraries(talus_engine PUBLIC talus_common Eigen3::Eigen OpenMP::Ope
 add_library(talus_engine_app STATIC app/scene.cpp app/result_json.cpp app/failure.cpp app/request.cpp
             app/worker_channel.cpp)
 target_include_directories(talus_engine_app PUBLIC app)
+talus_precompile(talus_engine_app <nlohmann/json.hpp> <Eigen/Core>)
 target_link_libraries(talus_engine_app PUBLIC talus_engine talus_common nlohmann_json::nlohmann_json)
 
 add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp
@@ -45,4 +47,5 @@ add_executable(talus-engine app/main.cpp app/bench.cpp app/worker.cpp
 target_compile_definitions(talus-engine PRIVATE TALUS_VERSION="${PROJECT_VERSION}"
                            TALUS_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
 target_link_libraries(talus-engine PRIVATE talus_engine_app CLI11::CLI11)
+talus_precompile(talus-engine <nlohmann/json.hpp> <Eigen/Core>)
 install(TARGETS talus-engine RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -34,6 +34,7 @@ add_library(talus_orchestrator STATIC
   worker_process.cpp
 )
 target_include_directories(talus_orchestrator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+talus_precompile(talus_orchestrator <nlohmann/json.hpp>)
 target_link_libraries(talus_orchestrator
   PUBLIC talus_common nlohmann_json::nlohmann_json SQLite::SQLite3 spdlog::spdlog Boost::headers
   PRIVATE ZLIB::ZLIB Threads::Threads)

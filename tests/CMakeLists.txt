@@ -12,6 +12,7 @@ add_executable(engine_tests
   engine/test_stability_boundary.cpp
 )
 target_link_libraries(engine_tests PRIVATE talus_engine GTest::gtest_main)
+talus_precompile(engine_tests <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core>)
 include(GoogleTest)
 talus_timeout(t1500 1500)
 talus_timeout(t300 300)
@@ -31,6 +32,7 @@ add_executable(protocol_tests
   engine/test_triaxial.cpp
 )
 target_link_libraries(protocol_tests PRIVATE talus_engine_app GTest::gtest_main)
+talus_precompile(protocol_tests <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core>)
 target_compile_definitions(protocol_tests PRIVATE
   TALUS_ENGINE="$<TARGET_FILE:talus-engine>"
   TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")

@@ -11,5 +11,6 @@ add_executable(common_tests
   test_verdict_confidence.cpp
 )
 target_link_libraries(common_tests PRIVATE talus_common GTest::gtest_main)
+talus_precompile(common_tests <gtest/gtest.h> <nlohmann/json.hpp>)
 target_compile_definitions(common_tests PRIVATE TALUS_SCHEMA_DIR="${PROJECT_SOURCE_DIR}/schemas")
 gtest_discover_tests(common_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS common)

@@ -24,6 +24,7 @@ add_executable(daemon_unit_tests
 )
 # libzip: test_api reads the frames' zip back.
 target_link_libraries(daemon_unit_tests PRIVATE talus_api talus_orchestrator PkgConfig::LIBZIP GTest::gtest_main)
+talus_precompile(daemon_unit_tests <gtest/gtest.h> <nlohmann/json.hpp> <httplib.h>)
 target_compile_definitions(daemon_unit_tests PRIVATE
   TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TALUS_STATS_VECTORS="${CMAKE_CURRENT_SOURCE_DIR}/stats_vectors.json")
@@ -43,6 +44,7 @@ add_executable(daemon_integration_tests
 )
 target_link_libraries(daemon_integration_tests PRIVATE talus_common PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                       GTest::gtest_main Threads::Threads)
+talus_precompile(daemon_integration_tests <gtest/gtest.h> <nlohmann/json.hpp> <httplib.h>)
 target_compile_definitions(daemon_integration_tests PRIVATE
   TALUSD="$<TARGET_FILE:talusd>"
   TALUS_ENGINE="$<TARGET_FILE:talus-engine>"
