@@ -29,7 +29,7 @@ if(TALUS_SANITIZE)
   add_compile_definitions("EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
 endif()
 # A test's time limit, given in seconds at full speed: sanitized code runs several times slower
-# (UBSan's checks slow the engine's contact loop about 10 times), so there it is 10 times longer.
+# (ASan + UBSan at -O1: the engine's contact loop about 4.5 times), so there it is 10 times longer.
 function(talus_timeout var seconds)
   if(TALUS_SANITIZE)
     math(EXPR seconds "${seconds} * 10")
@@ -39,8 +39,15 @@ endfunction()
 
 # Precompiled headers: the third-party headers most of a target's files parse (nlohmann/json in 141
 # of the 181 files, ~1.8 s each; GoogleTest in the tests, cpp-httplib in the API), parsed once per
-# target. -DTALUS_PCH=OFF parses them in every file (e.g. to check that each includes what it uses).
-option(TALUS_PCH "precompile the third-party headers most files parse" ON)
+# target. On by default with clang only: through a PCH GCC 12 no longer treats libstdc++'s headers
+# as system headers and reports false -Wstringop-overflow / -Warray-bounds in their inlined code
+# (17 in the Release build). -DTALUS_PCH=OFF parses them in every file (e.g. to check that each
+# includes what it uses).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  option(TALUS_PCH "precompile the third-party headers most files parse" ON)
+else()
+  option(TALUS_PCH "precompile the third-party headers most files parse" OFF)
+endif()
 function(talus_precompile target)
   if(TALUS_PCH)
     target_precompile_headers(${target} PRIVATE ${ARGN})
