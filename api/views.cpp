@@ -47,7 +47,15 @@ json basis_json(const orch::JobCost& j) {
   return {{"grains", orch::basis_name(j.grains.basis)},
           {"dt", orch::basis_name(j.dt.basis)},
           {"fraction", orch::basis_name(j.fraction.basis)},
-          {"throughput", orch::basis_name(j.throughput.basis)}};
+          {"throughput", orch::basis_name(j.throughput.basis)},
+          {"overhead", orch::basis_name(j.overhead.basis)}};
+}
+
+// The samples a plan deposits before their jobs run (none that a done job has run on).
+json depositions_json(const orch::DepositionCost& d) {
+  json samples = json::array();
+  for (const auto& [key, seconds] : d.samples) samples.push_back({{"sample", key}, {"slot_seconds", json_number(seconds)}});
+  return {{"samples", samples}, {"slot_seconds", json_number(d.slot_seconds)}};
 }
 
 json case_cost_json(const orch::CaseCost& c, int threads) {
@@ -63,6 +71,7 @@ json case_cost_json(const orch::CaseCost& c, int threads) {
           {"fraction", json_number(j.fraction.value)},
           {"steps", json_number(j.steps)},
           {"job_particle_steps", json_number(j.particle_steps)},
+          {"job_overhead_seconds", json_number(j.overhead.value)},
           {"job_wall_seconds", json_number(j.wall)},
           {"particle_steps", json_number(jobs * j.particle_steps)},
           {"core_hours", json_number(jobs * j.wall * threads / 3600)},
@@ -163,7 +172,8 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
            {{"particle_steps", json_number(cost.particle_steps)},
             {"core_hours", json_number(cost.core_hours)},
             {"wall_seconds", json_number(cost.wall)},
-            {"slot_seconds", json_number(cost.slot_seconds)}}},
+            {"slot_seconds", json_number(cost.slot_seconds)},
+            {"depositions", depositions_json(cost.depositions)}}},
           {"adaptive", cost.adaptive ? json{{"fewest_locations_bounce", cost.adaptive->fewest_bounce},
                                             {"fewest_locations_no_bounce", cost.adaptive->fewest_no_bounce},
                                             {"lowest",
@@ -182,10 +192,13 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
              {{"particle_steps_per_s", json_number(rate.value)}, {"basis", orch::basis_name(rate.basis)}}},
             {"priors",
              {{"throughput", orch::kPriorThroughput},
+              {"overhead_seconds", orch::kPriorOverhead},
+              {"deposition_seconds_per_grain", {{"2d", orch::kPriorDepositionPerGrain2d}, {"3d", orch::kPriorDepositionPerGrain3d}}},
               {"fraction", orch::kPriorFraction},
               {"dt", "MODEL.md 3 on the spec: f x the smallest sqrt(m / k_n), sqrt(I / k_b) of the smallest grain and "
                      "the boulder against the largest grain, the boulder and a wall"},
-              {"grains", "common::estimated_grains (the solid fraction of the layer over the grain volume)"},
+              {"grains", "common::estimated_grains (the solid fraction of the layer over the grain volume); on the "
+                         "automatic domain times its first box's share of the sample's box (common::first_box_side)"},
               {"triaxial",
                {{"grains", "the scene's triaxial.grains"},
                 {"dt", "MODEL.md 3 on the grains alone: f x the smallest sqrt(m / k_n), sqrt(I / k_b) of the smallest "

@@ -28,6 +28,7 @@ find_package(Boost 1.74 REQUIRED GLOBAL)
 
 add_library(talus_common STATIC
   bouncing.cpp
+  domain_guess.cpp
   file_replace.cpp
   grain_count.cpp
   hash.cpp

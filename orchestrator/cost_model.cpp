@@ -7,8 +7,10 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <queue>
 
 #include "calibration.h"
+#include "common/domain_guess.h"
 #include "common/grain_count.h"
 #include "common/triaxial.h"
 #include "common/verdict_confidence.h"
@@ -20,6 +22,7 @@ using nlohmann::json;
 namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const double kInf = std::numeric_limits<double>::infinity();
 
 bool positive(double x) { return std::isfinite(x) && x > 0; }
 
@@ -58,9 +61,14 @@ std::string step_law_key(const json& s) {
 
 // Whose grain count a run tells: its sample's with the whole box ("fixed"), else the sample's
 // cropped around a boulder of that radius.
-std::string grains_key(const json& s, const std::string& sample, double radius_rm) {
+// A spec's or a scene's fidelity.domain: "fixed" (the default), "auto", or a box side [m].
+json domain_of(const json& s) {
   const json::json_pointer p("/fidelity/domain");
-  const json domain = s.is_object() && s.contains(p) ? s.at(p) : json("fixed");
+  return s.is_object() && s.contains(p) ? s.at(p) : json("fixed");
+}
+
+std::string grains_key(const json& s, const std::string& sample, double radius_rm) {
+  const json domain = domain_of(s);
   std::string key = sample + "|" + (domain.is_number() ? key_number(domain.get<double>()) : domain.dump());
   if (domain != "fixed") key += "|" + key_number(radius_rm);
   return key;
@@ -79,6 +87,34 @@ json triaxial_step_law(const json& scene) {
 
 // The dt ratio's key of a triaxial scene: apart from the impacts' (radii grow in its compaction).
 std::string triaxial_law_key(const json& scene) { return "triaxial " + step_law_key(triaxial_step_law(scene)); }
+
+// k_n of a pair of spheres of radii a and b of one medium (MODEL.md 2: 2 E_n a b / (a + b)).
+double pair_kn(double en, double a, double b) { return 2 * en * a * b / (a + b); }
+
+// The share of a sample's grains that a run on the automatic domain steps before it has run:
+// its first box (common::first_box_side) over the sample's box, less the grains the cut drops;
+// 1 when the box is the whole sample (the engine then runs the fixed box). The box is centred on the location; priced at the
+// sample's centre, where a box fits widest. NaN when the spec lacks a field.
+double auto_domain_share(const json& s, double radius_rm) {
+  const double rm = number(s, "/medium/mean_radius"), en = number(s, "/contact/normal_modulus");
+  const double length = number(s, "/medium/length"), width = number(s, "/medium/width");
+  const double rb = radius_rm * rm;
+  common::BoxGuess g;
+  g.normal_modulus = en;
+  g.grain_density = number(s, "/medium/density");
+  g.mean_radius = rm;
+  g.boulder_radius = rb;
+  g.boulder_mass = number(s, "/boulder/density") * 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
+  g.kn = pair_kn(en, rm, rb);
+  g.margin = number(s, "/fidelity/domain_margin");
+  const double L = common::first_box_side(g);
+  if (!std::isfinite(L)) return kNaN;
+  // The crop keeps the grains wholly inside the box (engine/src/scenes/auto_domain.h): their
+  // centres at least a radius, R_m on average, from its sides.
+  const double inside = std::max(0.0, L - 2 * rm);
+  if (number(s, "/dimension") == 2) return L >= length ? 1.0 : inside / length;
+  return L >= std::min(length, width) ? 1.0 : inside * inside / (length * width);
+}
 
 }  // namespace
 
@@ -108,7 +144,7 @@ double step_prior(const json& s, double radius_rm) {
   auto body = [&](double a, double rho) {
     const double m = rho * 4.0 / 3.0 * std::numbers::pi * a * a * a, inertia = 0.4 * m * a * a;
     for (double b : {largest, boulder}) {
-      const double kn = 2 * en * a * b / (a + b), kb = beta * alpha * kn * a * b;
+      const double kn = pair_kn(en, a, b), kb = beta * alpha * kn * a * b;
       t = std::min(t, std::sqrt(m / kn));
       if (kb > 0) t = std::min(t, std::sqrt(inertia / kb));
     }
@@ -129,13 +165,38 @@ CostModel::CostModel(const std::vector<DoneRun>& runs) {
 
 void CostModel::learn(const DoneRun& r) {
   ++done_jobs_;
+  if (!r.sample.empty()) samples_.insert(r.sample);
   const double grains = number(r.run, "/grains"), steps = number(r.run, "/steps");
   // An impact's run says its grains, a triaxial test's its particle-steps (common/triaxial.h).
   const double work = positive(grains) && positive(steps) ? grains * steps : number(r.run, "/particle_steps");
-  if (positive(work) && positive(r.occupancy)) {
+  const double wall = number(r.run, "/wall");
+  if (positive(work) && positive(wall)) {
     for (Work* w : {&campaign_work_[r.campaign], &store_work_}) {
       w->particle_steps += work;
-      w->seconds += r.occupancy;
+      w->seconds += wall;
+    }
+  }
+  // The slot's time besides the run: a job that deposited its sample (run.sample.reused false)
+  // tells the deposition, the others the overhead.
+  if (std::isfinite(wall) && r.occupancy >= wall) {
+    const double in_job = r.occupancy - wall;
+    if (number(r.run, "/sample/reused") == 0) {
+      const double sample_grains = common::estimated_grains(
+          number(r.scene, "/dimension") == 2 ? 2 : 3, number(r.scene, "/medium/length"),
+          number(r.scene, "/medium/width"), number(r.scene, "/medium/thickness_rm") * number(r.scene, "/medium/mean_radius"),
+          number(r.scene, "/medium/mean_radius"), number(r.scene, "/medium/radius_spread"));
+      if (positive(sample_grains)) {
+        Depositions& d = depositions_[number(r.scene, "/dimension") == 2 ? 2 : 3];
+        d.seconds += in_job;
+        d.grains += sample_grains;
+        d.jobs += 1;
+      }
+    } else {
+      const double gap = std::isfinite(r.gap) && r.gap >= 0 && r.gap < kIdleGap ? r.gap : 0.0;
+      for (Slot* s : {&campaign_slot_[r.campaign], &store_slot_}) {
+        s->in_job.add(in_job);
+        s->overhead.add(in_job + gap);
+      }
     }
   }
   if (is_triaxial(r.scene)) {
@@ -151,7 +212,7 @@ void CostModel::learn(const DoneRun& r) {
   if (positive(duration) && simulated >= 0) {
     const double f = std::min(1.0, simulated / duration);
     case_fraction_[{r.campaign, r.case_index}].add(f);
-    campaign_fraction_[r.campaign].add(f);
+    campaign_fraction_[r.campaign][{radius_rm, number(r.scene, "/medium/thickness_rm")}].add(f);
     if (early_stop(r.scene) && positive(radius_rm)) store_fraction_[radius_rm].add(f);
   }
 }
@@ -164,13 +225,47 @@ Estimate CostModel::throughput(const std::string& campaign) const {
   return {kPriorThroughput, Basis::prior};
 }
 
+Estimate CostModel::overhead(const std::string& campaign) const {
+  const auto c = campaign_slot_.find(campaign);
+  if (!campaign.empty() && c != campaign_slot_.end() && c->second.overhead.n > 0)
+    return {mean(c->second.overhead.sum, c->second.overhead.n), Basis::campaign_jobs};
+  if (store_slot_.overhead.n > 0) return {mean(store_slot_.overhead.sum, store_slot_.overhead.n), Basis::store_jobs};
+  return {kPriorOverhead, Basis::prior};
+}
+
+Estimate CostModel::deposition(const json& n, const CaseSpec& c) const {
+  const int dimension = number(n, "/dimension") == 2 ? 2 : 3;  // the schema's default: 3
+  const double rm = number(n, "/medium/mean_radius");
+  const double grains = common::estimated_grains(dimension, number(n, "/medium/length"), number(n, "/medium/width"),
+                                                 c.thickness_rm * rm, rm, number(n, "/medium/radius_spread"));
+  const auto d = depositions_.find(dimension);
+  if (d != depositions_.end() && d->second.grains > 0) {
+    // Less the in-job overhead a job that reused its sample shows (load, protocol).
+    const double in_job = store_slot_.in_job.n > 0 ? mean(store_slot_.in_job.sum, store_slot_.in_job.n) : 0.0;
+    const double per_grain = std::max(0.0, d->second.seconds - d->second.jobs * in_job) / d->second.grains;
+    return {grains * per_grain, Basis::store_jobs};
+  }
+  return {grains * (dimension == 2 ? kPriorDepositionPerGrain2d : kPriorDepositionPerGrain3d), Basis::prior};
+}
+
 Estimate CostModel::fraction(const json& normalized, const CaseSpec& cs, const std::string& campaign) const {
   if (!early_stop(normalized)) return {1.0, Basis::spec};
   if (!campaign.empty()) {
     const auto c = case_fraction_.find({campaign, cs.index});
     if (c != case_fraction_.end()) return {mean(c->second.sum, c->second.n), Basis::case_jobs};
+    // The campaign's runs of the nearest boulder radius, then of the nearest thickness (by
+    // ratio; ties: the smaller).
     const auto k = campaign_fraction_.find(campaign);
-    if (k != campaign_fraction_.end()) return {mean(k->second.sum, k->second.n), Basis::campaign_jobs};
+    if (k != campaign_fraction_.end() && !k->second.empty()) {
+      auto away = [](double a, double b) { return std::isfinite(a) && a > 0 ? std::abs(std::log(a / b)) : kInf; };
+      const Mean* best = nullptr;
+      std::pair<double, double> best_distance{kInf, kInf};
+      for (const auto& [key, m] : k->second) {
+        const std::pair<double, double> d{away(key.first, cs.radius_rm), away(key.second, cs.thickness_rm)};
+        if (!best || d < best_distance) best = &m, best_distance = d;
+      }
+      return {mean(best->sum, best->n), Basis::campaign_jobs};
+    }
   }
   // The store's runs of the nearest boulder radius by ratio (ties: the smaller radius).
   const Mean* nearest = nullptr;
@@ -195,10 +290,11 @@ JobCost CostModel::triaxial_job(const json& scene, const std::string& campaign) 
                               : Estimate{prior, Basis::prior};
   j.fraction = {1.0, Basis::spec};
   j.throughput = throughput(campaign);
+  j.overhead = overhead(campaign);
   const double shear = number(scene, "/triaxial/max_axial_strain") / number(scene, "/triaxial/strain_rate");
   j.steps = shear / j.dt.value + kPriorCompactionSteps;
   j.particle_steps = j.grains.value * j.steps;
-  j.wall = j.particle_steps / j.throughput.value;
+  j.wall = j.particle_steps / j.throughput.value + j.overhead.value;
   return j;
 }
 
@@ -213,10 +309,15 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
   } else {
     const double rm = number(n, "/medium/mean_radius");
     const int dimension = number(n, "/dimension") == 2 ? 2 : 3;  // the schema's default: 3
-    j.grains = {common::estimated_grains(dimension, number(n, "/medium/length"),
-                                         number(n, "/medium/width"), c.thickness_rm * rm, rm,
-                                         number(n, "/medium/radius_spread")),
-                Basis::prior};
+    double grains = common::estimated_grains(dimension, number(n, "/medium/length"), number(n, "/medium/width"),
+                                             c.thickness_rm * rm, rm, number(n, "/medium/radius_spread"));
+    // The automatic domain crops the sample: its first box's share (a run that fails the lateral
+    // check grows its box; the done runs of that radius then tell).
+    if (domain_of(n) == "auto") {
+      const double share = auto_domain_share(n, c.radius_rm);
+      if (std::isfinite(share)) grains *= share;
+    }
+    j.grains = {grains, Basis::prior};
   }
   const double prior = step_prior(n, c.radius_rm);
   const auto d = dt_ratio_.find(step_law_key(n));
@@ -224,19 +325,25 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
                               : Estimate{prior, Basis::prior};
   j.fraction = fraction(n, c, campaign);
   j.throughput = throughput(campaign);
+  j.overhead = overhead(campaign);
   j.steps = j.fraction.value * number(n, "/run/duration") / j.dt.value;
   j.particle_steps = j.grains.value * j.steps;
-  j.wall = j.particle_steps / j.throughput.value;
+  j.wall = j.particle_steps / j.throughput.value + j.overhead.value;
   return j;
 }
 
 double schedule_wall(const std::vector<double>& walls, int workers) {
-  double sum = 0, longest = 0;
+  // The slots' free times, earliest on top.
+  std::priority_queue<double, std::vector<double>, std::greater<double>> free;
+  for (int i = 0; i < std::max(workers, 1); ++i) free.push(0.0);
+  double end = 0;
   for (double w : walls) {
-    sum += w;
-    longest = std::max(longest, w);
+    const double t = free.top() + w;
+    free.pop();
+    free.push(t);
+    end = std::max(end, t);
   }
-  return std::max(sum / double(std::max(workers, 1)), longest);
+  return end;
 }
 
 PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads) {
@@ -253,6 +360,21 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
     p.slot_seconds += double(per_case) * cc.job.wall;
     p.cases.push_back(std::move(cc));
   }
+  // Each sample no done job has run on is deposited once, by its first job (a calibration's tests
+  // make their own samples: in their runs).
+  std::vector<double> depositions;
+  if (!is_calibration(plan.normalized)) {
+    std::set<std::string> seen;
+    for (const CaseSpec& c : plan.cases)
+      if (!model.deposited(c.sample) && seen.insert(c.sample).second) {
+        const double d = model.deposition(plan.normalized, c).value;
+        p.depositions.samples.emplace_back(c.sample, d);
+        p.depositions.slot_seconds += d;
+        depositions.push_back(d);
+      }
+  }
+  p.slot_seconds += p.depositions.slot_seconds;
+  walls.insert(walls.end(), depositions.begin(), depositions.end());
   p.core_hours = p.slot_seconds * double(std::max(threads, 1)) / 3600;
   p.wall = schedule_wall(walls, workers);
   if (plan.kind == kKindCampaign && plan.normalized["locations"].value("adaptive", false)) {
@@ -261,7 +383,8 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
     b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);
     b.fewest_no_bounce = common::fewest_decisive(int(per_case), p_cri, false);
     const std::size_t k = std::size_t(std::min(b.fewest_bounce, b.fewest_no_bounce));
-    std::vector<double> fewest;
+    std::vector<double> fewest = depositions;
+    b.slot_seconds = p.depositions.slot_seconds;
     for (const CaseCost& cc : p.cases) {
       b.particle_steps += double(k) * cc.job.particle_steps;
       b.slot_seconds += double(k) * cc.job.wall;
@@ -277,14 +400,41 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now) {
   std::map<int, double> wall_of;  // case -> the wall of one of its jobs
-  for (const CaseSpec& cs : cases) wall_of[cs.index] = model.job(c.normalized, cs, c.id).wall;
+  std::map<int, const CaseSpec*> case_of;
+  for (const CaseSpec& cs : cases) {
+    wall_of[cs.index] = model.job(c.normalized, cs, c.id).wall;
+    case_of[cs.index] = &cs;
+  }
+  // The samples still to deposit, each by one job: a running one if any, else the first queued.
+  std::map<std::string, const JobRow*> depositor;
+  if (!is_calibration(c.normalized)) {
+    for (const JobState state : {JobState::running, JobState::queued})
+      for (const JobRow& j : jobs) {
+        const auto cs = case_of.find(j.case_index);
+        if (j.state != state || cs == case_of.end() || model.deposited(cs->second->sample)) continue;
+        depositor.emplace(cs->second->sample, &j);
+      }
+  }
+  // The running jobs hold their slots first; the queued ones follow about in claim order
+  // (queue.cpp: a location of every case before the next location of any).
+  std::vector<const JobRow*> order;
+  for (const JobRow& j : jobs)
+    if (wall_of.count(j.case_index) && (j.state == JobState::queued || j.state == JobState::running))
+      order.push_back(&j);
+  std::stable_sort(order.begin(), order.end(), [](const JobRow* a, const JobRow* b) {
+    const bool ra = a->state == JobState::running, rb = b->state == JobState::running;
+    if (ra != rb) return ra;
+    return std::pair(a->location, a->case_index) < std::pair(b->location, b->case_index);
+  });
   std::vector<double> walls;
-  for (const JobRow& j : jobs) {
-    const auto w = wall_of.find(j.case_index);
-    if (w == wall_of.end()) continue;
-    if (j.state == JobState::queued) walls.push_back(w->second);
-    if (j.state == JobState::running)
-      walls.push_back(std::max(0.0, w->second - (std::isfinite(j.started_at) ? now - j.started_at : 0.0)));
+  for (const JobRow* j : order) {
+    const CaseSpec& cs = *case_of.at(j->case_index);
+    const auto d = depositor.find(cs.sample);
+    const double wall =
+        wall_of.at(j->case_index) + (d != depositor.end() && d->second == j ? model.deposition(c.normalized, cs).value : 0.0);
+    if (j->state == JobState::queued) walls.push_back(wall);
+    if (j->state == JobState::running)
+      walls.push_back(std::max(0.0, wall - (std::isfinite(j->started_at) ? now - j->started_at : 0.0)));
   }
   return schedule_wall(walls, workers);
 }

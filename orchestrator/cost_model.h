@@ -3,24 +3,33 @@
 //
 //   particle-steps = grains x steps                  (as the store counts them: run.grains x run.steps)
 //   steps          = fraction x run.duration / dt    (fraction: of the duration actually simulated)
-//   wall           = particle-steps / throughput     [s] of one worker slot
+//   wall           = particle-steps / throughput + overhead   [s] of one worker slot
+//   deposition     = its grains x seconds per grain  [s] of one slot, once per sample no done job
+//                                                    of the store has run on
 //
 // Each factor is calibrated on the store's done jobs (Reads::done_runs) that say something about
 // the job, else it takes its prior:
 //   grains      the mean run.grains of done jobs on the same sample (its real count; with a domain
-//               other than "fixed", of the same boulder radius too), else common::estimated_grains
-//               (with such a domain an upper bound: the run crops the sample)
+//               other than "fixed", of the same boulder radius too), else common::estimated_grains,
+//               on the automatic domain times its first box's share of the sample's box
+//               (common::first_box_side: a run that fails the lateral check grows its box)
 //   dt          step_prior (MODEL.md 3 on the spec) times the mean ratio measured dt / step_prior
 //               of done jobs with the same step law (grain radius law and density, stiffnesses,
 //               f, boulder density), else times 1
 //   fraction    run.simulated / run.duration (early stop ends runs early): the mean over the
-//               case's done jobs, else the campaign's, else the store's jobs with early stop and
-//               the case's boulder radius (R_b / R_m; the nearest radius the store has, by
-//               ratio: a large boulder rebounds and settles late, a small one stops at once),
-//               else 1; always 1 when the spec turns early stop off
-//   throughput  particle-steps per second of worker-slot time from claim to result, so that it
-//               carries the deposition of new samples and each job's overheads: over the
-//               campaign's done jobs, else the store's, else kPriorThroughput
+//               case's done jobs, else the campaign's of the nearest boulder radius (R_b / R_m,
+//               by ratio: a large boulder rebounds and settles late, a small one stops at once)
+//               and of that radius the nearest thickness, else the store's jobs with early stop
+//               and the nearest boulder radius, else 1; always 1 when the spec turns early stop off
+//   throughput  the engine's particle-steps per second of run.wall: over the campaign's done
+//               jobs, else the store's, else kPriorThroughput
+//   overhead    the slot's time per job besides the engine's run: claim to result less run.wall
+//               (protocol, sample load) plus the gap to the slot's next claim (dispatch; a gap of
+//               kIdleGap or more is a slot that waited for work), over the campaign's done jobs
+//               that reused their sample, else the store's, else kPriorOverhead
+//   deposition  seconds per grain of a sample (common::estimated_grains of its whole box) of the
+//               done jobs that deposited their sample (claim to result less run.wall less the
+//               mean in-job overhead), by dimension, else kPriorDepositionPerGrain
 // A calibration's job (calibration.h: a triaxial test, scene kind triaxial) has its own priors:
 //   grains      the scene's triaxial.grains (exact: the test makes its sample of that many)
 //   dt          triaxial_step_prior (MODEL.md 3 on its grains alone) times the mean measured ratio
@@ -35,6 +44,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -45,12 +55,23 @@
 
 namespace talus::orch {
 
-// The prior throughput [particle-steps/s of one worker slot]: Talus on one thread on the 3D
-// reference bed (README "Performance", deploy/bench/peers.sh: 3.76e6). Measured per slot on the
-// 2-core machine with 2 workers: 6.5e6 over the bundled 2D diagram, 2.7e6 over the tiny 2D
-// campaign (~40 grains: each job's fixed overhead weighs), so it is the right order for either.
-// No fixed per-job term is modelled: a throughput measured on tiny jobs underrates large ones.
+// The prior throughput [particle-steps/s of the engine's run]: Talus on one thread on the 3D
+// reference bed (README "Performance", deploy/bench/peers.sh: 3.76e6). The engine's own rate on
+// the bundled 2D diagram with 2 workers is about 8e6 (its beds are small: fewer cache misses).
 inline constexpr double kPriorThroughput = 3.76e6;
+// The prior slot time per job besides the engine's run [s]: 43 ms measured per job on the
+// bundled 2D diagram with 2 workers (11 ms from claim to result beyond run.wall, ~32 ms between
+// a result and the slot's next claim).
+inline constexpr double kPriorOverhead = 0.043;
+// A slot idle this long [s] or longer between two done jobs waited for work (or the daemon was
+// down): not a job's overhead.
+inline constexpr double kIdleGap = 1.0;
+// The prior deposition time of a sample [s per grain, one slot of one thread]: 2D, the bundled
+// 2D diagram's nine beds (2.2e-3 to 2.8e-3 s per grain, 235 to 1221 grains); 3D, the 20 m
+// reference bed and the diagram's tallest (README "Performance": about 1e-2 and 1.25e-2 s of one
+// core per grain).
+inline constexpr double kPriorDepositionPerGrain2d = 2.5e-3;
+inline constexpr double kPriorDepositionPerGrain3d = 1e-2;
 // The prior fraction of run.duration a run simulates: all of it (what a run does without early
 // stop, and the most an early-stopped one can).
 inline constexpr double kPriorFraction = 1.0;
@@ -71,10 +92,11 @@ struct JobCost {
   Estimate grains;            // bodies stepped besides the boulder
   Estimate dt;                // [s]
   Estimate fraction;          // of run.duration simulated
-  Estimate throughput;        // [particle-steps/s of one worker slot]
+  Estimate throughput;        // [particle-steps/s of the engine's run]
+  Estimate overhead;          // [s] of the slot besides the engine's run
   double steps = 0;           // fraction x duration / dt
   double particle_steps = 0;  // grains x steps
-  double wall = 0;            // [s] on one worker slot
+  double wall = 0;            // [s] on one worker slot: particle_steps / throughput + overhead
 };
 
 // The time step the engine will take (MODEL.md 3, README "Physics choices": dt = f t_crit, each
@@ -108,6 +130,11 @@ class CostModel {
   // ("" for a spec not stored).
   JobCost job(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
   Estimate throughput(const std::string& campaign) const;
+  Estimate overhead(const std::string& campaign) const;
+  // [s] of one slot to deposit the sample of case `c` (its whole box), whether or not it is.
+  Estimate deposition(const nlohmann::json& normalized, const CaseSpec& c) const;
+  // Whether a done job of the store ran on this sample (its deposition is behind).
+  bool deposited(const std::string& sample) const { return samples_.count(sample) > 0; }
   std::size_t done_jobs() const { return done_jobs_; }  // calibrated on
 
  private:
@@ -116,24 +143,37 @@ class CostModel {
     void add(double x) { sum += x, n += 1; }
   };
   struct Work {
-    double particle_steps = 0, seconds = 0;
+    double particle_steps = 0, seconds = 0;  // of the engine's runs (run.wall)
+  };
+  struct Slot {
+    Mean overhead;              // of jobs that reused their sample: claim to result less run.wall, plus gap
+    Mean in_job;                // the same without the gap
+  };
+  struct Depositions {
+    double seconds = 0, grains = 0;  // claim to result less run.wall, and the samples' grains
+    double jobs = 0;
   };
   Estimate fraction(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
   JobCost triaxial_job(const nlohmann::json& scene, const std::string& campaign) const;
   void learn(const DoneRun& r);
 
   std::map<std::pair<std::string, int>, Mean> case_fraction_;  // (campaign, case)
-  std::map<std::string, Mean> campaign_fraction_;
+  std::map<std::string, std::map<std::pair<double, double>, Mean>> campaign_fraction_;  // by (R_b, H) / R_m
   std::map<double, Mean> store_fraction_;  // done jobs that ran with early stop, by R_b / R_m
   std::map<std::string, Mean> grains_;   // by grains_key
   std::map<std::string, Mean> dt_ratio_; // measured dt / step_prior, by step-law key
   std::map<std::string, Work> campaign_work_;
   Work store_work_;
+  std::map<std::string, Slot> campaign_slot_;
+  Slot store_slot_;
+  std::map<int, Depositions> depositions_;  // by dimension
+  std::set<std::string> samples_;           // of done jobs
   std::size_t done_jobs_ = 0;
 };
 
-// [s] until jobs of these walls are done on `workers` slots: the work shared out evenly, but
-// never less than the longest job (the tail, where slots wait for the last one).
+// [s] until jobs of these walls are done on `workers` slots, taken in this order, each by the
+// slot free first (list scheduling: about the work shared out evenly, and the tail where slots
+// wait for the last ones).
 double schedule_wall(const std::vector<double>& walls, int workers);
 
 // What a whole plan will cost on `workers` slots of `threads` threads each.
@@ -141,7 +181,12 @@ struct CaseCost {
   CaseSpec spec;
   std::size_t jobs = 0;
   JobCost job;        // each of its jobs
-  double wall = 0;    // [s] of the case alone on the workers
+  double wall = 0;    // [s] of the case alone on the workers (its jobs; not its sample's deposition)
+};
+// The samples a plan deposits first: those no done job of the store has run on.
+struct DepositionCost {
+  std::vector<std::pair<std::string, double>> samples;  // key, [s] of one slot
+  double slot_seconds = 0;                               // their sum
 };
 // An adaptive campaign (locations.adaptive) at best: every case decided at the fewest locations
 // that can make its verdict significant (common::fewest_decisive: all bouncing or none), the
@@ -154,7 +199,8 @@ struct PlanCost {
   std::vector<CaseCost> cases;
   std::size_t jobs = 0;
   double particle_steps = 0;
-  double slot_seconds = 0;  // sum of the jobs' walls
+  DepositionCost depositions;
+  double slot_seconds = 0;  // sum of the jobs' walls and the depositions'
   double core_hours = 0;    // slot_seconds x threads / 3600
   double wall = 0;          // [s] of the whole plan on the workers
   std::optional<AdaptiveBound> adaptive;  // adaptive campaigns only
@@ -163,7 +209,9 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
 
 // [s] until a stored campaign's unfinished jobs are done on `workers` slots: each queued job its
 // predicted wall, each running one its predicted wall less the time it has run since its claim
-// (at least 0), scheduled by schedule_wall. `jobs` are the campaign's (Reads::jobs).
+// (at least 0), scheduled by schedule_wall; the first unfinished job (a running one first) on a
+// sample no done job has run on also carries its deposition. `jobs` are the campaign's
+// (Reads::jobs).
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now);
 

@@ -137,6 +137,9 @@ SampleRow read_sample(const Statement& s) {
 // result's run.
 const char* const kSceneFields[] = {"kind",
                                     "dimension",
+                                    "medium.length",
+                                    "medium.width",
+                                    "medium.thickness_rm",
                                     "medium.mean_radius",
                                     "medium.radius_spread",
                                     "medium.density",
@@ -152,7 +155,7 @@ const char* const kSceneFields[] = {"kind",
                                     "triaxial.grains",
                                     "triaxial.strain_rate",
                                     "triaxial.max_axial_strain"};
-const char* const kRunFields[] = {"dt", "steps", "grains", "simulated", "wall", "particle_steps"};
+const char* const kRunFields[] = {"dt", "steps", "grains", "simulated", "wall", "particle_steps", "sample.reused"};
 
 // SQL that rebuilds the JSON text in `column` with only these fields (nested as they were), so
 // SQLite does the reading of the large stored documents and C++ parses a few numbers.
@@ -359,7 +362,8 @@ std::vector<DoneRun> Reads::done_runs(const std::string& campaign, int recent) {
   auto db = db_.read();
   sql::Transaction t(*db, false);  // the jobs and their results from one snapshot
   auto q = db->prepare(
-      "SELECT j.id, j.campaign, j.case_idx, j.sample, j.finished_at - j.started_at FROM jobs j "
+      "SELECT j.id, j.campaign, j.case_idx, j.sample, j.finished_at - j.started_at, "
+      "lead(j.started_at) OVER (PARTITION BY j.worker ORDER BY j.started_at) - j.finished_at FROM jobs j "
       "WHERE j.state = ?1 AND (j.campaign = ?2 OR j.id IN "
       "(SELECT id FROM jobs WHERE state = ?1 ORDER BY finished_at DESC LIMIT ?3)) ORDER BY j.finished_at");
   q.bind_all(state_name(JobState::done), campaign, recent);
@@ -376,7 +380,8 @@ std::vector<DoneRun> Reads::done_runs(const std::string& campaign, int recent) {
       if (!fields.step()) continue;  // done without a result: not possible (queue.h), skipped
       m = done_memo_.emplace(id, std::make_pair(fields.text(0), fields.text(1))).first;
     }
-    out.push_back({id, q.text(1), q.text(3), int(q.integer(2)), q.real(4), json::parse(m->second.first),
+    out.push_back({id, q.text(1), q.text(3), int(q.integer(2)), q.real(4),
+                   q.is_null(5) ? std::numeric_limits<double>::quiet_NaN() : q.real(5), json::parse(m->second.first),
                    json::parse(m->second.second)});
   }
   return out;

@@ -27,8 +27,9 @@ struct DoneRun {
   std::string job, campaign, sample;
   int case_index = 0;
   double occupancy = 0;  // [s] its worker slot's time from claim to result (the store's clock)
+  double gap = 0;        // [s] from its result to its slot's next claim of a done job; NaN: none
   json scene;            // its scene's kind, dimension, medium, contact, boulder, run, fidelity, triaxial
-  json run;              // its result's run.dt, steps, grains, simulated, wall and particle_steps
+  json run;              // its result's run.dt, steps, grains, simulated, wall, particle_steps, sample.reused
 };
 
 class Reads {

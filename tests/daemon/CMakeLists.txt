@@ -10,6 +10,7 @@ add_executable(daemon_unit_tests
   test_store_study.cpp
   test_pilot.cpp
   test_cost_fraction.cpp
+  test_cost_slot.cpp
   test_retry_policy.cpp
   test_worker_process.cpp
   test_worker_pool.cpp

@@ -94,13 +94,18 @@ TEST(CostModel, DryRunValidatesLikeASubmitAndStoresNothing) {
   // The parameter itself is checked like any other.
   EXPECT_EQ(d.post("/v1/campaigns?dry_run=maybe", calibration_campaign().dump()).status, 400);
   // ?slots=N prices the jobs N at a time: one slot runs them one after the other (the sum of the
-  // jobs' walls), a thousand all at once (the longest job). (Each reply against its own per-case
-  // figures: the submitted campaign's jobs run meanwhile and recalibrate the model.)
+  // jobs' walls and of the samples' depositions), a thousand all at once (the longest of them).
+  // (Each reply against its own per-case figures: the submitted campaign's jobs run meanwhile and
+  // recalibrate the model.)
   auto sum_and_longest = [](const json& reply) {
     double sum = 0, longest = 0;
     for (const json& c : reply["per_case"]) {
       sum += c["jobs"].get<double>() * c["job_wall_seconds"].get<double>();
       longest = std::max(longest, c["job_wall_seconds"].get<double>());
+    }
+    for (const json& s : reply["total"]["depositions"]["samples"]) {
+      sum += s["slot_seconds"].get<double>();
+      longest = std::max(longest, s["slot_seconds"].get<double>());
     }
     return std::make_pair(sum, longest);
   };
@@ -126,10 +131,11 @@ TEST(CostModel, PriorsOnAnEmptyStoreAndWhatTheEngineThenMeasures) {
   EXPECT_EQ(p["model"]["done_jobs"], 0);
   EXPECT_EQ(p["model"]["throughput"]["basis"], "prior");
   for (const json& c : p["per_case"]) {
-    for (const char* factor : {"grains", "dt", "fraction", "throughput"})
+    for (const char* factor : {"grains", "dt", "fraction", "throughput", "overhead"})
       EXPECT_EQ(c["basis"][factor], "prior") << factor;
     EXPECT_EQ(c["fraction"], 1.0);  // the full duration
   }
+  EXPECT_EQ(p["total"]["depositions"]["samples"].size(), 2u);  // H 8 and 10 R_m: two beds to deposit
 
   // Run it: the engine's step and grain count against the priors. MODEL.md 3's step on the radius
   // law's smallest grain is a lower bound of the engine's (which takes its sample's actual
@@ -145,10 +151,47 @@ TEST(CostModel, PriorsOnAnEmptyStoreAndWhatTheEngineThenMeasures) {
     EXPECT_GT(prior_dt, 0.97 * dt) << job;
     EXPECT_NEAR(c["grains"].get<double>(), run["grains"].get<double>(), 0.1 * run["grains"].get<double>()) << job;
   }
-  // Now calibrated on the store: its 16 runs.
+  // Now calibrated on the store: its 16 runs; both beds are deposited.
   const json q = dry_run(d, spec).doc();
   EXPECT_EQ(q["model"]["source"], "store");
   EXPECT_EQ(q["model"]["done_jobs"], 16);
+  EXPECT_TRUE(q["total"]["depositions"]["samples"].empty()) << q["total"].dump();
+}
+
+// On the automatic domain the grain prior is the engine's first box, not the whole bed: a 2 R_m
+// boulder at the centre of a 30 m 2D bed runs in a box of a few metres (README "Automatic
+// domain": 7.6 m), and the dry run on an empty store prices the grains the engine then steps.
+// (Off the centre of this bed the first box fails the lateral check and grows: the prior is the
+// first box's, the done runs then tell the rest.)
+TEST(CostModel, AutoDomainPricesTheGrainsOfTheEnginesFirstBox) {
+  Daemon d(fresh("cost-auto-domain"));
+  json spec = tiny_campaign("auto-domain");
+  spec["medium"] = {{"length", 30}, {"seed", 1}};
+  spec["grid"] = {{"boulder_radius_rm", {2}}, {"thickness_rm", {10}}};
+  spec["locations"] = {{"area", 0.5}, {"per_side", 1}};  // the centre
+  // The whole impact (0.3 s, no early stop), so that the run measures the T_imp and t_a of its
+  // lateral check.
+  spec["run"] = {{"duration", 0.3}, {"series_interval", 5e-4}};
+  spec.erase("criteria");
+  spec["fidelity"] = {{"domain", "auto"}, {"early_stop", false}};
+  json whole = spec;
+  whole["fidelity"]["domain"] = "fixed";
+  const json p = dry_run(d, spec).doc(), w = dry_run(d, whole).doc();
+  ASSERT_TRUE(p.contains("per_case") && w.contains("per_case")) << p.dump() << w.dump();
+  const double prior = p["per_case"][0]["grains"], bed = w["per_case"][0]["grains"];
+  EXPECT_EQ(p["per_case"][0]["basis"]["grains"], "prior");
+  EXPECT_LT(prior, 0.5 * bed);
+  EXPECT_EQ(p["total"]["depositions"], w["total"]["depositions"]);  // the whole bed is deposited either way
+
+  const std::string id = submit(d, spec);
+  ASSERT_EQ(d.wait_completed(id)["state"], "completed") << d.log_tail();
+  const json job = d.get("/v1/jobs/" + id + "-0-0").doc();
+  const json& run = job["run"];
+  EXPECT_EQ(run["auto_domain"], true);
+  ASSERT_EQ(run["domain_attempts"], 1) << job["metrics"].dump();  // the first box passed the lateral check
+  const double grains = run["grains"];
+  EXPECT_NEAR(prior, grains, 0.15 * grains) << run.dump();
+  std::printf("[ auto domain ] prior %.0f grains (bed %.0f), the engine's first box %.0f\n", prior, bed, grains);
 }
 
 TEST(CostModel, PredictsTheParticleStepsOfAHeldOutCampaign) {

@@ -5,22 +5,26 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/domain_guess.h"
 #include "contact/stiffness.h"
 
 namespace talus {
 
 namespace {
 
-// The first box side: margin x c x T (auto_domain.h), kept as one product in this order.
+// The first box side (common/domain_guess.h), k_n from this contact law.
 double first_guess(const ImpactSpec& spec) {
   const Medium& m = spec.medium;
   const double R = spec.boulder.radius;
-  const double mass = spec.boulder.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
-  const double kn = pair_constants(spec.contact, m.mean_radius, spec.contact, R).kn;
-  const double c = std::sqrt(spec.contact.normal_modulus / m.density);
-  const double L =
-      spec.domain_margin * c * kImpactTimeFactor * std::numbers::pi * std::sqrt(mass / kn);
-  return std::max(L, 2 * R + kMinSideRadii * m.mean_radius);
+  common::BoxGuess g;
+  g.normal_modulus = spec.contact.normal_modulus;
+  g.grain_density = m.density;
+  g.mean_radius = m.mean_radius;
+  g.boulder_radius = R;
+  g.boulder_mass = spec.boulder.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  g.kn = pair_constants(spec.contact, m.mean_radius, spec.contact, R).kn;
+  g.margin = spec.domain_margin;
+  return common::first_box_side(g);
 }
 
 // The side a run that failed the lateral check calls for: margin x H T_imp / t_a, and at least

@@ -1,8 +1,8 @@
 // The automatic lateral extent of an impact (fidelity.domain = "auto", README "Automatic
 // domain"): the smallest box around the impact location that passes the lateral boundary check
 // of MODEL.md 5.2, (L / H) t_a > T_imp, i.e. L > c T_imp with c = H / t_a, times a margin.
-//  - First guess: L = margin c T with a wave speed and an impact duration known before the run
-//    (kImpactTimeFactor below), at least kMinSideRadii R_m wider than the boulder.
+//  - First guess: common::first_box_side (common/domain_guess.h), the side the cost model also
+//    prices a run with.
 //  - A run that fails the check is redone in the box its own t_a and T_imp call for, and at
 //    least kGrowth times wider; the whole sample's box is the upper bound (then the run is the
 //    fixed-box one).
@@ -14,15 +14,6 @@
 
 namespace talus {
 
-// T = kImpactTimeFactor pi sqrt(M_b / k_n): pi sqrt(M_b / k_n) is the contact time of the
-// boulder bouncing on one linear spring, k_n that of a boulder-grain contact of R_m; the
-// measured T_imp of R_b = 2 R_m and of the 1.17 m reference boulder are about 1.6 times that.
-// (The wave speed c = sqrt(E_n / rho_g) of the first guess is within 20 % of the wave speeds
-// measured on the default medium.)
-inline constexpr double kImpactTimeFactor = 1.6;
-// The smallest first guess: the boulder's diameter plus this many R_m, a few grains each side
-// of the boulder, so a tiny T guess still leaves grains under its whole footprint.
-inline constexpr double kMinSideRadii = 10;
 // A failed box grows at least by this factor (when its run measured no t_a or T_imp to size the
 // next one from), so the search ends after a few boxes.
 inline constexpr double kGrowth = 1.5;

@@ -1,0 +1,165 @@
+// What a job costs its worker slot besides the engine's run, and how the slots share the work
+// (cost_model.h): a model calibrated on done runs made by a known law (an engine rate, an
+// overhead per job, a deposition time per grain) gives that law back for a job it has not seen;
+// each sample not yet deposited is paid for once; list scheduling never promises less than any
+// schedule can do; a new case's fraction comes from the campaign's nearest case.
+#include <gtest/gtest.h>
+
+#include "campaign.h"
+#include "common/grain_count.h"
+#include "cost_model.h"
+
+using nlohmann::json;
+using namespace talus::orch;
+
+namespace {
+
+// The law the made-up runs follow.
+constexpr double kRate = 5e6;          // the engine's particle-steps per second of run.wall
+constexpr double kInJob = 0.01;        // [s] claim to result beyond run.wall
+constexpr double kGap = 0.03;          // [s] result to the slot's next claim
+constexpr double kPerGrain = 2e-3;     // [s] of deposition per grain of the sample
+
+json spec() {
+  return {{"name", "law"},
+          {"dimension", 2},
+          {"medium", {{"length", 12}}},
+          {"grid", {{"boulder_radius_rm", {1, 4}}, {"thickness_rm", {10, 20}}}},
+          {"locations", {{"area", 1.0}, {"per_side", 3}}}};
+}
+
+// A done run of case `c` of campaign "c1" with `grains` x `steps`, simulating `fraction` of the
+// duration; deposited: it made its sample (whose whole box holds `sample_grains`).
+DoneRun run_of(const Plan& plan, const CaseSpec& c, int k, double fraction, bool deposited, double gap = kGap) {
+  const json& n = plan.normalized;
+  DoneRun r;
+  r.job = "c1-" + std::to_string(c.index) + "-" + std::to_string(k);
+  r.campaign = "c1";
+  r.sample = c.sample;
+  r.case_index = c.index;
+  json medium = n["medium"];
+  medium["thickness_rm"] = c.thickness_rm;
+  r.scene = {{"dimension", 2},
+             {"medium", medium},
+             {"boulder", {{"radius_rm", c.radius_rm}}},
+             {"run", {{"duration", 3.0}}},
+             {"fidelity", {{"early_stop", true}}}};
+  const double grains = 300, steps = 1e4 * fraction, wall = grains * steps / kRate;
+  r.run = {{"simulated", 3.0 * fraction}, {"steps", steps}, {"grains", grains}, {"wall", wall},
+           {"sample", {{"reused", !deposited}}}};
+  const double rm = n["medium"]["mean_radius"];
+  const double sample_grains = talus::common::estimated_grains(2, n["medium"]["length"], n["medium"]["width"],
+                                                               c.thickness_rm * rm, rm, n["medium"]["radius_spread"]);
+  r.occupancy = wall + kInJob + (deposited ? kPerGrain * sample_grains : 0.0);
+  r.gap = gap;
+  return r;
+}
+
+}  // namespace
+
+TEST(CostSlot, AModelCalibratedOnAKnownLawGivesItBack) {
+  const Plan plan = plan_campaign(spec(), {});
+  ASSERT_EQ(plan.cases.size(), 4u);
+  const CaseSpec& small = plan.cases[0];  // R_b 1, H 10
+  // Case 0 deposited its sample and ran twice more; a gap of kIdleGap or more (the slot waited for
+  // work) is no overhead.
+  const CostModel model({run_of(plan, small, 0, 0.1, true), run_of(plan, small, 1, 0.1, false),
+                         run_of(plan, small, 2, 0.1, false, kIdleGap + 5)});
+  // The engine's rate and the slot's overhead: the law's, whatever the deposition and the idle gap.
+  EXPECT_NEAR(model.throughput("c1").value, kRate, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("c1").basis, Basis::campaign_jobs);
+  const double overhead = (2 * kInJob + kGap) / 2;  // the idle gap counts 0
+  EXPECT_NEAR(model.overhead("c1").value, overhead, 1e-12);
+  EXPECT_NEAR(model.overhead("").value, overhead, 1e-12);
+  EXPECT_EQ(model.overhead("").basis, Basis::store_jobs);
+  // A job of the case: its particle-steps at the engine's rate plus the overhead.
+  const JobCost j = model.job(plan.normalized, small, "c1");
+  EXPECT_NEAR(j.wall, j.particle_steps / kRate + overhead, 1e-12);
+  // The deposition of another sample: the law's seconds per grain times its grains (the in-job
+  // overhead taken out).
+  const CaseSpec& thick = plan.cases[1];  // R_b 1, H 20: a sample nothing ran on
+  ASSERT_NE(thick.sample, small.sample);
+  EXPECT_TRUE(model.deposited(small.sample));
+  EXPECT_FALSE(model.deposited(thick.sample));
+  const json& m = plan.normalized["medium"];
+  const double rm = m["mean_radius"];
+  const double grains = talus::common::estimated_grains(2, m["length"], m["width"], 20 * rm, rm, m["radius_spread"]);
+  const Estimate d = model.deposition(plan.normalized, thick);
+  EXPECT_NEAR(d.value, kPerGrain * grains, 1e-9 * d.value);
+  EXPECT_EQ(d.basis, Basis::store_jobs);
+
+  // The plan deposits the one new sample (H 20) once; the H 10 one is behind.
+  const PlanCost p = plan_cost(model, plan, "c1", 2, 1);
+  ASSERT_EQ(p.depositions.samples.size(), 1u);
+  EXPECT_EQ(p.depositions.samples[0].first, thick.sample);
+  EXPECT_NEAR(p.depositions.slot_seconds, d.value, 1e-12);
+  double jobs = 0;
+  for (const CaseCost& c : p.cases) jobs += double(c.jobs) * c.job.wall;
+  EXPECT_NEAR(p.slot_seconds, jobs + d.value, 1e-9 * p.slot_seconds);
+
+  // On an empty store: the priors, and every sample to deposit.
+  const CostModel none({});
+  EXPECT_EQ(none.overhead("c1").value, kPriorOverhead);
+  EXPECT_EQ(none.overhead("c1").basis, Basis::prior);
+  EXPECT_NEAR(none.deposition(plan.normalized, thick).value, kPriorDepositionPerGrain2d * grains, 1e-9 * grains);
+  EXPECT_EQ(plan_cost(none, plan, "", 2, 1).depositions.samples.size(), 2u);
+}
+
+TEST(CostSlot, RemainingWallPaysEachUndepositedSampleOnce) {
+  const Plan plan = plan_campaign(spec(), {});
+  const CaseSpec& small = plan.cases[0];
+  const CostModel model({run_of(plan, small, 0, 0.1, true), run_of(plan, small, 1, 0.1, false)});
+  CampaignRow c;
+  c.id = "c1";
+  c.normalized = plan.normalized;
+  // Three queued jobs of case 1 (H 20, not deposited) on one slot: three job walls and one
+  // deposition; the same with case 0's sample (deposited): three job walls.
+  auto queued = [](int case_index) {
+    std::vector<JobRow> jobs(3);
+    for (int i = 0; i < 3; ++i) {
+      jobs[i].case_index = case_index;
+      jobs[i].location = i;
+      jobs[i].state = JobState::queued;
+    }
+    return jobs;
+  };
+  const double wall1 = model.job(plan.normalized, plan.cases[1], "c1").wall;
+  const double wall0 = model.job(plan.normalized, small, "c1").wall;
+  const double deposition = model.deposition(plan.normalized, plan.cases[1]).value;
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, queued(1), 1, 0), 3 * wall1 + deposition, 1e-9);
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, queued(0), 1, 0), 3 * wall0, 1e-9);
+  // A running job on the new sample is the one depositing it: its deposition less its time run.
+  std::vector<JobRow> jobs = queued(1);
+  jobs[2].state = JobState::running;
+  jobs[2].started_at = 100;
+  const double ran = 0.5 * deposition;
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs, 1, 100 + ran), 3 * wall1 + deposition - ran, 1e-9);
+}
+
+TEST(CostSlot, ListSchedulingNeverPromisesLessThanAnyScheduleCan) {
+  // 3, 3 and 2 s on two slots: whatever the assignment, one slot runs two of them (>= 5 s).
+  // Shared out evenly that is 4 s, which no schedule reaches.
+  EXPECT_DOUBLE_EQ(schedule_wall({3, 3, 2}, 2), 5);
+  EXPECT_DOUBLE_EQ(schedule_wall({3, 3, 2}, 1), 8);  // one slot: the sum
+  EXPECT_DOUBLE_EQ(schedule_wall({3, 3, 2}, 5), 3);  // a slot each: the longest
+  EXPECT_DOUBLE_EQ(schedule_wall({}, 2), 0);
+  // Many equal jobs: the even share.
+  EXPECT_DOUBLE_EQ(schedule_wall(std::vector<double>(100, 1.0), 2), 50);
+}
+
+TEST(CostSlot, ANewCaseTakesTheCampaignsNearestRadiusThenThickness) {
+  const Plan plan = plan_campaign(spec(), {});
+  // Cases: 0 (R_b 1, H 10), 1 (1, 20), 2 (4, 10), 3 (4, 20). Done: case 0 at 0.1, case 2 at 0.5,
+  // case 3 at 0.7. Case 1 has none: R_b 1 is nearest (case 0), whatever H: 0.1, not the pooled 0.43.
+  const CostModel model({run_of(plan, plan.cases[0], 0, 0.1, true), run_of(plan, plan.cases[2], 0, 0.5, true),
+                         run_of(plan, plan.cases[3], 0, 0.7, true)});
+  const Estimate f1 = model.job(plan.normalized, plan.cases[1], "c1").fraction;
+  EXPECT_NEAR(f1.value, 0.1, 1e-12);
+  EXPECT_EQ(f1.basis, Basis::campaign_jobs);
+  // A case of its own keeps its own runs.
+  EXPECT_NEAR(model.job(plan.normalized, plan.cases[3], "c1").fraction.value, 0.7, 1e-12);
+  // Nearest radius first, then thickness: without case 0, case 1 (R_b 1, H 20) takes R_b 4's
+  // H 20 (case 3: 0.7), not H 10 (case 2: 0.5).
+  const CostModel far({run_of(plan, plan.cases[2], 0, 0.5, true), run_of(plan, plan.cases[3], 0, 0.7, true)});
+  EXPECT_NEAR(far.job(plan.normalized, plan.cases[1], "c1").fraction.value, 0.7, 1e-12);
+}
