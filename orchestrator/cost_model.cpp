@@ -59,14 +59,14 @@ std::string step_law_key(const json& s) {
   return key;
 }
 
-// Whose grain count a run tells: its sample's with the whole box ("fixed"), else the sample's
-// cropped around a boulder of that radius.
 // A spec's or a scene's fidelity.domain: "fixed" (the default), "auto", or a box side [m].
 json domain_of(const json& s) {
   const json::json_pointer p("/fidelity/domain");
   return s.is_object() && s.contains(p) ? s.at(p) : json("fixed");
 }
 
+// Whose grain count a run tells: its sample's with the whole box ("fixed"), else the sample's
+// cropped around a boulder of that radius.
 std::string grains_key(const json& s, const std::string& sample, double radius_rm) {
   const json domain = domain_of(s);
   std::string key = sample + "|" + (domain.is_number() ? key_number(domain.get<double>()) : domain.dump());
@@ -91,10 +91,21 @@ std::string triaxial_law_key(const json& scene) { return "triaxial " + step_law_
 // k_n of a pair of spheres of radii a and b of one medium (MODEL.md 2: 2 E_n a b / (a + b)).
 double pair_kn(double en, double a, double b) { return 2 * en * a * b / (a + b); }
 
+// The dimension of a spec or a scene (the schema's default: 3).
+int dimension_of(const json& s) { return number(s, "/dimension") == 2 ? 2 : 3; }
+
+// common::estimated_grains of the whole bed of a spec's or a scene's medium at this thickness.
+double bed_grains(const json& s, double thickness_rm) {
+  const double rm = number(s, "/medium/mean_radius");
+  return common::estimated_grains(dimension_of(s), number(s, "/medium/length"), number(s, "/medium/width"),
+                                  thickness_rm * rm, rm, number(s, "/medium/radius_spread"));
+}
+
 // The share of a sample's grains that a run on the automatic domain steps before it has run:
 // its first box (common::first_box_side) over the sample's box, less the grains the cut drops;
-// 1 when the box is the whole sample (the engine then runs the fixed box). The box is centred on the location; priced at the
-// sample's centre, where a box fits widest. NaN when the spec lacks a field.
+// 1 when the box is the whole sample (the engine then runs the fixed box). The box is centred on
+// the location; priced at the sample's centre, where a box fits widest. NaN when the spec lacks a
+// field.
 double auto_domain_share(const json& s, double radius_rm) {
   const double rm = number(s, "/medium/mean_radius"), en = number(s, "/contact/normal_modulus");
   const double length = number(s, "/medium/length"), width = number(s, "/medium/width");
@@ -112,7 +123,7 @@ double auto_domain_share(const json& s, double radius_rm) {
   // The crop keeps the grains wholly inside the box (engine/src/scenes/auto_domain.h): their
   // centres at least a radius, R_m on average, from its sides.
   const double inside = std::max(0.0, L - 2 * rm);
-  if (number(s, "/dimension") == 2) return L >= length ? 1.0 : inside / length;
+  if (dimension_of(s) == 2) return L >= length ? 1.0 : inside / length;
   return L >= std::min(length, width) ? 1.0 : inside * inside / (length * width);
 }
 
@@ -181,12 +192,9 @@ void CostModel::learn(const DoneRun& r) {
   if (std::isfinite(wall) && r.occupancy >= wall) {
     const double in_job = r.occupancy - wall;
     if (number(r.run, "/sample/reused") == 0) {
-      const double sample_grains = common::estimated_grains(
-          number(r.scene, "/dimension") == 2 ? 2 : 3, number(r.scene, "/medium/length"),
-          number(r.scene, "/medium/width"), number(r.scene, "/medium/thickness_rm") * number(r.scene, "/medium/mean_radius"),
-          number(r.scene, "/medium/mean_radius"), number(r.scene, "/medium/radius_spread"));
+      const double sample_grains = bed_grains(r.scene, number(r.scene, "/medium/thickness_rm"));
       if (positive(sample_grains)) {
-        Depositions& d = depositions_[number(r.scene, "/dimension") == 2 ? 2 : 3];
+        Depositions& d = depositions_[dimension_of(r.scene)];
         d.seconds += in_job;
         d.grains += sample_grains;
         d.jobs += 1;
@@ -234,10 +242,8 @@ Estimate CostModel::overhead(const std::string& campaign) const {
 }
 
 Estimate CostModel::deposition(const json& n, const CaseSpec& c) const {
-  const int dimension = number(n, "/dimension") == 2 ? 2 : 3;  // the schema's default: 3
-  const double rm = number(n, "/medium/mean_radius");
-  const double grains = common::estimated_grains(dimension, number(n, "/medium/length"), number(n, "/medium/width"),
-                                                 c.thickness_rm * rm, rm, number(n, "/medium/radius_spread"));
+  const int dimension = dimension_of(n);
+  const double grains = bed_grains(n, c.thickness_rm);
   const auto d = depositions_.find(dimension);
   if (d != depositions_.end() && d->second.grains > 0) {
     // Less the in-job overhead a job that reused its sample shows (load, protocol).
@@ -307,10 +313,7 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
   if (g != grains_.end()) {
     j.grains = {mean(g->second.sum, g->second.n), Basis::store_jobs};
   } else {
-    const double rm = number(n, "/medium/mean_radius");
-    const int dimension = number(n, "/dimension") == 2 ? 2 : 3;  // the schema's default: 3
-    double grains = common::estimated_grains(dimension, number(n, "/medium/length"), number(n, "/medium/width"),
-                                             c.thickness_rm * rm, rm, number(n, "/medium/radius_spread"));
+    double grains = bed_grains(n, c.thickness_rm);
     // The automatic domain crops the sample: its first box's share (a run that fails the lateral
     // check grows its box; the done runs of that radius then tell).
     if (domain_of(n) == "auto") {
