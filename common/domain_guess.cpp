@@ -8,9 +8,11 @@
 namespace talus::common {
 
 double first_box_side(const BoxGuess& g) {
+  const double R = g.boulder_radius;
+  const double mass = g.boulder_density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
   const double c = std::sqrt(g.normal_modulus / g.grain_density);
   // margin x c x T, kept as one product in this order.
-  const double L = g.margin * c * kImpactTimeFactor * std::numbers::pi * std::sqrt(g.boulder_mass / g.kn);
+  const double L = g.margin * c * kImpactTimeFactor * std::numbers::pi * std::sqrt(mass / g.kn);
   return std::max(L, 2 * g.boulder_radius + kMinSideRadii * g.mean_radius);
 }
 

@@ -18,13 +18,13 @@ inline constexpr double kImpactTimeFactor = 1.6;
 inline constexpr double kMinSideRadii = 10;
 
 // What the first box depends on: the medium's E_n and grain density, R_m, the boulder's radius
-// and mass, k_n of a boulder-grain contact of R_m (the caller's contact law) and the margin.
+// and density, k_n of a boulder-grain contact of R_m (the caller's contact law) and the margin.
 struct BoxGuess {
   double normal_modulus = 0;  // E_n [Pa]
   double grain_density = 0;   // rho_g [kg/m3]
   double mean_radius = 0;     // R_m [m]
   double boulder_radius = 0;  // R_b [m]
-  double boulder_mass = 0;    // M_b [kg]
+  double boulder_density = 0; // rho_b [kg/m3] (M_b of a sphere of R_b)
   double kn = 0;              // [N/m]
   double margin = 0;          // fidelity.domain_margin
 };

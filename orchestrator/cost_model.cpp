@@ -115,7 +115,7 @@ double auto_domain_share(const json& s, double radius_rm) {
   g.grain_density = number(s, "/medium/density");
   g.mean_radius = rm;
   g.boulder_radius = rb;
-  g.boulder_mass = number(s, "/boulder/density") * 4.0 / 3.0 * std::numbers::pi * rb * rb * rb;
+  g.boulder_density = number(s, "/boulder/density");
   g.kn = pair_kn(en, rm, rb);
   g.margin = number(s, "/fidelity/domain_margin");
   const double L = common::first_box_side(g);
@@ -365,19 +365,17 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
   }
   // Each sample no done job has run on is deposited once, by its first job (a calibration's tests
   // make their own samples: in their runs).
-  std::vector<double> depositions;
   if (!is_calibration(plan.normalized)) {
     std::set<std::string> seen;
     for (const CaseSpec& c : plan.cases)
-      if (!model.deposited(c.sample) && seen.insert(c.sample).second) {
-        const double d = model.deposition(plan.normalized, c).value;
-        p.depositions.samples.emplace_back(c.sample, d);
-        p.depositions.slot_seconds += d;
-        depositions.push_back(d);
-      }
+      if (!model.deposited(c.sample) && seen.insert(c.sample).second)
+        p.depositions.samples.emplace_back(c.sample, model.deposition(plan.normalized, c).value);
+  }
+  for (const auto& [sample, seconds] : p.depositions.samples) {
+    p.depositions.slot_seconds += seconds;
+    walls.push_back(seconds);  // scheduled as a job
   }
   p.slot_seconds += p.depositions.slot_seconds;
-  walls.insert(walls.end(), depositions.begin(), depositions.end());
   p.core_hours = p.slot_seconds * double(std::max(threads, 1)) / 3600;
   p.wall = schedule_wall(walls, workers);
   if (plan.kind == kKindCampaign && plan.normalized["locations"].value("adaptive", false)) {
@@ -386,7 +384,8 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
     b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);
     b.fewest_no_bounce = common::fewest_decisive(int(per_case), p_cri, false);
     const std::size_t k = std::size_t(std::min(b.fewest_bounce, b.fewest_no_bounce));
-    std::vector<double> fewest = depositions;
+    std::vector<double> fewest;
+    for (const auto& [sample, seconds] : p.depositions.samples) fewest.push_back(seconds);
     b.slot_seconds = p.depositions.slot_seconds;
     for (const CaseCost& cc : p.cases) {
       b.particle_steps += double(k) * cc.job.particle_steps;

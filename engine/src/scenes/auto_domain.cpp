@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "common/domain_guess.h"
 #include "contact/stiffness.h"
@@ -21,7 +20,7 @@ double first_guess(const ImpactSpec& spec) {
   g.grain_density = m.density;
   g.mean_radius = m.mean_radius;
   g.boulder_radius = R;
-  g.boulder_mass = spec.boulder.density * 4.0 / 3.0 * std::numbers::pi * R * R * R;
+  g.boulder_density = spec.boulder.density;
   g.kn = pair_constants(spec.contact, m.mean_radius, spec.contact, R).kn;
   g.margin = spec.domain_margin;
   return common::first_box_side(g);
