@@ -59,15 +59,15 @@ namespace talus::orch {
 // reference bed (README "Performance", deploy/bench/peers.sh: 3.76e6). The engine's own rate on
 // the bundled 2D diagram with 2 workers is about 8e6 (its beds are small: fewer cache misses).
 inline constexpr double kPriorThroughput = 3.76e6;
-// The prior slot time per job besides the engine's run [s]: 43 ms measured per job on the
-// bundled 2D diagram with 2 workers (11 ms from claim to result beyond run.wall, ~32 ms between
-// a result and the slot's next claim).
+// The prior slot time per job besides the engine's run [s]: what the model learns on the bundled
+// 2D diagram with 2 workers (deploy/bench/eta_accuracy.py prints it: "overhead ... per job";
+// 43-54 ms in the runs of README "Cost model").
 inline constexpr double kPriorOverhead = 0.043;
 // A slot idle this long [s] or longer between two done jobs waited for work (or the daemon was
 // down): not a job's overhead.
 inline constexpr double kIdleGap = 1.0;
-// The prior deposition time of a sample [s per grain, one slot of one thread]: 2D, the bundled
-// 2D diagram's nine beds (2.2e-3 to 2.8e-3 s per grain, 235 to 1221 grains); 3D, the 20 m
+// The prior deposition time of a sample [s per grain, one slot of one thread]: 2D, what the
+// model learns from the bundled 2D diagram's nine beds (eta_accuracy.py prints it); 3D, the 20 m
 // reference bed and the diagram's tallest (README "Performance": about 1e-2 and 1.25e-2 s of one
 // core per grain).
 inline constexpr double kPriorDepositionPerGrain2d = 2.5e-3;

@@ -10,8 +10,9 @@ cores). talusd runs on a temporary data directory (and, unless --cache-dir, a te
 cache, so the samples are deposited afresh as on a first run). Before submitting, the script asks
 for the dry run (POST /v1/campaigns?dry_run=true) and prints its prediction. Then, per poll: the
 elapsed time, the fraction done, eta_seconds, the true remaining time (the last job's finish
-minus the poll's time) and the relative error (eta - true) / true; last, the worst error from
-10 % done onwards (and over 10-90 %, where the true remaining time is not tiny). No assertion:
+minus the poll's time) and the relative error (eta - true) / true; then the worst error from
+10 % done onwards (and over 10-90 %, where the true remaining time is not tiny); last, the cost
+model's overhead per job and deposition seconds per grain as the run left them. No assertion:
 it prints figures.
 
 Only the Python standard library.
@@ -137,6 +138,20 @@ def main():
         for lo, hi, label in ((0.1, 1.01, "from 10 % done on"), (0.1, 0.9, "over 10-90 % done")):
             w = worst(lo, hi)
             print(f"worst relative error {label}: " + ("--" if w is None else f"{100 * w:+.1f} %"))
+
+        # The model as the campaign left it: its overhead per job, and what it now charges to
+        # deposit a bed (the same spec on another seed: beds the store has not run on).
+        other = json.loads(json.dumps(spec))
+        other.setdefault("medium", {})["seed"] = other.get("medium", {}).get("seed", 1) + 1
+        status, after = call(url + "/v1/campaigns?dry_run=true", other)
+        if status == 200:
+            case = after["per_case"][0]
+            deps = after["total"]["depositions"]
+            grains = {c["sample"]: c["grains"] for c in after["per_case"] if c["basis"]["grains"] != "store"}
+            per_grain = [d["slot_seconds"] / grains[d["sample"]] for d in deps["samples"] if grains.get(d["sample"])]
+            print(f"model after the run: overhead {1000 * case['job_overhead_seconds']:.0f} ms per job "
+                  f"({case['basis']['overhead']}); deposition " +
+                  (f"{sum(per_grain) / len(per_grain):.2e} s per grain of a bed (dimension's mean)" if per_grain else "--"))
     finally:
         stop_talusd(proc, data, a.keep)
 
