@@ -21,6 +21,13 @@ inline constexpr const char* kRun = "run";
 inline constexpr const char* kCancel = "cancel";
 inline constexpr const char* kShutdown = "shutdown";
 
+// Phases a progress line names (schemas/messages/progress.schema.json lists them all): the run
+// reached the worker; its sample is being prepared (deposited, or loaded from the cache); the
+// boulder runs. A sample's cache file is written before its first impact starts.
+inline constexpr const char* kPhaseReceived = "received";
+inline constexpr const char* kPhaseDeposition = "deposition";
+inline constexpr const char* kPhaseImpact = "impact";
+
 // A result's sample report (run.sample, or a deposition's metrics) names the cache file it refused
 // (its checksum or version) under this key: talusd counts the rebuilt samples from it.
 inline constexpr const char* kRejectedCacheFile = "rejected_cache_file";

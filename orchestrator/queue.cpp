@@ -399,18 +399,24 @@ int Queue::recover(bool adopt_batch) {
 }
 
 std::optional<Claim> Queue::claim(const std::string& worker, const std::string& held_sample,
-                                  const std::set<std::string>& busy, double now) {
-  json busy_list = json::array();
-  for (const std::string& s : busy) busy_list.push_back(s);
+                                  const std::set<std::string>& busy, double now,
+                                  const std::set<std::string>& preparing) {
+  const auto list = [](const std::set<std::string>& keys) {
+    json out = json::array();
+    for (const std::string& k : keys) out.push_back(k);
+    return out.dump();
+  };
   auto db = db_.write();
   sql::Transaction t(*db);
   Claim c;
   {
     auto q = db->prepare(
         "SELECT id, campaign, sample, attempts, scene FROM jobs WHERE state = ? AND not_before <= ? "
+        "AND NOT (sample IN (SELECT value FROM json_each(?)) "
+        "         AND NOT EXISTS (SELECT 1 FROM samples s WHERE s.key = jobs.sample AND s.runs > 0)) "
         "ORDER BY (sample IN (SELECT value FROM json_each(?))) ASC, campaign_seq, rank, (sample = ?) DESC, "
         "case_idx, location LIMIT 1");
-    q.bind_all(name(JobState::queued), now, busy_list.dump(), held_sample);
+    q.bind_all(name(JobState::queued), now, list(preparing), list(busy), held_sample);
     if (!q.step()) return std::nullopt;
     c.job = q.text(0);
     c.campaign = q.text(1);

@@ -14,7 +14,8 @@
 //   - a job of a cancelled campaign ends `cancelled`, whatever its attempt reports
 //     (Store.CancelStopsTheQueueAndReportsRunningJobs);
 //   - claims prefer the sample the worker holds, then one no other worker is on
-//     (Store.ClaimPrefersTheHeldSampleThenAFreeOne).
+//     (Store.ClaimTakesEveryCasesFirstLocationFirstOnAFreeSampleHeldOneFirst), and never a
+//     sample another worker is depositing (Store.ClaimWaitsForASampleAnotherWorkerDeposits).
 #pragma once
 #include <optional>
 #include <set>
@@ -75,8 +76,12 @@ class Queue {
   // rank first: every case's first location before any case's second (the cost model learns
   // each case's cost early, and a case's locations spread over the campaign's time), the
   // worker's `held_sample` first within a rank, then case and location; attempt + 1.
+  // A job on a sample in `preparing` (another worker is depositing it) that no done job has
+  // used is not claimed: the worker would deposit the same bed again beside it, where waiting
+  // loads it from the cache once written.
   std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
-                             const std::set<std::string>& busy, double now);
+                             const std::set<std::string>& busy, double now,
+                             const std::set<std::string>& preparing = {});
   // running --complete--> done, the result inserted in the same transaction. False (nothing
   // written) when that attempt is no longer the running one. In an adaptive campaign, a result
   // that makes its case's verdict significant ends the case's queued jobs `cancelled`

@@ -55,8 +55,9 @@ class Store {
   int recover(bool adopt_batch = false) { return queue_.recover(adopt_batch); }
   BatchTasks& batch() { return batch_; }
   std::optional<Claim> claim(const std::string& worker, const std::string& held_sample,
-                             const std::set<std::string>& busy, double now) {
-    return queue_.claim(worker, held_sample, busy, now);
+                             const std::set<std::string>& busy, double now,
+                             const std::set<std::string>& preparing = {}) {
+    return queue_.claim(worker, held_sample, busy, now, preparing);
   }
   bool complete(const std::string& job, int attempt, const json& metrics, const json& run, const json& series,
                 double now, const json& analysis = nullptr) {

@@ -108,12 +108,14 @@ void WorkerPool::count(std::uint64_t PoolCounters::*field) {
   ++(counters_.*field);
 }
 
-std::set<std::string> WorkerPool::busy_samples(const Slot& except) const {
-  std::set<std::string> out;
+WorkerPool::SamplesInUse WorkerPool::samples_in_use(const Slot& except) const {
+  SamplesInUse out;
   for (const auto& s : slots_) {
     if (s.get() == &except) continue;
     std::lock_guard<std::mutex> lock(s->mutex);
-    if (s->busy && !s->held_sample.empty()) out.insert(s->held_sample);
+    if (!s->busy || s->held_sample.empty()) continue;
+    out.busy.insert(s->held_sample);
+    if (preparing_sample(s->live.phase)) out.preparing.insert(s->held_sample);
   }
   return out;
 }
@@ -240,7 +242,8 @@ std::optional<Claim> WorkerPool::claim_job(Slot& slot, bool* store_failed) {
   std::lock_guard<std::mutex> serial(claim_mutex_);
   std::optional<Claim> claim;
   try {
-    claim = store_.claim(slot.name, held, busy_samples(slot), now_seconds());
+    const SamplesInUse in_use = samples_in_use(slot);
+    claim = store_.claim(slot.name, held, in_use.busy, now_seconds(), in_use.preparing);
   } catch (const StoreError& e) {
     // Logged by the store once per change (database.h); here only at debug, once per try.
     spdlog::debug("worker {}: claiming a job: {}", slot.name, e.what());
@@ -253,7 +256,7 @@ std::optional<Claim> WorkerPool::claim_job(Slot& slot, bool* store_failed) {
     std::lock_guard<std::mutex> lock(slot.mutex);
     slot.busy = true;
     slot.held_sample = claim->sample;  // the worker loads it for this job
-    slot.live = {claim->job, claim->campaign, "starting", 0, 0, 0, 0, claim->attempt};
+    slot.live = {claim->job, claim->campaign, kPhaseStarting, 0, 0, 0, 0, claim->attempt};
     slot.cancel_requests.clear();
   }
   return claim;

@@ -95,7 +95,12 @@ class WorkerPool final : public Backend {
   void retire_worker(Slot& slot);
 
   std::string reap(Slot& slot, bool kill, double grace);
-  std::set<std::string> busy_samples(const Slot& except) const;
+  // The samples the other slots are on, and of those the ones still being prepared (their job
+  // has not said `impact` yet).
+  struct SamplesInUse {
+    std::set<std::string> busy, preparing;
+  };
+  SamplesInUse samples_in_use(const Slot& except) const;
   void wait_for_work(double seconds);
   void count(std::uint64_t PoolCounters::*field);
 

@@ -132,12 +132,18 @@ WorkerPool::Step WorkerPool::handle_message(Slot& slot, Run& run, const json& ms
 }
 
 void WorkerPool::on_progress(Slot& slot, const Run& run, const json& msg) {
-  std::lock_guard<std::mutex> lock(slot.mutex);
-  slot.live.phase = msg.value("phase", "");
-  slot.live.fraction = msg.value("fraction", 0.0);
-  slot.live.time = msg.value("time", 0.0);
-  slot.live.rate = msg.value("particle_steps_per_s", 0.0);
-  slot.live.wall = seconds_since(run.started);
+  bool prepared = false;  // the sample is now in the cache: a slot waiting for it may claim
+  {
+    std::lock_guard<std::mutex> lock(slot.mutex);
+    const std::string phase = msg.value("phase", "");
+    prepared = preparing_sample(slot.live.phase) && !preparing_sample(phase);
+    slot.live.phase = phase;
+    slot.live.fraction = msg.value("fraction", 0.0);
+    slot.live.time = msg.value("time", 0.0);
+    slot.live.rate = msg.value("particle_steps_per_s", 0.0);
+    slot.live.wall = seconds_since(run.started);
+  }
+  if (prepared) notify();
 }
 
 // The worker died idle, between its last check and this job, or after the job was sent but

@@ -8,6 +8,7 @@
 #include <string>
 #include <thread>
 
+#include "common/protocol.h"
 #include "common/task_files.h"
 #include "worker_pool.h"
 #include "worker_process.h"
@@ -29,6 +30,15 @@ inline constexpr double kGraceShutdown = 5.0;
 inline constexpr double kShortestWait = 0.01;  // [s] an idle slot never spins faster than this
 inline constexpr double kStoreRetryMax = 5;     // [s] between two tries to store while the store cannot write
 inline constexpr std::size_t kLogExcerpt = 200;  // characters of a bad line quoted in the log
+
+// A claimed job's phase until its worker's first progress line.
+inline constexpr const char* kPhaseStarting = "starting";
+
+// Whether a job in this phase may still be preparing its sample (deposited, or loaded from the
+// cache): its worker has not said `impact` (nor another scene's phase) yet.
+inline bool preparing_sample(const std::string& phase) {
+  return phase == kPhaseStarting || phase == protocol::kPhaseReceived || phase == protocol::kPhaseDeposition;
+}
 
 struct WorkerPool::Slot {
   int index = 0;

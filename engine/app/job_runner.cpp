@@ -31,7 +31,7 @@ void fill_result(json& reply, const Scene& scene, const ImpactSpec& spec, Sample
     case SceneKind::impact: {
       const ImpactResult r = run_impact(
           spec, samples,
-          [&](const Progress& p) { progress("impact", p.time, p.fraction, p.particle_steps_per_s); },
+          [&](const Progress& p) { progress(protocol::kPhaseImpact, p.time, p.fraction, p.particle_steps_per_s); },
           &cancel);
       reply["metrics"] = metrics_json(r.metrics);
       reply["series"] = common::series_json(r.series.rows);
@@ -81,7 +81,7 @@ json run_job(const std::string& id, const Scene& scene, int threads, const std::
     spec.output_dir = output_dir;
     spec.deposition.progress = [&](const std::string&, double t) {
       if (cancel) throw Cancelled("cancelled while preparing the sample");
-      progress("deposition", t, 0, 0);
+      progress(protocol::kPhaseDeposition, t, 0, 0);
     };
     json reply = {{"type", protocol::kResult}, {"job", id}, {"kind", kind_name(scene.kind)}};
     fill_result(reply, scene, spec, samples, progress, cancel, t0);

@@ -145,7 +145,7 @@ class Worker {
   void handle_line(const std::string& line) {
     Request r = read_request(line);
     const bool reached = r.kind == Request::Kind::run || (r.kind == Request::Kind::error && !r.job.empty());
-    if (reached) out_.send(progress_message(r.job, "received", 0, 0, 0, 0));  // the run reached this worker
+    if (reached) out_.send(progress_message(r.job, protocol::kPhaseReceived, 0, 0, 0, 0));  // the run reached this worker
     switch (r.kind) {
       case Request::Kind::blank: break;
       case Request::Kind::error: out_.send(r.error); break;
@@ -210,7 +210,9 @@ class Worker {
         current_ = job.id;
         cancel_ = false;
         started_ = last_progress_ = Clock::now();
-        snapshot_ = {job.scene.kind == SceneKind::impact ? "impact" : kind_name(job.scene.kind), 0, 0, 0};
+        // An impact prepares its sample first (deposited, or loaded from the cache): talusd holds
+        // other workers off a sample until its first job says `impact`.
+        snapshot_ = {job.scene.kind == SceneKind::impact ? protocol::kPhaseDeposition : kind_name(job.scene.kind), 0, 0, 0};
       }
       note("job %s: %s", job.id.c_str(), kind_name(job.scene.kind));
       const json reply = execute(job);

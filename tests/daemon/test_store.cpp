@@ -123,6 +123,35 @@ TEST(Store, ClaimTakesEveryCasesFirstLocationFirstOnAFreeSampleHeldOneFirst) {
   EXPECT_EQ(s.campaign("c1")->counts.running, 8);
 }
 
+// A sample another worker is still depositing is not claimed (the second worker would deposit
+// the same bed beside it) unless a done job has used it already (its cache file is written);
+// other samples still come first, and waiting ends once the depositing worker is past it.
+TEST(Store, ClaimWaitsForASampleAnotherWorkerDeposits) {
+  Store s(fresh_db("claim-preparing"));
+  const Plan p = plan_campaign(spec(), {});
+  s.submit("x", p);
+  const std::string h8 = p.cases[0].sample, h10 = p.cases[1].sample;
+  const double now = now_seconds();
+  auto a = s.claim("w0", "", {}, now);
+  ASSERT_TRUE(a);
+  ASSERT_EQ(a->sample, h8);
+  auto b = s.claim("w1", "", {h8}, now, {h8});  // h8 being deposited: the other bed
+  ASSERT_TRUE(b);
+  ASSERT_EQ(b->sample, h10);
+  // Both beds being deposited, and nothing else queued: no claim, though jobs are queued.
+  EXPECT_FALSE(s.claim("w2", "", {h8, h10}, now, {h8, h10}));
+  EXPECT_GT(s.campaign("c1")->counts.queued, 0);
+  // w0 is past h8's deposition: its jobs may be claimed again (the cache file is there).
+  auto c = s.claim("w2", "", {h8, h10}, now, {h10});
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->sample, h8);
+  // A sample a done job has used is in the cache, whatever the other worker is doing.
+  ASSERT_TRUE(s.complete(b->job, b->attempt, kMetrics, kRun, kSeries, now));
+  auto d = s.claim("w3", "", {h8, h10}, now, {h8, h10});
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->sample, h10);
+}
+
 TEST(Store, ResultIsStoredOnceAndOnlyForTheRunningAttempt) {
   Store s(fresh_db("complete"));
   s.submit("x", plan_campaign(spec(), {}));

@@ -124,3 +124,58 @@ TEST(WorkerPool, AWorkerDyingIdleNeverUsesAnAttemptOfTheJob) {
   EXPECT_EQ(j->attempts, 0);
   for (const auto& a : store.attempts("c1-0-0")) EXPECT_NE(a.outcome, "retry") << a.message;
 }
+
+// Two workers, three jobs on one bed that no job has used yet: the second worker waits while
+// the first deposits it, then loads it (here: finds the marker the first left), where claiming
+// at once would deposit the same bed twice side by side (the H 50 R_m pilot spent ~12 min of a
+// core so). The fake engine says `deposition` for half a second when the marker is missing.
+TEST(WorkerPool, ASecondWorkerWaitsForTheBedTheFirstDeposits) {
+  ::signal(SIGPIPE, SIG_IGN);
+  const fs::path dir = fresh_dir("one-deposition");
+  const fs::path script = dir / "depositing-engine", mark = dir / "deposited";
+  {
+    auto progress = [](const char* phase) {
+      return std::string("      echo \"{\\\"type\\\":\\\"progress\\\",\\\"job\\\":\\\"$job\\\",\\\"phase\\\":\\\"") + phase +
+             "\\\",\\\"time\\\":0,\\\"fraction\\\":0,\\\"particle_steps_per_s\\\":0,\\\"wall\\\":0}\"\n";
+    };
+    std::ofstream out(script);
+    out << "#!/bin/sh\n"
+        << "echo '{\"type\":\"hello\",\"protocol\":" << talus::protocol::kVersion << ",\"engine\":\"fake\"}'\n"
+        << "while read -r line; do\n"
+        << "  case \"$line\" in\n"
+        << "    *'\"type\":\"run\"'*)\n"
+        << "      job=$(printf '%s\\n' \"$line\" | sed 's/^{\"job\":\"\\([^\"]*\\)\".*/\\1/')\n"
+        << progress(talus::protocol::kPhaseReceived) << "      reused=true\n"
+        << "      if [ ! -e '" << mark.string() << "' ]; then\n"
+        << progress(talus::protocol::kPhaseDeposition) << "        sleep 0.5; touch '" << mark.string()
+        << "'; reused=false\n"
+        << "      fi\n"
+        << progress(talus::protocol::kPhaseImpact)
+        << "      echo \"{\\\"type\\\":\\\"result\\\",\\\"job\\\":\\\"$job\\\",\\\"metrics\\\":{\\\"max_f_boul\\\":1.0},"
+           "\\\"run\\\":{\\\"wall\\\":0.1,\\\"steps\\\":10,\\\"grains\\\":2,\\\"sample\\\":{\\\"reused\\\":$reused}},"
+           "\\\"series\\\":{\\\"columns\\\":[],\\\"rows\\\":[]}}\";;\n"
+        << "    *'\"type\":\"shutdown\"'*) exit 0;;\n"
+        << "  esac\n"
+        << "done\n";
+  }
+  fs::permissions(script, fs::perms::owner_all);
+  Store store((dir / "talus.db").string());
+  json spec = one_job_spec(8);
+  spec["grid"]["boulder_radius_rm"] = {1, 2, 3};  // three cases on the one bed
+  store.submit("x", plan_campaign(spec, {}));
+  PoolOptions o = options(script.string());
+  o.workers = 2;
+  WorkerPool pool(store, o);
+  pool.start();
+  const std::vector<std::string> jobs = {"c1-0-0", "c1-1-0", "c1-2-0"};
+  ASSERT_TRUE(wait_until([&] {
+    for (const std::string& j : jobs)
+      if (store.job(j)->state != JobState::done) return false;
+    return true;
+  }));
+  pool.stop();
+  int deposited = 0;
+  for (const std::string& j : jobs) deposited += store.job(j)->run["sample"]["reused"] == false;
+  EXPECT_EQ(deposited, 1);
+  EXPECT_EQ(pool.counters().done, 3u);
+}

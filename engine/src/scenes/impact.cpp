@@ -79,12 +79,15 @@ class ProgressTicker {
  public:
   ProgressTicker(const std::function<void(const Progress&)>& report, double duration)
       : report_(report), duration_(duration) {}
+  // The first tick reports at once (the impact has begun: its sample is prepared), with the
+  // rate unknown (0); then one a second.
   void tick(const World& w) {
     const double wall = seconds_since(start_);
-    if (!report_ || wall - last_ < 1.0) return;
+    if (!report_ || (started_ && wall - last_ < 1.0)) return;
+    const double rate = started_ ? double(w.bodies().size()) * double(w.steps()) / std::max(wall, 1e-9) : 0.0;
+    started_ = true;
     last_ = wall;
-    report_({w.time(), w.time() / duration_,
-             double(w.bodies().size()) * double(w.steps()) / std::max(wall, 1e-9), wall});
+    report_({w.time(), w.time() / duration_, rate, wall});
   }
 
  private:
@@ -92,6 +95,7 @@ class ProgressTicker {
   double duration_;
   Clock::time_point start_ = Clock::now();
   double last_ = 0;
+  bool started_ = false;
 };
 
 // What the run was, before it runs: box, grains, step, the sample (positions dropped).
