@@ -428,17 +428,36 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const std::v
     if (ra != rb) return ra;
     return std::pair(a->location, a->case_index) < std::pair(b->location, b->case_index);
   });
+  // The slot times the case's done jobs took (run.wall plus the overhead per job): a running job
+  // that has run longer than its prediction still has the mean of those longer than it has run.
+  const double overhead = model.overhead(c.id).value;
+  std::map<int, std::vector<double>> done_times;
+  for (const JobRow& j : jobs)
+    if (j.state == JobState::done && j.wall > 0) done_times[j.case_index].push_back(j.wall + overhead);
   std::vector<double> walls;
   for (const JobRow* j : order) {
     const CaseSpec& cs = *case_of.at(j->case_index);
     const auto d = depositor.find(cs.sample);
-    const double wall =
-        wall_of.at(j->case_index) + (d != depositor.end() && d->second == j ? model.deposition(c.normalized, cs).value : 0.0);
+    const bool depositing = d != depositor.end() && d->second == j;
+    const double wall = wall_of.at(j->case_index) + (depositing ? model.deposition(c.normalized, cs).value : 0.0);
     if (j->state == JobState::queued) walls.push_back(wall);
-    if (j->state == JobState::running)
-      walls.push_back(std::max(0.0, wall - (std::isfinite(j->started_at) ? now - j->started_at : 0.0)));
+    if (j->state == JobState::running) {
+      const double ran = std::isfinite(j->started_at) ? std::max(0.0, now - j->started_at) : 0.0;
+      const auto seen = done_times.find(j->case_index);
+      walls.push_back(depositing || seen == done_times.end() ? std::max(0.0, wall - ran)
+                                                             : residual_time(seen->second, ran, wall));
+    }
   }
   return schedule_wall(walls, workers);
+}
+
+double residual_time(const std::vector<double>& times, double ran, double predicted) {
+  double sum = 0;
+  int longer = 0;
+  for (double t : times)
+    if (t > ran) sum += t - ran, ++longer;
+  if (longer == 0) return std::max(0.0, predicted - ran);
+  return sum / longer;
 }
 
 }  // namespace talus::orch

@@ -208,11 +208,18 @@ struct PlanCost {
 PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads);
 
 // [s] until a stored campaign's unfinished jobs are done on `workers` slots: each queued job its
-// predicted wall, each running one its predicted wall less the time it has run since its claim
-// (at least 0), scheduled by schedule_wall; the first unfinished job (a running one first) on a
-// sample no done job has run on also carries its deposition. `jobs` are the campaign's
-// (Reads::jobs).
+// predicted wall; each running one what remains of it given the time it has run since its claim
+// (residual_time over its case's done jobs; with none, or while it deposits, its predicted wall
+// less that time, at least 0), scheduled by schedule_wall; the first unfinished job (a running
+// one first) on a sample no done job has run on also carries its deposition. `jobs` are the
+// campaign's (Reads::jobs).
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now);
+
+// [s] a job still has after running `ran`, if it takes one of `times` (the mean residual time:
+// the mean of t - ran over the times t longer than ran); `predicted` - ran (at least 0) when
+// none is longer. A job whose case varies (an early stop at some locations only) is not given
+// 0 s left as soon as it passes the case's mean.
+double residual_time(const std::vector<double>& times, double ran, double predicted);
 
 }  // namespace talus::orch

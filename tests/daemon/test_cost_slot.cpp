@@ -136,6 +136,35 @@ TEST(CostSlot, RemainingWallPaysEachUndepositedSampleOnce) {
   EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs, 1, 100 + ran), 3 * wall1 + deposition - ran, 1e-9);
 }
 
+// A case whose jobs took 1, 1, 1 and 5 s (an early stop at three locations, not at the fourth):
+// a job of it still running after 3 s can only be a 5 s one, so 2 s remain, where its
+// prediction less its time run says 0 (the last poll of a run read 0.1 s with 0.3 s left).
+TEST(CostSlot, ARunningJobPastItsPredictionHasTheLongerRunsResidualLeft) {
+  const Plan plan = plan_campaign(spec(), {});
+  const CaseSpec& small = plan.cases[0];
+  const CostModel model({run_of(plan, small, 0, 0.1, true), run_of(plan, small, 1, 0.1, false)});
+  const double o = model.overhead("c1").value;  // each job's slot time beyond its run.wall
+  CampaignRow c;
+  c.id = "c1";
+  c.normalized = plan.normalized;
+  std::vector<JobRow> jobs(5);
+  const double walls[] = {1, 1, 1, 5};
+  for (int i = 0; i < 5; ++i) {
+    jobs[i].case_index = small.index;
+    jobs[i].location = i;
+    jobs[i].state = i < 4 ? JobState::done : JobState::running;
+    jobs[i].wall = i < 4 ? walls[i] : 0;
+  }
+  jobs[4].started_at = 100;
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs, 1, 103), 5 + o - 3, 1e-9);
+  // Before any done job's time: the mean of all four, less the time run.
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs, 1, 100.5), (8 + 4 * o) / 4 - 0.5, 1e-9);
+  // Longer than every done job: the prediction less the time run, at least 0.
+  const double predicted = model.job(plan.normalized, small, "c1").wall;
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs, 1, 106), std::max(0.0, predicted - 6), 1e-9);
+  EXPECT_DOUBLE_EQ(residual_time({}, 1, 3), 2);
+}
+
 TEST(CostSlot, ListSchedulingNeverPromisesLessThanAnyScheduleCan) {
   // 3, 3 and 2 s on two slots: whatever the assignment, one slot runs two of them (>= 5 s).
   // Shared out evenly that is 4 s, which no schedule reaches.
