@@ -182,7 +182,7 @@ void CostModel::learn(const DoneRun& r) {
   const double work = positive(grains) && positive(steps) ? grains * steps : number(r.run, "/particle_steps");
   const double wall = number(r.run, "/wall");
   if (positive(work) && positive(wall)) {
-    for (Work* w : {&campaign_work_[r.campaign], &store_work_}) {
+    for (Work* w : {&case_work_[{r.campaign, r.case_index}], &campaign_work_[r.campaign], &store_work_}) {
       w->particle_steps += work;
       w->seconds += wall;
     }
@@ -231,6 +231,13 @@ Estimate CostModel::throughput(const std::string& campaign) const {
     return {c->second.particle_steps / c->second.seconds, Basis::campaign_jobs};
   if (store_work_.seconds > 0) return {store_work_.particle_steps / store_work_.seconds, Basis::store_jobs};
   return {kPriorThroughput, Basis::prior};
+}
+
+Estimate CostModel::throughput(const std::string& campaign, int case_index) const {
+  const auto c = case_work_.find({campaign, case_index});
+  if (!campaign.empty() && c != case_work_.end() && c->second.seconds > 0)
+    return {c->second.particle_steps / c->second.seconds, Basis::case_jobs};
+  return throughput(campaign);
 }
 
 Estimate CostModel::overhead(const std::string& campaign) const {
@@ -327,7 +334,7 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
   j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
                               : Estimate{prior, Basis::prior};
   j.fraction = fraction(n, c, campaign);
-  j.throughput = throughput(campaign);
+  j.throughput = throughput(campaign, c.index);
   j.overhead = overhead(campaign);
   j.steps = j.fraction.value * number(n, "/run/duration") / j.dt.value;
   j.particle_steps = j.grains.value * j.steps;

@@ -21,8 +21,10 @@
 //               by ratio: a large boulder rebounds and settles late, a small one stops at once)
 //               and of that radius the nearest thickness, else the store's jobs with early stop
 //               and the nearest boulder radius, else 1; always 1 when the spec turns early stop off
-//   throughput  the engine's particle-steps per second of run.wall: over the campaign's done
-//               jobs, else the store's, else kPriorThroughput
+//   throughput  the engine's particle-steps per second of run.wall: over the case's done jobs
+//               (a thick bed's rate is lower: 7.1e6 at H 50 R_m against 8.0e6 over the bundled
+//               2D diagram, whose last jobs are its thickest), else the campaign's, else the
+//               store's, else kPriorThroughput
 //   overhead    the slot's time per job besides the engine's run: claim to result less run.wall
 //               (protocol, sample load) plus the gap to the slot's next claim (dispatch; a gap of
 //               kIdleGap or more is a slot that waited for work), over the campaign's done jobs
@@ -130,6 +132,8 @@ class CostModel {
   // ("" for a spec not stored).
   JobCost job(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
   Estimate throughput(const std::string& campaign) const;
+  // The rate of a case's own done jobs, else throughput(campaign).
+  Estimate throughput(const std::string& campaign, int case_index) const;
   Estimate overhead(const std::string& campaign) const;
   // [s] of one slot to deposit the sample of case `c` (its whole box), whether or not it is.
   Estimate deposition(const nlohmann::json& normalized, const CaseSpec& c) const;
@@ -163,6 +167,7 @@ class CostModel {
   std::map<std::string, Mean> grains_;   // by grains_key
   std::map<std::string, Mean> dt_ratio_; // measured dt / step_prior, by step-law key
   std::map<std::string, Work> campaign_work_;
+  std::map<std::pair<std::string, int>, Work> case_work_;  // (campaign, case)
   Work store_work_;
   std::map<std::string, Slot> campaign_slot_;
   Slot store_slot_;

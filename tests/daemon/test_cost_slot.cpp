@@ -30,7 +30,8 @@ json spec() {
 
 // A done run of case `c` of campaign "c1" with `grains` x `steps`, simulating `fraction` of the
 // duration; deposited: it made its sample (whose whole box holds `sample_grains`).
-DoneRun run_of(const Plan& plan, const CaseSpec& c, int k, double fraction, bool deposited, double gap = kGap) {
+DoneRun run_of(const Plan& plan, const CaseSpec& c, int k, double fraction, bool deposited, double gap = kGap,
+               double rate = kRate) {
   const json& n = plan.normalized;
   DoneRun r;
   r.job = "c1-" + std::to_string(c.index) + "-" + std::to_string(k);
@@ -44,7 +45,7 @@ DoneRun run_of(const Plan& plan, const CaseSpec& c, int k, double fraction, bool
              {"boulder", {{"radius_rm", c.radius_rm}}},
              {"run", {{"duration", 3.0}}},
              {"fidelity", {{"early_stop", true}}}};
-  const double grains = 300, steps = 1e4 * fraction, wall = grains * steps / kRate;
+  const double grains = 300, steps = 1e4 * fraction, wall = grains * steps / rate;
   r.run = {{"simulated", 3.0 * fraction}, {"steps", steps}, {"grains", grains}, {"wall", wall},
            {"sample", {{"reused", !deposited}}}};
   const double rm = n["medium"]["mean_radius"];
@@ -103,6 +104,23 @@ TEST(CostSlot, AModelCalibratedOnAKnownLawGivesItBack) {
   EXPECT_EQ(none.overhead("c1").basis, Basis::prior);
   EXPECT_NEAR(none.deposition(plan.normalized, thick).value, kPriorDepositionPerGrain2d * grains, 1e-9 * grains);
   EXPECT_EQ(plan_cost(none, plan, "", 2, 1).depositions.samples.size(), 2u);
+}
+
+// The engine runs a thick bed slower per particle-step than a thin one (7.1e6 against 8.0e6 over
+// the bundled 2D diagram at H 50 R_m): a case prices its jobs at its own runs' rate, a case with
+// none at the campaign's.
+TEST(CostSlot, ACaseTakesItsOwnRunsRate) {
+  const Plan plan = plan_campaign(spec(), {});
+  const CaseSpec &thin = plan.cases[0], &slow = plan.cases[2], &none = plan.cases[1];
+  const CostModel model({run_of(plan, thin, 0, 0.1, false), run_of(plan, slow, 0, 0.1, false, kGap, kRate / 2)});
+  EXPECT_NEAR(model.throughput("c1", thin.index).value, kRate, 1e-9 * kRate);
+  EXPECT_NEAR(model.throughput("c1", slow.index).value, kRate / 2, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("c1", slow.index).basis, Basis::case_jobs);
+  // Equal work at kRate and kRate / 2: the campaign's rate is their harmonic mean, 2/3 kRate.
+  EXPECT_NEAR(model.throughput("c1", none.index).value, kRate * 2 / 3, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("c1", none.index).basis, Basis::campaign_jobs);
+  const JobCost j = model.job(plan.normalized, slow, "c1");
+  EXPECT_NEAR(j.wall, j.particle_steps / (kRate / 2) + model.overhead("c1").value, 1e-12);
 }
 
 TEST(CostSlot, RemainingWallPaysEachUndepositedSampleOnce) {
