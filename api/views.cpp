@@ -158,7 +158,7 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
                     int threads) {
   json cases = json::array();
   for (const orch::CaseCost& c : cost.cases) cases.push_back(case_cost_json(c, threads));
-  const orch::Estimate rate = model.throughput("");
+  const orch::Estimate rate = model.throughput("", plan.dimension);
   return {{"dry_run", true},
           {"name", plan.normalized.value("name", "")},
           {"hash", plan.hash},
@@ -191,10 +191,10 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
             {"throughput",
              {{"particle_steps_per_s", json_number(rate.value)}, {"basis", orch::basis_name(rate.basis)}}},
             {"priors",
-             {{"throughput", orch::kPriorThroughput},
+             {{"throughput", {{"2d", orch::kPriorThroughput2d}, {"3d", orch::kPriorThroughput3d}}},
               {"overhead_seconds", orch::kPriorOverhead},
               {"deposition_seconds_per_grain", {{"2d", orch::kPriorDepositionPerGrain2d}, {"3d", orch::kPriorDepositionPerGrain3d}}},
-              {"fraction", orch::kPriorFraction},
+              {"fraction", {{"2d", orch::kPriorFraction2d}, {"3d", orch::kPriorFraction3d}, {"without_early_stop", 1}}},
               {"dt", "MODEL.md 3 on the spec: f x the smallest sqrt(m / k_n), sqrt(I / k_b) of the smallest grain and "
                      "the boulder against the largest grain, the boulder and a wall"},
               {"grains", "common::estimated_grains (the solid fraction of the layer over the grain volume); on the "

@@ -182,7 +182,8 @@ void CostModel::learn(const DoneRun& r) {
   const double work = positive(grains) && positive(steps) ? grains * steps : number(r.run, "/particle_steps");
   const double wall = number(r.run, "/wall");
   if (positive(work) && positive(wall)) {
-    for (Work* w : {&case_work_[{r.campaign, r.case_index}], &campaign_work_[r.campaign], &store_work_}) {
+    for (Work* w : {&case_work_[{r.campaign, r.case_index}], &campaign_work_[r.campaign],
+                    &store_work_[dimension_of(r.scene)]}) {
       w->particle_steps += work;
       w->seconds += wall;
     }
@@ -221,23 +222,25 @@ void CostModel::learn(const DoneRun& r) {
     const double f = std::min(1.0, simulated / duration);
     case_fraction_[{r.campaign, r.case_index}].add(f);
     campaign_fraction_[r.campaign][{radius_rm, number(r.scene, "/medium/thickness_rm")}].add(f);
-    if (early_stop(r.scene) && positive(radius_rm)) store_fraction_[radius_rm].add(f);
+    if (early_stop(r.scene) && positive(radius_rm)) store_fraction_[{dimension_of(r.scene), radius_rm}].add(f);
   }
 }
 
-Estimate CostModel::throughput(const std::string& campaign) const {
+Estimate CostModel::throughput(const std::string& campaign, int dimension) const {
   const auto c = campaign_work_.find(campaign);
   if (!campaign.empty() && c != campaign_work_.end() && c->second.seconds > 0)
     return {c->second.particle_steps / c->second.seconds, Basis::campaign_jobs};
-  if (store_work_.seconds > 0) return {store_work_.particle_steps / store_work_.seconds, Basis::store_jobs};
-  return {kPriorThroughput, Basis::prior};
+  const auto d = store_work_.find(dimension);
+  if (d != store_work_.end() && d->second.seconds > 0)
+    return {d->second.particle_steps / d->second.seconds, Basis::store_jobs};
+  return {dimension == 2 ? kPriorThroughput2d : kPriorThroughput3d, Basis::prior};
 }
 
-Estimate CostModel::throughput(const std::string& campaign, int case_index) const {
+Estimate CostModel::case_throughput(const std::string& campaign, int case_index, int dimension) const {
   const auto c = case_work_.find({campaign, case_index});
   if (!campaign.empty() && c != case_work_.end() && c->second.seconds > 0)
     return {c->second.particle_steps / c->second.seconds, Basis::case_jobs};
-  return throughput(campaign);
+  return throughput(campaign, dimension);
 }
 
 Estimate CostModel::overhead(const std::string& campaign) const {
@@ -283,15 +286,17 @@ Estimate CostModel::fraction(const json& normalized, const CaseSpec& cs, const s
   // The store's runs of the nearest boulder radius by ratio (ties: the smaller radius).
   const Mean* nearest = nullptr;
   double distance = std::numeric_limits<double>::infinity();
-  for (const auto& [radius, m] : store_fraction_) {
-    const double d = std::abs(std::log(radius / cs.radius_rm));
+  const int dimension = dimension_of(normalized);
+  for (const auto& [key, m] : store_fraction_) {
+    if (key.first != dimension) continue;
+    const double d = std::abs(std::log(key.second / cs.radius_rm));
     if (d < distance) {
       distance = d;
       nearest = &m;
     }
   }
   if (nearest) return {mean(nearest->sum, nearest->n), Basis::store_jobs};
-  return {kPriorFraction, Basis::prior};
+  return {dimension == 2 ? kPriorFraction2d : kPriorFraction3d, Basis::prior};
 }
 
 JobCost CostModel::triaxial_job(const json& scene, const std::string& campaign) const {
@@ -302,7 +307,7 @@ JobCost CostModel::triaxial_job(const json& scene, const std::string& campaign) 
   j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
                               : Estimate{prior, Basis::prior};
   j.fraction = {1.0, Basis::spec};
-  j.throughput = throughput(campaign);
+  j.throughput = throughput(campaign, dimension_of(scene));
   j.overhead = overhead(campaign);
   const double shear = number(scene, "/triaxial/max_axial_strain") / number(scene, "/triaxial/strain_rate");
   j.steps = shear / j.dt.value + kPriorCompactionSteps;
@@ -334,7 +339,7 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
   j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
                               : Estimate{prior, Basis::prior};
   j.fraction = fraction(n, c, campaign);
-  j.throughput = throughput(campaign, c.index);
+  j.throughput = case_throughput(campaign, c.index, dimension_of(n));
   j.overhead = overhead(campaign);
   j.steps = j.fraction.value * number(n, "/run/duration") / j.dt.value;
   j.particle_steps = j.grains.value * j.steps;

@@ -57,10 +57,12 @@
 
 namespace talus::orch {
 
-// The prior throughput [particle-steps/s of the engine's run]: Talus on one thread on the 3D
-// reference bed (README "Performance", deploy/bench/peers.sh: 3.76e6). The engine's own rate on
-// the bundled 2D diagram with 2 workers is about 8e6 (its beds are small: fewer cache misses).
-inline constexpr double kPriorThroughput = 3.76e6;
+// The prior throughput [particle-steps/s of the engine's run], by dimension: 3D, Talus on one
+// thread on the 3D reference bed (README "Performance", deploy/bench/peers.sh: 3.76e6); 2D, the
+// engine's own rate per slot on the bundled 2D diagram with 2 workers (eta_accuracy.py,
+// 2026-12-20: 8.0e6-9.1e6 over nine runs; its beds are small: fewer cache misses).
+inline constexpr double kPriorThroughput2d = 8.5e6;
+inline constexpr double kPriorThroughput3d = 3.76e6;
 // The prior slot time per job besides the engine's run [s]: what the model learns on the bundled
 // 2D diagram with 2 workers (deploy/bench/eta_accuracy.py prints it: "overhead ... per job";
 // 43-54 ms in the runs of README "Cost model").
@@ -74,9 +76,12 @@ inline constexpr double kIdleGap = 1.0;
 // core per grain).
 inline constexpr double kPriorDepositionPerGrain2d = 2.5e-3;
 inline constexpr double kPriorDepositionPerGrain3d = 1e-2;
-// The prior fraction of run.duration a run simulates: all of it (what a run does without early
-// stop, and the most an early-stopped one can).
-inline constexpr double kPriorFraction = 1.0;
+// The prior fraction of run.duration a run with early stop simulates, by dimension: the mean of
+// a bundled campaign's done runs (3 s each): 2D, the 2D diagram's 638 (0.31, 2026-12-20; 0.04 at
+// R_b 1 R_m to 0.43 at 5 R_m); 3D, campaign-3d-probe.json's 12 (0.278; README "Automatic
+// fidelity"). A run without early stop simulates all of it (basis spec).
+inline constexpr double kPriorFraction2d = 0.31;
+inline constexpr double kPriorFraction3d = 0.278;
 
 // Where a factor of a prediction came from: the done jobs of the same case, of the same campaign,
 // of the store; the spec itself (early stop off: the whole duration); the prior.
@@ -131,9 +136,11 @@ class CostModel {
   // One job of case `c` of a campaign with normalized spec `normalized`; `campaign` is its id
   // ("" for a spec not stored).
   JobCost job(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
-  Estimate throughput(const std::string& campaign) const;
-  // The rate of a case's own done jobs, else throughput(campaign).
-  Estimate throughput(const std::string& campaign, int case_index) const;
+  // The engine's rate on the campaign's done jobs, else on the store's of that dimension, else
+  // the prior.
+  Estimate throughput(const std::string& campaign, int dimension) const;
+  // The rate of a case's own done jobs, else throughput(campaign, dimension).
+  Estimate case_throughput(const std::string& campaign, int case_index, int dimension) const;
   Estimate overhead(const std::string& campaign) const;
   // [s] of one slot to deposit the sample of case `c` (its whole box), whether or not it is.
   Estimate deposition(const nlohmann::json& normalized, const CaseSpec& c) const;
@@ -163,12 +170,12 @@ class CostModel {
 
   std::map<std::pair<std::string, int>, Mean> case_fraction_;  // (campaign, case)
   std::map<std::string, std::map<std::pair<double, double>, Mean>> campaign_fraction_;  // by (R_b, H) / R_m
-  std::map<double, Mean> store_fraction_;  // done jobs that ran with early stop, by R_b / R_m
+  std::map<std::pair<int, double>, Mean> store_fraction_;  // early-stopped runs, by (dimension, R_b / R_m)
   std::map<std::string, Mean> grains_;   // by grains_key
   std::map<std::string, Mean> dt_ratio_; // measured dt / step_prior, by step-law key
   std::map<std::string, Work> campaign_work_;
   std::map<std::pair<std::string, int>, Work> case_work_;  // (campaign, case)
-  Work store_work_;
+  std::map<int, Work> store_work_;  // by dimension
   std::map<std::string, Slot> campaign_slot_;
   Slot store_slot_;
   std::map<int, Depositions> depositions_;  // by dimension

@@ -176,7 +176,7 @@ components:
             source: { type: string, enum: [store, prior], description: "store: calibrated on done_jobs finished jobs; prior: the store has none." }
             done_jobs: { type: integer }
             throughput: { type: object, properties: { particle_steps_per_s: { type: number }, basis: { type: string } } }
-            priors: { type: object, description: "The priors and their sources: throughput 3.76e6 particle-steps/s (README Performance, one thread), fraction 1, dt and grains by formula." }
+            priors: { type: object, description: "The priors and their sources, by dimension: throughput 8.5e6 (2D) and 3.76e6 (3D) particle-steps/s, fraction of the duration 0.31 (2D) and 0.278 (3D) with early stop (1 without), overhead and deposition per grain (README Cost model), dt and grains by formula." }
         normalized: { type: object, description: "The spec with every default filled in." }
     SlurmTask:
       type: object

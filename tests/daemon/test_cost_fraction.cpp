@@ -21,7 +21,8 @@ DoneRun run_of(double radius_rm, double fraction, int k) {
   r.sample = "s1";
   r.case_index = int(radius_rm);
   r.occupancy = 1;
-  r.scene = {{"boulder", {{"radius_rm", radius_rm}}},
+  r.scene = {{"dimension", 2},
+             {"boulder", {{"radius_rm", radius_rm}}},
              {"run", {{"duration", 3.0}}},
              {"fidelity", {{"early_stop", true}}}};
   r.run = {{"simulated", 3.0 * fraction}, {"steps", 100}, {"grains", 1000}};
@@ -52,4 +53,11 @@ TEST(CostFraction, NewCasesTakeTheStoreRunsOfTheNearestBoulderRadius) {
   off["fidelity"] = {{"early_stop", false}};
   const Plan p2 = plan_campaign(off, {});
   EXPECT_EQ(model.job(p2.normalized, p2.cases[0], "").fraction.value, 1.0);
+  // A 3D campaign takes none of these 2D runs: the 3D prior.
+  json deep = spec;
+  deep["dimension"] = 3;
+  const Plan p3 = plan_campaign(deep, {});
+  const Estimate f3 = model.job(p3.normalized, p3.cases[0], "").fraction;
+  EXPECT_EQ(f3.value, kPriorFraction3d);
+  EXPECT_EQ(f3.basis, Basis::prior);
 }

@@ -133,7 +133,9 @@ TEST(CostModel, PriorsOnAnEmptyStoreAndWhatTheEngineThenMeasures) {
   for (const json& c : p["per_case"]) {
     for (const char* factor : {"grains", "dt", "fraction", "throughput", "overhead"})
       EXPECT_EQ(c["basis"][factor], "prior") << factor;
-    EXPECT_EQ(c["fraction"], 1.0);  // the full duration
+    // The 2D prior (early stop on), not the 3D one: the runs of a bundled 2D campaign.
+    EXPECT_EQ(c["fraction"], p["model"]["priors"]["fraction"]["2d"]);
+    EXPECT_LT(c["fraction"].get<double>(), 1.0);
   }
   EXPECT_EQ(p["total"]["depositions"]["samples"].size(), 2u);  // H 8 and 10 R_m: two beds to deposit
 

@@ -67,8 +67,8 @@ TEST(CostSlot, AModelCalibratedOnAKnownLawGivesItBack) {
   const CostModel model({run_of(plan, small, 0, 0.1, true), run_of(plan, small, 1, 0.1, false),
                          run_of(plan, small, 2, 0.1, false, kIdleGap + 5)});
   // The engine's rate and the slot's overhead: the law's, whatever the deposition and the idle gap.
-  EXPECT_NEAR(model.throughput("c1").value, kRate, 1e-9 * kRate);
-  EXPECT_EQ(model.throughput("c1").basis, Basis::campaign_jobs);
+  EXPECT_NEAR(model.throughput("c1", 2).value, kRate, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("c1", 2).basis, Basis::campaign_jobs);
   const double overhead = (2 * kInJob + kGap) / 2;  // the idle gap counts 0
   EXPECT_NEAR(model.overhead("c1").value, overhead, 1e-12);
   EXPECT_NEAR(model.overhead("").value, overhead, 1e-12);
@@ -113,14 +113,20 @@ TEST(CostSlot, ACaseTakesItsOwnRunsRate) {
   const Plan plan = plan_campaign(spec(), {});
   const CaseSpec &thin = plan.cases[0], &slow = plan.cases[2], &none = plan.cases[1];
   const CostModel model({run_of(plan, thin, 0, 0.1, false), run_of(plan, slow, 0, 0.1, false, kGap, kRate / 2)});
-  EXPECT_NEAR(model.throughput("c1", thin.index).value, kRate, 1e-9 * kRate);
-  EXPECT_NEAR(model.throughput("c1", slow.index).value, kRate / 2, 1e-9 * kRate);
-  EXPECT_EQ(model.throughput("c1", slow.index).basis, Basis::case_jobs);
+  EXPECT_NEAR(model.case_throughput("c1", thin.index, 2).value, kRate, 1e-9 * kRate);
+  EXPECT_NEAR(model.case_throughput("c1", slow.index, 2).value, kRate / 2, 1e-9 * kRate);
+  EXPECT_EQ(model.case_throughput("c1", slow.index, 2).basis, Basis::case_jobs);
   // Equal work at kRate and kRate / 2: the campaign's rate is their harmonic mean, 2/3 kRate.
-  EXPECT_NEAR(model.throughput("c1", none.index).value, kRate * 2 / 3, 1e-9 * kRate);
-  EXPECT_EQ(model.throughput("c1", none.index).basis, Basis::campaign_jobs);
+  EXPECT_NEAR(model.case_throughput("c1", none.index, 2).value, kRate * 2 / 3, 1e-9 * kRate);
+  EXPECT_EQ(model.case_throughput("c1", none.index, 2).basis, Basis::campaign_jobs);
   const JobCost j = model.job(plan.normalized, slow, "c1");
   EXPECT_NEAR(j.wall, j.particle_steps / (kRate / 2) + model.overhead("c1").value, 1e-12);
+  // The store's 2D runs price another 2D campaign, never a 3D one (its grains have more
+  // neighbours: 3.5e6 against 8e6-9e6 in 2D on this machine kind): that takes the 3D prior.
+  EXPECT_NEAR(model.throughput("", 2).value, kRate * 2 / 3, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("", 2).basis, Basis::store_jobs);
+  EXPECT_EQ(model.throughput("", 3).value, kPriorThroughput3d);
+  EXPECT_EQ(model.throughput("", 3).basis, Basis::prior);
 }
 
 TEST(CostSlot, RemainingWallPaysEachUndepositedSampleOnce) {
