@@ -197,7 +197,8 @@ TEST_F(Slurm, KilledDaemonReadoptsItsTasksWithOneResultPerJob) {
 TEST_F(Slurm, CancelScancelsTheCampaignsTasks) {
   const fs::path data = fresh("slurm-cancel");
   Daemon d(data, slurm_flags(data));
-  const std::string id = submit(d, slow_campaign("cancel", 4, 60.0));
+  // 100 s simulated (the schema's most; no early stop): tens of seconds of wall per job.
+  const std::string id = submit(d, slow_campaign("cancel", 4, 100.0));
   ASSERT_TRUE(wait_until([&] { return squeue().find("RUNNING") != std::string::npos; }, kCompleteDeadline))
       << squeue() << d.log_tail();
   const Reply r = d.post("/v1/campaigns/" + id + "/cancel", "");
@@ -210,7 +211,11 @@ TEST_F(Slurm, CancelScancelsTheCampaignsTasks) {
   }, kCompleteDeadline)) << d.campaign(id).dump() << d.log_tail();
   const json c = d.campaign(id);
   EXPECT_EQ(c["state"], "cancelled");
-  EXPECT_EQ(c["progress"]["cancelled"], 8) << c.dump();
+  // A task that ended before the scancel keeps its result (nothing computed is lost); on a
+  // loaded machine one may (seen once in a Release build beside the whole suite: 10.8 s per job
+  // at 60 s simulated), at most those running when the cancel came (the node's two cores).
+  EXPECT_EQ(c["progress"]["cancelled"].get<int>() + c["progress"]["done"].get<int>(), 8) << c.dump();
+  EXPECT_GE(c["progress"]["cancelled"].get<int>(), 6) << c.dump();
   EXPECT_NE(d.log().find("scancel of"), std::string::npos);
 }
 
