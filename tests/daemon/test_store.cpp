@@ -39,6 +39,14 @@ json spec(int thickness = 10) {
           {"run", {{"duration", 0.1}}}};
 }
 
+// spec()'s campaign submitted to a fresh store: its cases on two beds, H 8 and H 10 R_m.
+struct TwoBeds {
+  explicit TwoBeds(const std::string& name) : s(fresh_db(name)), p(plan_campaign(spec(), {})) { s.submit("x", p); }
+  Store s;
+  const Plan p;
+  const std::string h8 = p.cases[0].sample, h10 = p.cases[1].sample;
+};
+
 const json kMetrics = {{"max_f_boul", 1.0e6}, {"t_prime", 0.02}, {"window_forces", {5.0, 1.0}}, {"weight", 10.0}};
 const json kRun = {{"wall", 0.5}, {"steps", 100}, {"grains", 48}, {"sample", {{"porosity", 0.2}}}};
 const json kSeries = {{"columns", {"t", "F_boul"}}, {"rows", {{0.0, 1.0}, {0.001, 2.5}, {0.002, nullptr}}}};
@@ -91,10 +99,8 @@ TEST(Store, IdenticalSpecReturnsTheLiveCampaign) {
 }
 
 TEST(Store, ClaimTakesEveryCasesFirstLocationFirstOnAFreeSampleHeldOneFirst) {
-  Store s(fresh_db("claim"));
-  const Plan p = plan_campaign(spec(), {});
-  s.submit("x", p);
-  const std::string h8 = p.cases[0].sample, h10 = p.cases[1].sample;
+  TwoBeds beds("claim");
+  auto& [s, p, h8, h10] = beds;
   const double now = now_seconds();
   auto a = s.claim("w0", "", {}, now);
   ASSERT_TRUE(a);
@@ -127,10 +133,8 @@ TEST(Store, ClaimTakesEveryCasesFirstLocationFirstOnAFreeSampleHeldOneFirst) {
 // the same bed beside it) unless a done job has used it already (its cache file is written);
 // other samples still come first, and waiting ends once the depositing worker is past it.
 TEST(Store, ClaimWaitsForASampleAnotherWorkerDeposits) {
-  Store s(fresh_db("claim-preparing"));
-  const Plan p = plan_campaign(spec(), {});
-  s.submit("x", p);
-  const std::string h8 = p.cases[0].sample, h10 = p.cases[1].sample;
+  TwoBeds beds("claim-preparing");
+  auto& [s, p, h8, h10] = beds;
   const double now = now_seconds();
   auto a = s.claim("w0", "", {}, now);
   ASSERT_TRUE(a);
