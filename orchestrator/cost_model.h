@@ -20,11 +20,12 @@
 //               case's done jobs, else the campaign's of the nearest boulder radius (R_b / R_m,
 //               by ratio: a large boulder rebounds and settles late, a small one stops at once)
 //               and of that radius the nearest thickness, else the store's jobs with early stop
-//               and the nearest boulder radius, else 1; always 1 when the spec turns early stop off
+//               of the same dimension and the nearest boulder radius, else kPriorFraction2d/3d;
+//               always 1 when the spec turns early stop off
 //   throughput  the engine's particle-steps per second of run.wall: over the case's done jobs
 //               (a thick bed's rate is lower: 7.1e6 at H 50 R_m against 8.0e6 over the bundled
 //               2D diagram, whose last jobs are its thickest), else the campaign's, else the
-//               store's, else kPriorThroughput
+//               store's of the same dimension, else kPriorThroughput2d/3d
 //   overhead    the slot's time per job besides the engine's run: claim to result less run.wall
 //               (protocol, sample load) plus the gap to the slot's next claim (dispatch; a gap of
 //               kIdleGap or more is a slot that waited for work), over the campaign's done jobs
