@@ -8,7 +8,8 @@ how two of them compare, and what the store then predicts for another spec.
 
 Each campaign is submitted once the previous one is over (queued, running and piloting no more)
 and printed with its wall from submission to its last job's end, its jobs done and failed, the
-sum of its jobs' walls, and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
+sum of its jobs' walls, the wall the dry run predicted just before it was submitted (the cost
+model on the store as the campaigns before it left it), and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
 its basis and reason, each pilot case's locations and, per candidate, whether it was accepted,
 its cost ratio to the reference and its reasons. --compare 1:2 then runs fidelity_compare.py on
 the 1st (reference) and 2nd campaign of the sequence; --patch N:JSON merges a JSON object into
@@ -91,6 +92,8 @@ def main():
             spec = merged(json.load(open(path)), patches.get(k, {}))
             if k in patches:
                 path += " + " + json.dumps(patches[k])
+            _, dry = call(url + "/v1/campaigns?dry_run=true", spec)
+            predicted = dry.get("total", {}).get("wall_seconds") if isinstance(dry, dict) else None
             t0 = time.time()
             status, c = call(url + "/v1/campaigns", spec)
             if status not in (200, 201):
@@ -104,7 +107,8 @@ def main():
             job_wall = sum(j.get("wall") or 0 for j in jobs["jobs"])
             print(f"{path}: {cid} {c['state']}, {(max(ends) if ends else time.time()) - t0:.1f} s from submission "
                   f"to the last job's end; {p['done']} done, {p['failed']} failed, {p['cancelled']} cancelled; "
-                  f"{job_wall:.1f} s of job wall")
+                  f"{job_wall:.1f} s of job wall; the dry run before it predicted "
+                  + ("--" if predicted is None else f"{predicted:.1f} s") + f" (model {dry.get('model', {}).get('source')})")
             _, f = call(f"{url}/v1/campaigns/{cid}/fidelity")
             print_fidelity(f)
         for pair in a.compare:
