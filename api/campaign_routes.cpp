@@ -54,7 +54,7 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
   // The cost model is only asked while jobs are left: a finished campaign's ETA is 0.
   std::optional<orch::CostModel> model;
   if (c.counts.pending() > 0) model.emplace(store_.done_runs(c.id, orch::kCalibrationJobs));
-  CampaignActivity a = campaign_activity(c, backend_, model ? model->throughput(c.id, c.normalized.value("dimension", 3)) : kNoEstimate);
+  CampaignActivity a = campaign_activity(c, backend_, model ? model->throughput(c.id, c.normalized) : kNoEstimate);
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
   if (model) {
     a.model_jobs = model->done_jobs();

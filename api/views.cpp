@@ -158,7 +158,7 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
                     int threads) {
   json cases = json::array();
   for (const orch::CaseCost& c : cost.cases) cases.push_back(case_cost_json(c, threads));
-  const orch::Estimate rate = model.throughput("", plan.dimension);
+  const orch::Estimate rate = model.throughput("", plan.normalized);
   return {{"dry_run", true},
           {"name", plan.normalized.value("name", "")},
           {"hash", plan.hash},

@@ -94,6 +94,12 @@ double pair_kn(double en, double a, double b) { return 2 * en * a * b / (a + b);
 // The dimension of a spec or a scene (the schema's default: 3).
 int dimension_of(const json& s) { return number(s, "/dimension") == 2 ? 2 : 3; }
 
+// The key of the store's engine rates: dimension and time-step factor (0 when unsaid).
+std::pair<int, double> rate_key(const json& s) {
+  const double f = number(s, "/fidelity/time_step_factor");
+  return {dimension_of(s), std::isfinite(f) ? f : 0.0};
+}
+
 // common::estimated_grains of the whole bed of a spec's or a scene's medium at this thickness.
 double bed_grains(const json& s, double thickness_rm) {
   const double rm = number(s, "/medium/mean_radius");
@@ -183,7 +189,7 @@ void CostModel::learn(const DoneRun& r) {
   const double wall = number(r.run, "/wall");
   if (positive(work) && positive(wall)) {
     for (Work* w : {&case_work_[{r.campaign, r.case_index}], &campaign_work_[r.campaign],
-                    &store_work_[dimension_of(r.scene)]}) {
+                    &store_work_[rate_key(r.scene)]}) {
       w->particle_steps += work;
       w->seconds += wall;
     }
@@ -226,21 +232,25 @@ void CostModel::learn(const DoneRun& r) {
   }
 }
 
-Estimate CostModel::throughput(const std::string& campaign, int dimension) const {
+Estimate CostModel::throughput(const std::string& campaign, const json& spec) const {
   const auto c = campaign_work_.find(campaign);
   if (!campaign.empty() && c != campaign_work_.end() && c->second.seconds > 0)
     return {c->second.particle_steps / c->second.seconds, Basis::campaign_jobs};
-  const auto d = store_work_.find(dimension);
-  if (d != store_work_.end() && d->second.seconds > 0)
-    return {d->second.particle_steps / d->second.seconds, Basis::store_jobs};
+  const auto [dimension, f] = rate_key(spec);
+  const Work* nearest = nullptr;
+  double distance = kInf;
+  for (const auto& [key, w] : store_work_)
+    if (key.first == dimension && w.seconds > 0 && std::abs(key.second - f) < distance)
+      nearest = &w, distance = std::abs(key.second - f);
+  if (nearest) return {nearest->particle_steps / nearest->seconds, Basis::store_jobs};
   return {dimension == 2 ? kPriorThroughput2d : kPriorThroughput3d, Basis::prior};
 }
 
-Estimate CostModel::case_throughput(const std::string& campaign, int case_index, int dimension) const {
+Estimate CostModel::case_throughput(const std::string& campaign, int case_index, const json& spec) const {
   const auto c = case_work_.find({campaign, case_index});
   if (!campaign.empty() && c != case_work_.end() && c->second.seconds > 0)
     return {c->second.particle_steps / c->second.seconds, Basis::case_jobs};
-  return throughput(campaign, dimension);
+  return throughput(campaign, spec);
 }
 
 Estimate CostModel::overhead(const std::string& campaign) const {
@@ -307,7 +317,7 @@ JobCost CostModel::triaxial_job(const json& scene, const std::string& campaign) 
   j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
                               : Estimate{prior, Basis::prior};
   j.fraction = {1.0, Basis::spec};
-  j.throughput = throughput(campaign, dimension_of(scene));
+  j.throughput = throughput(campaign, scene);
   j.overhead = overhead(campaign);
   const double shear = number(scene, "/triaxial/max_axial_strain") / number(scene, "/triaxial/strain_rate");
   j.steps = shear / j.dt.value + kPriorCompactionSteps;
@@ -339,7 +349,7 @@ JobCost CostModel::job(const json& n, const CaseSpec& c, const std::string& camp
   j.dt = d != dt_ratio_.end() ? Estimate{prior * mean(d->second.sum, d->second.n), Basis::store_jobs}
                               : Estimate{prior, Basis::prior};
   j.fraction = fraction(n, c, campaign);
-  j.throughput = case_throughput(campaign, c.index, dimension_of(n));
+  j.throughput = case_throughput(campaign, c.index, n);
   j.overhead = overhead(campaign);
   j.steps = j.fraction.value * number(n, "/run/duration") / j.dt.value;
   j.particle_steps = j.grains.value * j.steps;

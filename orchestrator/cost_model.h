@@ -25,7 +25,8 @@
 //   throughput  the engine's particle-steps per second of run.wall: over the case's done jobs
 //               (a thick bed's rate is lower: 7.1e6 at H 50 R_m against 8.0e6 over the bundled
 //               2D diagram, whose last jobs are its thickest), else the campaign's, else the
-//               store's of the same dimension, else kPriorThroughput2d/3d
+//               store's of the same dimension and the nearest time-step factor, else
+//               kPriorThroughput2d/3d
 //   overhead    the slot's time per job besides the engine's run: claim to result less run.wall
 //               (protocol, sample load) plus the gap to the slot's next claim (dispatch; a gap of
 //               kIdleGap or more is a slot that waited for work), over the campaign's done jobs
@@ -137,11 +138,12 @@ class CostModel {
   // One job of case `c` of a campaign with normalized spec `normalized`; `campaign` is its id
   // ("" for a spec not stored).
   JobCost job(const nlohmann::json& normalized, const CaseSpec& c, const std::string& campaign) const;
-  // The engine's rate on the campaign's done jobs, else on the store's of that dimension, else
-  // the prior.
-  Estimate throughput(const std::string& campaign, int dimension) const;
-  // The rate of a case's own done jobs, else throughput(campaign, dimension).
-  Estimate case_throughput(const std::string& campaign, int case_index, int dimension) const;
+  // The engine's rate on the campaign's done jobs, else on the store's of the spec's (or scene's)
+  // dimension and nearest time-step factor, else the prior. The factor changes the rate: at
+  // f 0.4 the engine ran 0.83 of its f 0.2 rate on the same 3D bed (README "Automatic fidelity").
+  Estimate throughput(const std::string& campaign, const nlohmann::json& spec) const;
+  // The rate of a case's own done jobs, else throughput(campaign, spec).
+  Estimate case_throughput(const std::string& campaign, int case_index, const nlohmann::json& spec) const;
   Estimate overhead(const std::string& campaign) const;
   // [s] of one slot to deposit the sample of case `c` (its whole box), whether or not it is.
   Estimate deposition(const nlohmann::json& normalized, const CaseSpec& c) const;
@@ -176,7 +178,7 @@ class CostModel {
   std::map<std::string, Mean> dt_ratio_; // measured dt / step_prior, by step-law key
   std::map<std::string, Work> campaign_work_;
   std::map<std::pair<std::string, int>, Work> case_work_;  // (campaign, case)
-  std::map<int, Work> store_work_;  // by dimension
+  std::map<std::pair<int, double>, Work> store_work_;  // by dimension and time-step factor
   std::map<std::string, Slot> campaign_slot_;
   Slot store_slot_;
   std::map<int, Depositions> depositions_;  // by dimension

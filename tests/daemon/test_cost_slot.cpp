@@ -67,8 +67,8 @@ TEST(CostSlot, AModelCalibratedOnAKnownLawGivesItBack) {
   const CostModel model({run_of(plan, small, 0, 0.1, true), run_of(plan, small, 1, 0.1, false),
                          run_of(plan, small, 2, 0.1, false, kIdleGap + 5)});
   // The engine's rate and the slot's overhead: the law's, whatever the deposition and the idle gap.
-  EXPECT_NEAR(model.throughput("c1", 2).value, kRate, 1e-9 * kRate);
-  EXPECT_EQ(model.throughput("c1", 2).basis, Basis::campaign_jobs);
+  EXPECT_NEAR(model.throughput("c1", plan.normalized).value, kRate, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("c1", plan.normalized).basis, Basis::campaign_jobs);
   const double overhead = (2 * kInJob + kGap) / 2;  // the idle gap counts 0
   EXPECT_NEAR(model.overhead("c1").value, overhead, 1e-12);
   EXPECT_NEAR(model.overhead("").value, overhead, 1e-12);
@@ -113,20 +113,43 @@ TEST(CostSlot, ACaseTakesItsOwnRunsRate) {
   const Plan plan = plan_campaign(spec(), {});
   const CaseSpec &thin = plan.cases[0], &slow = plan.cases[2], &none = plan.cases[1];
   const CostModel model({run_of(plan, thin, 0, 0.1, false), run_of(plan, slow, 0, 0.1, false, kGap, kRate / 2)});
-  EXPECT_NEAR(model.case_throughput("c1", thin.index, 2).value, kRate, 1e-9 * kRate);
-  EXPECT_NEAR(model.case_throughput("c1", slow.index, 2).value, kRate / 2, 1e-9 * kRate);
-  EXPECT_EQ(model.case_throughput("c1", slow.index, 2).basis, Basis::case_jobs);
+  EXPECT_NEAR(model.case_throughput("c1", thin.index, plan.normalized).value, kRate, 1e-9 * kRate);
+  EXPECT_NEAR(model.case_throughput("c1", slow.index, plan.normalized).value, kRate / 2, 1e-9 * kRate);
+  EXPECT_EQ(model.case_throughput("c1", slow.index, plan.normalized).basis, Basis::case_jobs);
   // Equal work at kRate and kRate / 2: the campaign's rate is their harmonic mean, 2/3 kRate.
-  EXPECT_NEAR(model.case_throughput("c1", none.index, 2).value, kRate * 2 / 3, 1e-9 * kRate);
-  EXPECT_EQ(model.case_throughput("c1", none.index, 2).basis, Basis::campaign_jobs);
+  EXPECT_NEAR(model.case_throughput("c1", none.index, plan.normalized).value, kRate * 2 / 3, 1e-9 * kRate);
+  EXPECT_EQ(model.case_throughput("c1", none.index, plan.normalized).basis, Basis::campaign_jobs);
   const JobCost j = model.job(plan.normalized, slow, "c1");
   EXPECT_NEAR(j.wall, j.particle_steps / (kRate / 2) + model.overhead("c1").value, 1e-12);
   // The store's 2D runs price another 2D campaign, never a 3D one (its grains have more
   // neighbours: 3.5e6 against 8e6-9e6 in 2D on this machine kind): that takes the 3D prior.
-  EXPECT_NEAR(model.throughput("", 2).value, kRate * 2 / 3, 1e-9 * kRate);
-  EXPECT_EQ(model.throughput("", 2).basis, Basis::store_jobs);
-  EXPECT_EQ(model.throughput("", 3).value, kPriorThroughput3d);
-  EXPECT_EQ(model.throughput("", 3).basis, Basis::prior);
+  json deep = plan.normalized;
+  deep["dimension"] = 3;
+  EXPECT_NEAR(model.throughput("", plan.normalized).value, kRate * 2 / 3, 1e-9 * kRate);
+  EXPECT_EQ(model.throughput("", plan.normalized).basis, Basis::store_jobs);
+  EXPECT_EQ(model.throughput("", deep).value, kPriorThroughput3d);
+  EXPECT_EQ(model.throughput("", deep).basis, Basis::prior);
+}
+
+// The engine runs slower per particle-step at a larger time-step factor (3D, H 30 R_m: 2.6e6 at
+// f 0.4 against 3.1e6 at f 0.2): a new campaign takes the store's runs of the nearest factor.
+TEST(CostSlot, ANewCampaignTakesTheRateOfTheNearestTimeStepFactor) {
+  const Plan plan = plan_campaign(spec(), {});
+  auto at = [&](double f, double rate, int k) {
+    DoneRun r = run_of(plan, plan.cases[0], k, 0.1, false, kGap, rate);
+    r.scene["fidelity"]["time_step_factor"] = f;
+    r.campaign = "old";
+    return r;
+  };
+  const CostModel model({at(0.2, kRate, 0), at(0.4, 0.8 * kRate, 1)});
+  json s = plan.normalized;
+  for (const auto& [f, rate] : std::vector<std::pair<double, double>>{
+           {0.2, kRate}, {0.4, 0.8 * kRate}, {0.35, 0.8 * kRate}, {0.25, kRate}, {0.1, kRate}}) {
+    s["fidelity"]["time_step_factor"] = f;
+    const Estimate e = model.throughput("new", s);
+    EXPECT_NEAR(e.value, rate, 1e-9 * kRate) << "f " << f;
+    EXPECT_EQ(e.basis, Basis::store_jobs);
+  }
 }
 
 TEST(CostSlot, RemainingWallPaysEachUndepositedSampleOnce) {
