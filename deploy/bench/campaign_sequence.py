@@ -9,7 +9,8 @@ how two of them compare, and what the store then predicts for another spec.
 Each campaign is submitted once the previous one is over (queued, running and piloting no more)
 and printed with its wall from submission to its last job's end, its jobs done and failed, the
 sum of its jobs' walls, the wall the dry run predicted just before it was submitted (the cost
-model on the store as the campaigns before it left it), and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
+model on the store as the campaigns before it left it), each case's engine rate and simulated
+fraction of the duration, and its fidelity (GET /v1/campaigns/{id}/fidelity): in mode auto the choice,
 its basis and reason, each pilot case's locations and, per candidate, whether it was accepted,
 its cost ratio to the reference and its reasons. --compare 1:2 then runs fidelity_compare.py on
 the 1st (reference) and 2nd campaign of the sequence; --patch N:JSON merges a JSON object into
@@ -24,6 +25,7 @@ Only the Python standard library.
 import argparse
 import json
 import os
+import sqlite3
 import subprocess
 import sys
 import tempfile
@@ -45,6 +47,21 @@ def wait_over(url, cid, interval):
         if c["state"] not in ("queued", "running", "piloting"):
             return c
         time.sleep(interval)
+
+
+def print_case_rates(db, cid):
+    """Per case of campaign cid, from the store: the engine's particle-steps per second of run.wall and
+    the mean fraction of run.duration its done runs simulated (what the cost model calibrates on)."""
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    rows = con.execute(
+        "SELECT c.radius_rm, c.thickness_rm, count(*), sum(j.particle_steps) / sum(j.wall), "
+        "avg(json_extract(r.run, '$.simulated') / json_extract(j.scene, '$.run.duration')) "
+        "FROM jobs j JOIN results r ON r.job = j.id JOIN cases c ON c.campaign = j.campaign AND c.idx = j.case_idx "
+        "WHERE j.campaign = ? AND j.state = 'done' AND j.wall > 0 GROUP BY j.case_idx ORDER BY j.case_idx", (cid,)).fetchall()
+    con.close()
+    for radius, thickness, n, rate, fraction in rows:
+        print(f"  case R_b {radius:g} H {thickness:g}: {n} done, engine {rate:.3g} particle-steps/s, "
+              f"simulated {fraction:.3f} of the duration")
 
 
 def print_fidelity(f):
@@ -111,6 +128,7 @@ def main():
                   + ("--" if predicted is None else f"{predicted:.1f} s") + f" (model {dry.get('model', {}).get('source')})")
             _, f = call(f"{url}/v1/campaigns/{cid}/fidelity")
             print_fidelity(f)
+            print_case_rates(os.path.join(data, "talus.db"), cid)
         for pair in a.compare:
             ref, cand = (ids[int(k) - 1] for k in pair.split(":"))
             print(f"\ncompare {ref} (reference) with {cand}:")
