@@ -30,12 +30,14 @@ double seconds_since(Clock::time_point t0) {
 constexpr double kBoulderRadius = 1.17, kBoulderSpeed = 19.23;
 
 // The reference scene: the settled bed, impact parameters, the boulder touching its centre.
-World impact_world(const Sample& bed, int threads, bool twisting) {
+World impact_world(const Sample& bed, int threads, const BenchOptions& o) {
   Settings s;
   s.threads = threads;
+  s.time_step_factor = o.time_step_factor;
+  if (o.skin_per_radius > 0) s.skin = o.skin_per_radius * bed.medium.max_radius();
   World w(s);
   Material m = Material::impact();
-  m.twisting = twisting;
+  m.twisting = o.twisting;
   w.add_material(m);
   add_sample(w, bed, 0);
   const double cx = bed.medium.length / 2, cy = bed.medium.width / 2;
@@ -159,12 +161,12 @@ int run_bench(const BenchOptions& o) {
                 bed.settle_time, (unsigned long long)bed.steps);
 
   if (!o.export_dir.empty()) {
-    World w = impact_world(bed, 1, o.twisting);
+    World w = impact_world(bed, 1, o);
     export_scene(o.export_dir, bed, w, o.steps);
     return 0;
   }
   for (int threads : o.threads) {
-    World w = impact_world(bed, threads, o.twisting);
+    World w = impact_world(bed, threads, o);
     w.step();  // first lists, untimed
     const auto t1 = Clock::now();
     w.run(o.steps);
@@ -172,8 +174,8 @@ int run_bench(const BenchOptions& o) {
     const double rate = double(w.bodies().size()) * o.steps / wall;
     const Energy e = measure_energy(w);
     std::printf("threads=%d: %.3g particle-steps/s (%u steps in %.2f s), dt = %.4g s, "
-                "%zu contacts, %zu list rebuilds, boulder vz = %.2f m/s\n",
-                threads, rate, o.steps, wall, w.time_step(), e.contacts, w.rebuilds(),
+                "f = %g, %zu contacts, %zu list rebuilds, boulder vz = %.2f m/s\n",
+                threads, rate, o.steps, wall, w.time_step(), o.time_step_factor, e.contacts, w.rebuilds(),
                 w.bodies().v.back().z());
     std::printf("bytes per grain: %.0f (bodies and contact lists)\n",
                 double(w.bytes()) / double(w.grain_count()));

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "defaults.h"
+#include "world.h"
 
 namespace talus {
 
@@ -15,6 +16,8 @@ struct BenchOptions {
   std::string export_dir;  // write the scene for the peers and stop
   double duration = 0.2;   // bench impact: simulated time
   bool twisting = true;    // false: the contact law without its twisting moment, as LIGGGHTS has it
+  double time_step_factor = Settings{}.time_step_factor;  // f in dt = f t_crit
+  double skin_per_radius = 0;  // Verlet skin / largest grain radius; 0: the engine's default
   int analysis_pairs = 3;  // bench impact: runs without and with the analyses, alternating (0: none)
 };
 

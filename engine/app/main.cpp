@@ -21,6 +21,10 @@ int main(int argc, char** argv) {
   b->add_option("--length", bench.length, "box length and width [m]")->check(CLI::PositiveNumber);
   b->add_option("--height", bench.height, "layer thickness H [m]")->check(CLI::PositiveNumber);
   b->add_option("--cache", bench.cache, "sample cache directory");
+  b->add_option("--time-step-factor", bench.time_step_factor, "f in dt = f t_crit")
+      ->check(CLI::Range(1e-3, 1.0));
+  b->add_option("--skin", bench.skin_per_radius, "Verlet skin per largest grain radius (default: the engine's)")
+      ->check(CLI::PositiveNumber);
   b->add_option("--export", bench.export_dir, "write grains.txt and scene.json for the peers, then stop");
   b->add_flag("!--no-twisting", bench.twisting,
               "the contact law without its twisting moment (LIGGGHTS has none): for the peers' trajectory check");
