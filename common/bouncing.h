@@ -23,5 +23,12 @@ bool local_bounce(const nlohmann::json& metrics, double alpha_cri);
 
 // The global rule: `bounced` of `n` locations (n > 0) reach the fraction p_cri.
 inline bool global_bounce(double bounced, double n, double p_cri) { return bounced / n >= p_cri; }
+// The verdict of the `done + pending` locations that will have results, `bounced` of the done
+// ones bouncing, is the same whatever the `pending` others give (curtailment: the last results
+// cannot move the fraction across p_cri). True when nothing is pending and something is done.
+inline bool verdict_settled(double bounced, double done, double pending, double p_cri) {
+  const double total = done + pending;
+  return total > 0 && global_bounce(bounced, total, p_cri) == global_bounce(bounced + pending, total, p_cri);
+}
 
 }  // namespace talus::common

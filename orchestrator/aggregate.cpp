@@ -41,11 +41,7 @@ void decide(CaseResult& r, double p_cri, double confidence) {
   r.bounce = common::global_bounce(r.bounced, double(done), p_cri);
   // Still to come: queued and running jobs. The verdict over all locations that will have
   // results cannot change when it holds for every outcome of those.
-  const std::int64_t pending = r.counts.pending();
-  const std::int64_t total = done + pending;
-  const bool bounce_all_fail = common::global_bounce(r.bounced, double(total), p_cri);
-  const bool bounce_all_pass = common::global_bounce(double(r.bounced + pending), double(total), p_cri);
-  r.decided = bounce_all_fail == bounce_all_pass;
+  r.decided = common::verdict_settled(r.bounced, double(done), double(r.counts.pending()), p_cri);
 }
 
 // The regime boundary of the column R_b = rb, from the cases with a verdict.

@@ -58,11 +58,14 @@ void log_attempt(sql::Connection& db, const std::string& job, int attempt, doubl
       .run();
 }
 
-// Adaptive locations (campaign spec locations.adaptive): once the verdict of the case of `job`,
-// at the campaign's own criteria, is significant (common/verdict_confidence.h: the exact
-// interval, corrected for one look per done location, wholly on one side of p_cri), its queued
-// locations would not change it: they end cancelled with kNotNeeded. Running ones finish.
-void stop_when_significant(sql::Connection& db, const std::string& campaign, const std::string& job, double now) {
+// Adaptive locations (campaign spec locations.adaptive): the case of `job` stops adding
+// locations once its verdict at the campaign's own criteria is known, its queued locations ending
+// cancelled: with kNotNeeded when the verdict is significant (common/verdict_confidence.h: the
+// exact interval, corrected for one look per done location, wholly on one side of p_cri), with
+// kSettled when the locations still to come (queued and running) cannot change the verdict of
+// all the case's locations whatever they give (common::verdict_settled). The second is exact: the
+// verdict shown is the one every location would give; running ones finish and keep it.
+void stop_when_decided(sql::Connection& db, const std::string& campaign, const std::string& job, double now) {
   json normalized;
   std::int64_t locations = 0;
   {
@@ -82,7 +85,7 @@ void stop_when_significant(sql::Connection& db, const std::string& campaign, con
     if (!q.step()) return;
     case_idx = q.integer(0);
   }
-  int done = 0, bounced = 0;
+  int done = 0, bounced = 0, pending = 0;
   {
     auto q = db.prepare("SELECT r.metrics FROM jobs j JOIN results r ON r.job = j.id "
                         "WHERE j.campaign = ? AND j.case_idx = ? AND j.state = ?");
@@ -92,16 +95,34 @@ void stop_when_significant(sql::Connection& db, const std::string& campaign, con
       if (common::local_bounce(json::parse(q.text(0)), alpha_cri)) ++bounced;
     }
   }
+  {
+    auto q = db.prepare("SELECT count(*) FROM jobs WHERE campaign = ? AND case_idx = ? AND state IN (?, ?)");
+    q.bind_all(campaign, case_idx, name(JobState::queued), name(JobState::running));
+    q.step();
+    pending = int(q.integer(0));
+  }
+  const bool bounce = common::global_bounce(bounced, done, p_cri);
   const common::VerdictConfidence v = common::verdict_confidence(bounced, done, int(locations), p_cri);
-  if (!v.significant.value_or(false)) return;
   std::ostringstream why;
-  why << "not run: the case's verdict (" << (common::global_bounce(bounced, done, p_cri) ? "bounce" : "no bounce")
-      << ", " << bounced << " of " << done << " locations) was significant after " << done << " of " << locations
-      << " locations (interval [" << v.interval.low << ", " << v.interval.high << "] of the bounce probability at "
-      << v.look_level << " per look, " << v.level << " over all, against p_cri " << p_cri << ")";
+  why << "not run: the case's verdict (" << (bounce ? "bounce" : "no bounce") << ", " << bounced << " of " << done
+      << " locations) ";
+  const char* code = nullptr;
+  if (v.significant.value_or(false)) {
+    code = kNotNeeded;
+    why << "was significant after " << done << " of " << locations << " locations (interval [" << v.interval.low
+        << ", " << v.interval.high << "] of the bounce probability at " << v.look_level << " per look, " << v.level
+        << " over all, against p_cri " << p_cri << ")";
+  } else if (pending > 0 && common::verdict_settled(bounced, done, pending, p_cri)) {
+    code = kSettled;
+    why << "was settled after " << done << " of " << locations << " locations: whatever the " << pending
+        << " still to come give, " << (bounce ? "at least " : "at most ") << (bounce ? bounced : bounced + pending)
+        << " of " << done + pending << " bounce, " << (bounce ? "at or above" : "below") << " p_cri " << p_cri;
+  } else {
+    return;
+  }
   db.prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? "
              "WHERE campaign = ? AND case_idx = ? AND state = ?")
-      .bind_all(name(JobState::cancelled), now, kNotNeeded, why.str(), campaign, case_idx, name(JobState::queued))
+      .bind_all(name(JobState::cancelled), now, code, why.str(), campaign, case_idx, name(JobState::queued))
       .run();
 }
 
@@ -459,7 +480,7 @@ bool Queue::complete(const std::string& job, int attempt, const json& metrics, c
               "info = coalesce(?, info), rebuilt = rebuilt + ? WHERE key = ?")
       .bind_all(now, now, info.is_null() ? std::optional<std::string>() : info.dump(), int(rebuilt), a->sample)
       .run();
-  stop_when_significant(*db, a->campaign, job, now);
+  stop_when_decided(*db, a->campaign, job, now);
   touch_campaign(*db, a->campaign, now);
   t.commit();
   return true;
@@ -490,6 +511,7 @@ bool Queue::fail(const std::string& job, int attempt, const std::string& code, c
     db->prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? WHERE id = ?")
         .bind_all(name(JobState::failed), now, code, message, job)
         .run();
+    stop_when_decided(*db, a->campaign, job, now);  // one location fewer to come may settle its case
   }
   log_attempt(*db, job, attempt, a->started, now, a->worker, outcome, code, message);
   touch_campaign(*db, a->campaign, now);

@@ -35,9 +35,11 @@ class Database;  // database.h
 // went wrong in the run, so they never count as a failure).
 inline constexpr const char* kInterruptedByRestart = "daemon_restart";  // found running at start
 inline constexpr const char* kInterruptedByShutdown = "shutdown";       // talusd stopped cleanly
-// Code of a location an adaptive campaign did not need: its case's verdict was already
-// significant (campaign spec locations.adaptive; the job ends `cancelled`, the message says when).
+// Codes of a location an adaptive campaign did not need (campaign spec locations.adaptive; the
+// job ends `cancelled`, the message says when): its case's verdict was already significant, or
+// already settled (the case's remaining locations could not change it, whatever they give).
 inline constexpr const char* kNotNeeded = "verdict_significant";
+inline constexpr const char* kSettled = "verdict_settled";
 
 class Queue {
  public:
@@ -85,7 +87,7 @@ class Queue {
   // running --complete--> done, the result inserted in the same transaction. False (nothing
   // written) when that attempt is no longer the running one. In an adaptive campaign, a result
   // that makes its case's verdict significant ends the case's queued jobs `cancelled`
-  // (kNotNeeded), in the same transaction. `analysis`: the result's analyses object (null: none).
+  // (kNotNeeded, kSettled), in the same transaction. `analysis`: the result's analyses object (null: none).
   bool complete(const std::string& job, int attempt, const json& metrics, const json& run,
                 const json& series, double now, const json& analysis = nullptr);
   // running --fail--> queued (retry_at set: not before then) or failed (unset), the reason kept;

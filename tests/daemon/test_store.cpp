@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <random>
 #include <thread>
 
 #include "sqlite.h"  // a raw connection, to age the schema as an older talusd would have
@@ -449,6 +450,77 @@ TEST(Store, AdaptiveCaseStopsAddingLocationsOnceItsVerdictIsSignificant) {
       for (int i = 0; i < 49; ++i) EXPECT_EQ(order[std::size_t(i)], i);
     }
   }
+}
+
+// Curtailment: a case of 49 whose bounce fraction stays near p_cri = 0.6 never gets a significant
+// interval, but the case bounces only if at least 30 of its 49 locations do (29.4 is the
+// threshold), so its verdict is known for good once 20 locations did not bounce (no bounce), or
+// once 30 did (bounce): the queued rest end cancelled `verdict_settled`. Alternating b, n, b, n
+// from the first claim: the 20th non-bounce is the 40th result. Three bounces then one not: the
+// 30th bounce is the 39th result. A random set of sequences checks the stop never shows another
+// verdict than all 49 locations give.
+TEST(Store, AdaptiveCaseStopsOnceItsRemainingLocationsCannotChangeItsVerdict) {
+  const json no_bounce = {{"t_prime", 0.02}, {"window_forces", {5.0, 5.0}}, {"weight", 10.0}};
+  struct Run {
+    std::vector<bool> bounces;  // by claim
+    int expected_done = -1;     // -1: not checked
+  };
+  std::vector<Run> runs;
+  {
+    Run alternate, three_one;
+    for (int i = 0; i < 49; ++i) {
+      alternate.bounces.push_back(i % 2 == 0);
+      three_one.bounces.push_back(i % 4 != 3);
+    }
+    alternate.expected_done = 40;
+    three_one.expected_done = 39;
+    runs = {alternate, three_one};
+    std::mt19937 rng(7);
+    for (int k = 0; k < 24; ++k) {
+      const double p = std::uniform_real_distribution<double>(0.3, 0.9)(rng);
+      Run r;
+      for (int i = 0; i < 49; ++i) r.bounces.push_back(std::bernoulli_distribution(p)(rng));
+      runs.push_back(r);
+    }
+  }
+  int settled = 0, k = 0;
+  for (const Run& r : runs) {
+    Store s(fresh_db("curtail" + std::to_string(k++)));
+    json sp = spec();
+    sp["grid"] = {{"boulder_radius_rm", {1}}, {"thickness_rm", {8}}};
+    sp["locations"] = {{"area", 2.0}, {"per_side", 49}, {"adaptive", true}};
+    s.submit("x", plan_campaign(sp, {}));
+    int done = 0, bounced = 0;
+    while (auto c = s.claim("w0", "", {}, now_seconds())) {
+      const bool b = r.bounces[std::size_t(done)];
+      ASSERT_TRUE(s.complete(c->job, c->attempt, b ? kMetrics : no_bounce, kRun, kSeries, now_seconds()));
+      bounced += b;
+      ++done;
+    }
+    int all = 0;
+    for (bool b : r.bounces) all += b;
+    const bool settled_here = [&] {
+      for (const JobRow& j : s.jobs("c1", 0, false))
+        if (j.state == JobState::cancelled) return j.error_code == std::optional<std::string>(kSettled);
+      return false;
+    }();
+    if (r.expected_done >= 0) {
+      EXPECT_EQ(done, r.expected_done);
+      EXPECT_TRUE(settled_here);
+      for (const JobRow& j : s.jobs("c1", 0, false)) {
+        if (j.state != JobState::cancelled) continue;
+        EXPECT_NE(j.error_message.value_or("").find("settled after " + std::to_string(done) + " of 49"),
+                  std::string::npos)
+            << j.error_message.value_or("");
+      }
+    }
+    if (settled_here) {
+      ++settled;
+      EXPECT_EQ(bounced * 10 >= done * 6, all >= 30) << "run " << k << ": " << bounced << " of " << done;
+    }
+    EXPECT_EQ(s.campaign("c1")->state(), "completed");
+  }
+  EXPECT_GE(settled, 10);  // most of the random near-p_cri sequences end settled, not significant
 }
 
 // A store of version 6 (results without analyses) opens with its results kept: an earlier
