@@ -48,8 +48,14 @@ def interval(k, n, level):
     return low, high
 
 
-def decided(k, n, looks_level, p_cri):
-    """None while open; True when it bounces, False when it does not."""
+def decided(k, n, looks_level, p_cri, N=None):
+    """None while open; True when it bounces, False when it does not. With N (curtailment): also
+    when the verdict of all N locations is the same whatever the N - n left give."""
+    if N is not None:
+        if k / N >= p_cri:
+            return True
+        if (k + N - n) / N < p_cri:
+            return False
     low, high = interval(k, n, looks_level)
     if low >= p_cri:
         return True
@@ -58,7 +64,7 @@ def decided(k, n, looks_level, p_cri):
     return None
 
 
-def law(N, m, p_cri, confidence):
+def law(N, m, p_cri, confidence, curtail):
     level = 1 - (1 - confidence) / N
     states = {0: 1.0}  # bounced so far -> probability, among the open cases at n done
     expected, wrong, undecided = 0.0, 0.0, 0.0
@@ -70,7 +76,7 @@ def law(N, m, p_cri, confidence):
             for k2, q in ((k + 1, up), (k, 1 - up)):
                 if q <= 0:
                     continue
-                v = decided(k2, n + 1, level, p_cri)
+                v = decided(k2, n + 1, level, p_cri, N if curtail else None)
                 if v is None and n + 1 < N:
                     nxt[k2] = nxt.get(k2, 0.0) + p * q
                 else:
@@ -89,13 +95,18 @@ def main():
     ap.add_argument("--p-cri", type=float, default=0.6)
     ap.add_argument("--confidence", type=float, default=0.95)
     ap.add_argument("--fractions", help="the cells' bounce fractions, comma-separated")
+    ap.add_argument("--no-curtail", action="store_true",
+                    help="the interval alone: no stop when the remaining locations cannot change the verdict")
     a = ap.parse_args()
     N = a.locations
-    rows = [law(N, m, a.p_cri, a.confidence) for m in range(N + 1)]
-    print(f"{N} locations, P_cri {a.p_cri}, confidence {a.confidence} over {N} looks (Bonferroni)")
-    print(" m  fraction  expected run  all run undecided  wrong verdict")
+    rows = [law(N, m, a.p_cri, a.confidence, not a.no_curtail) for m in range(N + 1)]
+    plain = [law(N, m, a.p_cri, a.confidence, False) for m in range(N + 1)]
+    print(f"{N} locations, P_cri {a.p_cri}, confidence {a.confidence} over {N} looks (Bonferroni)"
+          + ("" if a.no_curtail else ", and curtailed: a case also stops once its remaining"
+             " locations cannot change its verdict over all of them"))
+    print(" m  fraction  expected run  (interval alone)  all run undecided  wrong verdict")
     for m, (e, u, w) in enumerate(rows):
-        print(f"{m:2d}  {m / N:8.3f}  {e:12.2f}  {u:17.3f}  {w:13.4f}")
+        print(f"{m:2d}  {m / N:8.3f}  {e:12.2f}  {plain[m][0]:16.2f}  {u:17.3f}  {w:13.4f}")
     if a.fractions:
         fs = [float(f) for f in a.fractions.split(",")]
         runs = [rows[round(f * N)][0] for f in fs]
