@@ -11,7 +11,8 @@
 //     (Store.RecoveryRequeuesWhatADeadDaemonLeftRunning, Store.FailuresAreRetriedAfterTheBackoff...);
 //   - an interrupted attempt (shutdown, daemon killed) does not count against max attempts;
 //   - every attempt that ends is logged in the job's history (table attempts);
-//   - a job of a cancelled campaign ends `cancelled`, whatever its attempt reports
+//   - a job of a cancelled campaign ends `cancelled` when its attempt fails or is interrupted,
+//     and `done` with its result when the result arrives anyway: nothing computed is lost
 //     (Store.CancelStopsTheQueueAndReportsRunningJobs);
 //   - claims prefer the sample the worker holds, then one no other worker is on
 //     (Store.ClaimTakesEveryCasesFirstLocationFirstOnAFreeSampleHeldOneFirst), and never a

@@ -217,18 +217,24 @@ TEST(Store, CancelStopsTheQueueAndReportsRunningJobs) {
   Store s(fresh_db("cancel"));
   s.submit("x", plan_campaign(spec(), {}));
   auto a = s.claim("w0", "", {}, now_seconds());
-  ASSERT_TRUE(a);
+  auto late = s.claim("w1", "", {}, now_seconds());
+  ASSERT_TRUE(a && late);
   const auto running = s.cancel("c1");
   ASSERT_TRUE(running);
-  EXPECT_EQ(*running, std::vector<std::string>{a->job});
+  EXPECT_EQ(running->size(), 2u);
   EXPECT_FALSE(s.claim("w0", "", {}, now_seconds()));
   auto c = s.campaign("c1");
-  EXPECT_EQ(c->counts.cancelled, 11);
-  EXPECT_EQ(c->counts.running, 1);
+  EXPECT_EQ(c->counts.cancelled, 10);
+  EXPECT_EQ(c->counts.running, 2);
   EXPECT_EQ(c->state(), "cancelled");
-  // The running job's end, whatever it is, is `cancelled`.
+  // A running job that fails (a worker answering the cancel, or any error) ends `cancelled`.
   EXPECT_TRUE(s.fail(a->job, a->attempt, "cancelled", "cancelled", std::nullopt, now_seconds()));
   EXPECT_EQ(s.job(a->job)->state, JobState::cancelled);
+  // One whose result arrives anyway keeps it: nothing computed is lost.
+  EXPECT_TRUE(s.complete(late->job, late->attempt, kMetrics, kRun, kSeries, now_seconds()));
+  EXPECT_EQ(s.job(late->job)->state, JobState::done);
+  EXPECT_EQ(s.series(late->job), kSeries);
+  EXPECT_EQ(s.campaign("c1")->state(), "cancelled");
   EXPECT_FALSE(s.cancel("c7"));
   // Nothing left to run: cancel changes nothing.
   json one = spec();
