@@ -9,11 +9,22 @@ namespace talus {
 namespace {
 int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
-// History of a contact that already existed is carried into its new slot.
-void carry(const std::vector<Contact>& old, std::uint32_t begin, std::uint32_t end, Contact& c) {
-  auto it = std::lower_bound(old.begin() + begin, old.begin() + end, c.b,
-                             [](const Contact& o, std::int32_t b) { return o.b < b; });
-  if (it != old.begin() + end && it->b == c.b) c = *it;
+// n elements in v, growing its buffer by a 1/16 margin when short: the lists change by a few
+// contacts between rebuilds, and the default growth would double a buffer held twice over.
+template <class T>
+void fit(std::vector<T>& v, std::size_t n) {
+  if (n > v.capacity()) v.reserve(n + n / 16);
+  v.resize(n);
+}
+
+// A contact that already existed (with `b` among old[begin, end), sorted by b) is carried into its
+// new slot c, history and constants; false when it is new.
+bool carry(const std::vector<Contact>& old, std::uint32_t begin, std::uint32_t end, std::int32_t b, Contact& c) {
+  auto it = std::lower_bound(old.begin() + begin, old.begin() + end, b,
+                             [](const Contact& o, std::int32_t ob) { return o.b < ob; });
+  if (it == old.begin() + end || it->b != b) return false;
+  c = *it;
+  return true;
 }
 }  // namespace
 
@@ -95,10 +106,11 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
   for (std::size_t i = 0; i < n_grid; ++i) rmax = std::max(rmax, B.r[i]);
   bin(B, n_grid, 2 * rmax + skin);
 
-  // The lists just used become `old`, the history to carry; freed when the new ones stand (the
-  // memory is twice the lists only while rebuilding).
-  ContactSet old;
-  std::swap(old, set);
+  // The lists just used become `old`, the history to carry, and are kept as the next rebuild's
+  // buffers: a rebuild writes into memory it already holds instead of fresh pages (the lists are
+  // held twice at all times, as they were before at the peak of each rebuild).
+  std::swap(spare_, set);
+  const ContactSet& old = spare_;
   const bool history = old.first.size() == n + 1 && old.wall_first.size() == n + 1;
 
   // Sphere-sphere, in one search: each body's candidates into its scratch row (kRow slots; a
@@ -118,18 +130,17 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
   }
   set.first.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) set.first[i + 1] = set.first[i] + count_[i + 1];
-  set.pairs.resize(set.first[n]);
+  fit(set.pairs, set.first[n]);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = set.first[i];
     auto add = [&](std::size_t j) {
       Contact& c = set.pairs[k++];
+      if (history && carry(old.pairs, old.first[i], old.first[i + 1], std::int32_t(j), c)) return;
       c = Contact{};
       c.a = std::int32_t(i);
       c.b = std::int32_t(j);
-      if (history) carry(old.pairs, old.first[i], old.first[i + 1], c);
-      if (c.k.kn == 0)
-        c.k = pair_constants(materials[B.material[i]], B.r[i], materials[B.material[j]], B.r[j]);
+      c.k = pair_constants(materials[B.material[i]], B.r[i], materials[B.material[j]], B.r[j]);
     };
     if (count_[i + 1] <= kRow) {
       const std::uint32_t* row = scratch_.data() + i * kRow;
@@ -142,7 +153,7 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
   set.rev_first.assign(n + 1, 0);
   for (const Contact& c : set.pairs) ++set.rev_first[c.b + 1];
   for (std::size_t i = 0; i < n; ++i) set.rev_first[i + 1] += set.rev_first[i];
-  set.rev.resize(set.pairs.size());
+  fit(set.rev, set.pairs.size());
   {
     std::vector<std::uint32_t> fill(set.rev_first.begin(), set.rev_first.end() - 1);
     for (std::size_t p = 0; p < set.pairs.size(); ++p) set.rev[fill[set.pairs[p].b]++] = std::uint32_t(p);
@@ -157,20 +168,19 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
     set.wall_first[i + 1] = k;
   }
   for (std::size_t i = 0; i < n; ++i) set.wall_first[i + 1] += set.wall_first[i];
-  set.walls.resize(set.wall_first[n]);
+  fit(set.walls, set.wall_first[n]);
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = set.wall_first[i];
     for (std::size_t w = 0; w < walls.size(); ++w) {
       if (!(walls[w].distance(B.x[i]) < B.r[i] + skin)) continue;
       Contact& c = set.walls[k++];
+      if (history && carry(old.walls, old.wall_first[i], old.wall_first[i + 1], std::int32_t(w), c)) continue;
       c = Contact{};
       c.a = std::int32_t(i);
       c.b = std::int32_t(w);
-      if (history) carry(old.walls, old.wall_first[i], old.wall_first[i + 1], c);
-      if (c.k.kn == 0)
-        c.k = pair_constants(materials[B.material[i]], B.r[i], materials[walls[w].material],
-                             B.r[i], walls[w].moments);
+      c.k = pair_constants(materials[B.material[i]], B.r[i], materials[walls[w].material],
+                           B.r[i], walls[w].moments);
     }
   }
   ref_ = B.x;
@@ -178,7 +188,7 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
 
 std::size_t BroadPhase::bytes() const {
   const auto u32 = sizeof(std::uint32_t);
-  return ref_.capacity() * sizeof(Vec3) +
+  return ref_.capacity() * sizeof(Vec3) + spare_.bytes() +
          (cell_of_.capacity() + cell_start_.capacity() + cell_items_.capacity() + count_.capacity() +
           scratch_.capacity()) * u32;
 }

@@ -30,6 +30,10 @@ struct ContactSet {
   std::vector<std::uint32_t> wall_first;  // wall contacts of body i: [wall_first[i], wall_first[i + 1])
 
   void clear() { *this = ContactSet{}; }
+  std::size_t bytes() const {
+    return (pairs.capacity() + walls.capacity()) * sizeof(Contact) +
+           (first.capacity() + rev_first.capacity() + rev.capacity() + wall_first.capacity()) * sizeof(std::uint32_t);
+  }
 };
 
 class BroadPhase {
@@ -41,7 +45,7 @@ class BroadPhase {
   // Positions at the last rebuild (the step loop measures displacements against them).
   const std::vector<Vec3>& reference() const { return ref_; }
   std::size_t rebuilds() const { return rebuilds_; }
-  // Memory held by the search itself: grid, scratch rows, reference positions.
+  // Memory held by the search itself: grid, scratch rows, reference positions, the spare lists.
   std::size_t bytes() const;
 
  private:
@@ -51,6 +55,7 @@ class BroadPhase {
                           std::size_t i, Visit&& visit) const;
 
   std::vector<Vec3> ref_;  // positions at the last rebuild
+  ContactSet spare_;       // the lists before the last rebuild: the next one's buffers
   // Grid: cells of size cell_ over the grains' bounding box, bodies sorted by cell.
   Vec3 origin_ = Vec3::Zero();
   double cell_ = 1;

@@ -407,11 +407,7 @@ std::size_t World::bytes() const {
   const Bodies& B = bodies_;
   const std::size_t per_body = 5 * sizeof(Vec3) + 4 * sizeof(double) + sizeof(std::uint16_t) +
                                2 * sizeof(std::uint8_t) + sizeof(B.dissipated[0]);
-  const auto u32 = sizeof(std::uint32_t);
-  const ContactSet& cs = contacts_;
-  return B.size() * per_body + cs.pairs.capacity() * sizeof(Contact) +
-         cs.walls.capacity() * sizeof(Contact) +
-         (cs.first.capacity() + cs.rev_first.capacity() + cs.rev.capacity() + cs.wall_first.capacity()) * u32 +
+  return B.size() * per_body + contacts_.bytes() +
          (pair_out_.capacity() + wall_out_.capacity()) * sizeof(Exchange) + pair_live_.capacity() +
          wall_live_.capacity() + broad_.bytes();
 }
