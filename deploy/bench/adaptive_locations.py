@@ -100,7 +100,7 @@ def main():
     a = ap.parse_args()
     N = a.locations
     rows = [law(N, m, a.p_cri, a.confidence, not a.no_curtail) for m in range(N + 1)]
-    plain = [law(N, m, a.p_cri, a.confidence, False) for m in range(N + 1)]
+    plain = rows if a.no_curtail else [law(N, m, a.p_cri, a.confidence, False) for m in range(N + 1)]
     print(f"{N} locations, P_cri {a.p_cri}, confidence {a.confidence} over {N} looks (Bonferroni)"
           + ("" if a.no_curtail else ", and curtailed: a case also stops once its remaining"
              " locations cannot change its verdict over all of them"))

@@ -24,14 +24,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from adaptive_locations import law  # noqa: E402
+from campaign_sequence import merged  # noqa: E402
 from eta_accuracy import ROOT, call, start_talusd, stop_talusd  # noqa: E402
-
-
-def merged(base, patch):
-    out = dict(base)
-    for k, v in patch.items():
-        out[k] = merged(out.get(k, {}), v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out
 
 
 def key(x):
