@@ -6,6 +6,10 @@ agree, and the relative difference of the cell's mean max F_boul; then the summa
 diagram issue asks for (cells with the same verdict, cells with the mean max F_boul within the
 tolerance), the locations done in both whose local verdict differs at some alpha_cri of
 0, 0.01, ... up to the reference's criteria.alpha_max, and the job wall of each campaign.
+Where the two ran other locations of a cell (a candidate with adaptive locations stops early),
+the cell's dF/F is split in two: "subset", the reference's mean over the locations done in both
+against its mean over all its own (what running fewer locations moves), and "same locs", the
+candidate against the reference over the locations done in both (what the fidelity moves).
 
     python3 deploy/bench/fidelity_compare.py --url http://127.0.0.1:8080 REF CANDIDATE
                                              [--ref-url URL] [--alpha-cri A] [--p-cri P]
@@ -38,20 +42,39 @@ def local_bounce(row, alpha):
     return tp is not None and tp >= 0 and f is not None and w is not None and f <= alpha * w
 
 
+def done_locations(url, cid, case):
+    return {r["location"]: r for r in get(f"{url}/v1/campaigns/{cid}/cases/{case}/locations")["locations"]
+            if r["state"] == "done"}
+
+
+def mean_force(rows, locs):
+    v = [rows[k]["max_f_boul"] for k in locs if rows[k].get("max_f_boul") is not None]
+    return sum(v) / len(v) if v else None
+
+
 def location_changes(ref_url, ref_id, url, cand_id, cases):
     alpha_max = get(f"{ref_url}/v1/campaigns/{ref_id}")["normalized"]["criteria"].get("alpha_max", 0.2)
     grid = [0.01 * i for i in range(int(round(alpha_max / 0.01)))] + [alpha_max]
     compared = changed = 0
     for case in cases:
-        rows = {}
-        for u, cid in ((ref_url, ref_id), (url, cand_id)):
-            rows[cid, u] = {r["location"]: r for r in get(f"{u}/v1/campaigns/{cid}/cases/{case}/locations")["locations"]
-                            if r["state"] == "done"}
-        a, b = rows[ref_id, ref_url], rows[cand_id, url]
+        a, b = done_locations(ref_url, ref_id, case), done_locations(url, cand_id, case)
         for loc in a.keys() & b.keys():
             compared += 1
             changed += any(local_bounce(a[loc], x) != local_bounce(b[loc], x) for x in grid)
     return compared, changed, alpha_max
+
+
+def split(ref_url, ref_id, ref_case, url, cand_id, cand_case):
+    """(subset, same locs) relative differences of the mean max F_boul, or None where both ran the
+    same locations."""
+    a, b = done_locations(ref_url, ref_id, ref_case), done_locations(url, cand_id, cand_case)
+    both = a.keys() & b.keys()
+    if a.keys() == b.keys() or not both:
+        return None
+    whole, common, cand = mean_force(a, a.keys()), mean_force(a, both), mean_force(b, both)
+    if not whole or not common or cand is None:
+        return None
+    return (common - whole) / whole, (cand - common) / common
 
 
 def job_wall(url, cid):
@@ -75,9 +98,10 @@ def main():
     ref_url = a.ref_url or a.url
     ref, cand = cells(ref_url, a.ref, query), cells(a.url, a.candidate, query)
     print(f"{'R_b/R_m':>7} {'H/R_m':>5}  {'ref n':>5} {'frac':>5} {'verdict':>9}  {'cand n':>6} {'frac':>5} "
-          f"{'verdict':>9}  same  {'dF/F':>7}")
+          f"{'verdict':>9}  same  {'dF/F':>7}  {'subset':>7} {'same locs':>9}")
     same = decided = within = compared = 0
     worst = 0.0
+    worst_parts = None
     for key in sorted(ref):
         r, c = ref[key], cand.get(key)
         if c is None:
@@ -96,6 +120,10 @@ def main():
             within += abs(d) <= a.tolerance
             worst = max(worst, abs(d))
             diff = f"{100 * d:+6.2f}%"
+            parts = split(ref_url, a.ref, r["case"], a.url, a.candidate, c["case"])
+            if parts:
+                diff += f"  {100 * parts[0]:+6.2f}% {100 * parts[1]:+8.2f}%"
+                worst_parts = [max(w, abs(x)) for w, x in zip(worst_parts or (0.0, 0.0), parts)]
 
         def frac(x):
             return "-" if x["fraction"] is None else f"{x['fraction']:.2f}"
@@ -105,6 +133,9 @@ def main():
     print(f"same verdict: {same} of {decided} cells decided in both"
           + (f" ({100 * same / decided:.1f} %)" if decided else ""))
     print(f"mean max F_boul within {100 * a.tolerance:g} %: {within} of {compared} cells; worst {100 * worst:.2f} %")
+    if worst_parts:
+        print(f"  of which, worst over the cells run on other locations: {100 * worst_parts[0]:.2f} % from the subset, "
+              f"{100 * worst_parts[1]:.2f} % from the fidelity on the same locations")
     n, changed, alpha_max = location_changes(ref_url, a.ref, a.url, a.candidate,
                                              sorted(ref[k]["case"] for k in ref if k in cand))
     print(f"locations done in both with a local verdict changed at some alpha_cri in [0, {alpha_max:g}]: "
