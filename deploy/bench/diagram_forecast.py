@@ -23,16 +23,28 @@ its column says it: a thickness in "mixed" takes mixed_fraction (--mixed-fractio
 below bounce_below bounces (fraction 1), one above does not (0). What the map says of unmeasured
 cells is an assumption: the output says which cells it took from where.
 
+The sum over slots ignores the order of the work: the daemon claims every case's first location
+before any case's second (a case's next location is rarely running when its verdict comes), a
+worker does not take a job on a bed another worker is depositing, and the last cases left, the
+mixed ones, may run on one worker while the other waits. So the script also plays the campaign
+through the claim order of orchestrator/queue.h (--seeds S times, each case's bouncing locations
+at random places of its order, stopped as the daemon stops it: significant or settled), with
+every bed of the grid deposited on its first claim except those the pilot deposits (--pilot-beds,
+default the thinnest and the thickest layer), and prints the wall of each play.
+
   python3 deploy/bench/diagram_forecast.py --data DIR SPEC --map MAP [--patch JSON] [--mixed-fraction F]
+                                           [--seeds S] [--pilot-beds H,H]
 """
 import argparse
+import heapq
 import json
 import math
 import os
+import random
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from adaptive_locations import law  # noqa: E402
+from adaptive_locations import decided, law  # noqa: E402
 from campaign_sequence import merged  # noqa: E402
 from eta_accuracy import ROOT, call, start_talusd, stop_talusd  # noqa: E402
 
@@ -94,6 +106,73 @@ def nearest(fractions, bounced, rb):
     return sum(v) / len(v), k[1]
 
 
+def play(cases, N, p_cri, level, workers, deposition, seed):
+    """One play of the campaign through the daemon's claim order: the wall [s] and the jobs run.
+    cases: [(sample, job wall [s], bouncing locations m)] in case order; deposition: {sample: s}."""
+    rng = random.Random(seed)
+    outcomes = []
+    for _, _, m in cases:
+        order = [True] * m + [False] * (N - m)
+        rng.shuffle(order)
+        outcomes.append(order)
+    claimed = [0] * len(cases)   # locations claimed, in rank order
+    done = [[0, 0] for _ in cases]  # done, bounced
+    closed = [False] * len(cases)
+    ready = {s: 0.0 for s in {c[0] for c in cases} if s not in deposition}  # bed -> time it is ready
+    preparing = {}               # bed -> (worker, ready at)
+    held = [None] * workers      # each worker's last bed
+    running = [None] * workers   # each worker's job: (case, bed)
+    events = []                  # (time, worker ending a job, or -1: a deposition ends)
+    now, jobs = 0.0, 0
+    idle = set(range(workers))
+    while True:
+        for bed in [b for b, (_, t) in preparing.items() if t <= now]:
+            del preparing[bed]
+        for w in sorted(idle):
+            busy = {r[1] for k, r in enumerate(running) if r and k != w} | \
+                   {b for b, (k, _) in preparing.items() if k != w}
+            best = None
+            for i, (bed, wall, _) in enumerate(cases):
+                if closed[i] or claimed[i] >= N:
+                    continue
+                if bed in preparing and preparing[bed][0] != w:
+                    continue  # another worker deposits it: not claimed
+                key = (bed in busy, claimed[i], bed != held[w], i)
+                if best is None or key < best[0]:
+                    best = (key, i)
+            if best is None:
+                continue
+            i = best[1]
+            bed, wall, _ = cases[i]
+            claimed[i] += 1
+            start = now
+            if bed not in ready:
+                start = now + deposition[bed]
+                preparing[bed] = (w, start)
+                ready[bed] = start
+                heapq.heappush(events, (start, -1))
+            running[w] = (i, bed)
+            held[w] = bed
+            idle.discard(w)
+            heapq.heappush(events, (start + wall, w))
+        if not events:
+            return now, jobs
+        now, w = heapq.heappop(events)
+        if w < 0:
+            continue
+        idle.add(w)
+        i, _ = running[w]
+        running[w] = None
+        jobs += 1
+        if closed[i]:
+            continue  # a location claimed before its case's verdict came: it still runs
+        d = done[i]
+        d[1] += outcomes[i][d[0]]
+        d[0] += 1
+        if decided(d[1], d[0], level, p_cri, N) is not None or d[0] == N:
+            closed[i] = True
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("spec")
@@ -106,6 +185,9 @@ def main():
     ap.add_argument("--mixed-fraction", type=float, help="the fraction of the map's mixed cells")
     ap.add_argument("--confidence", type=float, default=0.95)
     ap.add_argument("--no-outcome", action="store_true", help="keep the dry run's simulated fraction per case")
+    ap.add_argument("--seeds", type=int, default=10, help="plays of the campaign through the claim order")
+    ap.add_argument("--pilot-beds", help="thicknesses [R_m] whose beds the pilot deposits (default: the grid's "
+                                         "thinnest and thickest)")
     ap.add_argument("--also", action="append", default=[],
                     help="another kept data directory whose done runs count in the fractions by outcome")
     a = ap.parse_args()
@@ -144,6 +226,7 @@ def main():
     N = d["locations"]
     p_cri = spec["criteria"]["p_cri"]
     laws = {}
+    played = []
     slot = 0.0
     full = 0.0
     rows = []
@@ -161,6 +244,7 @@ def main():
         slot += runs * job
         full += N * job
         rows.append((c["radius_rm"], c["thickness_rm"], f, where, runs, job))
+        played.append((c["sample"], job, k, c["thickness_rm"], c["grains"]))
     dep = d["total"]["depositions"]["slot_seconds"] or 0.0
     workers = d["workers"]
     print(f"{a.spec} + {a.patch}: {len(rows)} cases of {N} locations, model {d['model']['source']} "
@@ -177,6 +261,28 @@ def main():
           f"(the dry run: {d['total']['wall_seconds'] / 3600:.2f} h)")
     print(f"adaptive by the map ({mixed} mixed cells at fraction {mixed_fraction:g}): {slot / 3600:.2f} slot-hours of jobs "
           f"+ {dep / 3600:.2f} of depositions = {(slot + dep) / workers / 3600:.2f} h wall on {workers} workers")
+    # Depositions in the play: every bed of the grid but the pilot's, at the store's seconds per grain.
+    per_grain = [x["slot_seconds"] / g for x in d["total"]["depositions"]["samples"]
+                 for g in [next(c[4] for c in played if c[0] == x["sample"])]]
+    per_grain = sum(per_grain) / len(per_grain) if per_grain else None
+    hs = sorted({c[3] for c in played})
+    pilot = {float(h) for h in a.pilot_beds.split(",")} if a.pilot_beds else {hs[0], hs[-1]}
+    deposition = {}
+    for bed, _, _, h, grains in played:
+        if h not in pilot:
+            if per_grain is None:
+                sys.exit("the dry run deposits no bed: its seconds per grain are unknown (--pilot-beds)")
+            deposition[bed] = per_grain * grains
+    level = 1 - (1 - a.confidence) / N
+    walls = []
+    for seed in range(a.seeds):
+        wall, jobs = play([(c[0], c[1], c[2]) for c in played], N, p_cri, level, workers, deposition, seed)
+        walls.append((wall, jobs))
+    print(f"played through the claim order ({a.seeds} plays; {len(deposition)} beds deposited at "
+          f"{(per_grain or 0) * 1e3:.2f} ms per grain, not the pilot's on H {', '.join(f'{h:g}' for h in sorted(pilot))}): "
+          f"wall {min(w for w, _ in walls) / 3600:.2f}-{max(w for w, _ in walls) / 3600:.2f} h, "
+          f"mean {sum(w for w, _ in walls) / len(walls) / 3600:.2f} h; jobs run {min(j for _, j in walls)}-"
+          f"{max(j for _, j in walls)}")
 
 
 if __name__ == "__main__":
