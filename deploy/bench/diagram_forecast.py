@@ -32,8 +32,14 @@ at random places of its order, stopped as the daemon stops it: significant or se
 every bed of the grid deposited on its first claim except those the pilot deposits (--pilot-beds,
 default the thinnest and the thickest layer), and prints the wall of each play.
 
+The cell's mean max F_boul over the locations an adaptive case runs is not the mean over all N:
+from the spread s / mean of the store's cases (by the nearest radius) the script prints how many
+cells are expected more than 5 % off (normal approximation, finite population), and with
+--mean-tolerance T plays the campaign as if each case also waited until the t interval of its
+mean, finite-population corrected, is within T of the mean (a rule the daemon does not have).
+
   python3 deploy/bench/diagram_forecast.py --data DIR SPEC --map MAP [--patch JSON] [--mixed-fraction F]
-                                           [--seeds S] [--pilot-beds H,H]
+                                           [--seeds S] [--pilot-beds H,H] [--mean-tolerance T]
 """
 import argparse
 import heapq
@@ -106,12 +112,55 @@ def nearest(fractions, bounced, rb):
     return sum(v) / len(v), k[1]
 
 
+def store_spreads(url):
+    """(R_b / R_m, s / mean of max F_boul over the case's locations) of the store's campaign cases
+    with 4 or more done locations."""
+    out = []
+    for c in call(url + "/v1/campaigns")[1]["campaigns"]:
+        if c.get("kind") != "campaign":
+            continue
+        for case in call(f"{url}/v1/campaigns/{c['id']}/cases")[1]["cases"]:
+            f = case["metrics"]["max_f_boul"]
+            if (f.get("n") or 0) >= 4 and f.get("s") is not None and f.get("mean"):
+                out.append((case["radius_rm"], f["s"] / f["mean"]))
+    return out
+
+
+def t_quantile(p, k):
+    """The p quantile (p > 0.5) of Student's t with k degrees of freedom: bisection on its CDF,
+    the density integrated by Simpson's rule (the standard library has no t distribution)."""
+    c = math.exp(math.lgamma((k + 1) / 2) - math.lgamma(k / 2)) / math.sqrt(k * math.pi)
+
+    def cdf(x):
+        n = 400
+        h = x / n
+        f = [c * (1 + (i * h) ** 2 / k) ** (-(k + 1) / 2) for i in range(n + 1)]
+        return 0.5 + h / 3 * (f[0] + f[-1] + 4 * sum(f[1:-1:2]) + 2 * sum(f[2:-1:2]))
+
+    lo, hi = 0.0, 64.0
+    for _ in range(50):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if cdf(mid) < p else (lo, mid)
+    return (lo + hi) / 2
+
+
+def locations_for_mean(cv, N, tolerance, confidence):
+    """The fewest locations n whose mean max F_boul is within `tolerance` (relative) of the mean over
+    all N at `confidence`, for a spread cv = s / mean: t* cv sqrt((N - n) / ((N - 1) n)) <= tolerance
+    (the t interval with the finite-population factor: the target is the N locations' mean)."""
+    for n in range(2, N):
+        if t_quantile((1 + confidence) / 2, n - 1) * cv * math.sqrt((N - n) / ((N - 1) * n)) <= tolerance:
+            return n
+    return N
+
+
 def play(cases, N, p_cri, level, workers, deposition, seed):
     """One play of the campaign through the daemon's claim order: the wall [s] and the jobs run.
-    cases: [(sample, job wall [s], bouncing locations m)] in case order; deposition: {sample: s}."""
+    cases: [(sample, job wall [s], bouncing locations m, fewest locations)] in case order;
+    deposition: {sample: s}."""
     rng = random.Random(seed)
     outcomes = []
-    for _, _, m in cases:
+    for _, _, m, _ in cases:
         order = [True] * m + [False] * (N - m)
         rng.shuffle(order)
         outcomes.append(order)
@@ -132,7 +181,7 @@ def play(cases, N, p_cri, level, workers, deposition, seed):
             busy = {r[1] for k, r in enumerate(running) if r and k != w} | \
                    {b for b, (k, _) in preparing.items() if k != w}
             best = None
-            for i, (bed, wall, _) in enumerate(cases):
+            for i, (bed, wall, _, _) in enumerate(cases):
                 if closed[i] or claimed[i] >= N:
                     continue
                 if bed in preparing and preparing[bed][0] != w:
@@ -143,7 +192,7 @@ def play(cases, N, p_cri, level, workers, deposition, seed):
             if best is None:
                 continue
             i = best[1]
-            bed, wall, _ = cases[i]
+            bed, wall, _, _ = cases[i]
             claimed[i] += 1
             start = now
             if bed not in ready:
@@ -169,7 +218,7 @@ def play(cases, N, p_cri, level, workers, deposition, seed):
         d = done[i]
         d[1] += outcomes[i][d[0]]
         d[0] += 1
-        if decided(d[1], d[0], level, p_cri, N) is not None or d[0] == N:
+        if (d[0] >= cases[i][3] and decided(d[1], d[0], level, p_cri, N) is not None) or d[0] == N:
             closed[i] = True
 
 
@@ -186,6 +235,10 @@ def main():
     ap.add_argument("--confidence", type=float, default=0.95)
     ap.add_argument("--no-outcome", action="store_true", help="keep the dry run's simulated fraction per case")
     ap.add_argument("--seeds", type=int, default=10, help="plays of the campaign through the claim order")
+    ap.add_argument("--mean-tolerance", type=float,
+                    help="the play's cases also wait until their mean max F_boul is within this (relative) of "
+                         "the mean over all their locations, at --confidence, for the spread s / mean of the "
+                         "store's cases of the nearest radius (a rule the daemon does not have)")
     ap.add_argument("--pilot-beds", help="thicknesses [R_m] whose beds the pilot deposits (default: the grid's "
                                          "thinnest and thickest)")
     ap.add_argument("--also", action="append", default=[],
@@ -208,6 +261,7 @@ def main():
     try:
         status, d = call(url + "/v1/campaigns?dry_run=true", spec)
         runs = [] if a.no_outcome else store_runs(url)
+        spreads = store_spreads(url)
     finally:
         if proc:
             stop_talusd(proc, a.data, True)
@@ -218,6 +272,7 @@ def main():
         proc, other_url = start_talusd(a.build, other, os.path.join(other, "cache"), 1)  # a finished store: nothing to run
         try:
             runs += store_runs(other_url)
+            spreads += store_spreads(other_url)
         finally:
             stop_talusd(proc, other, True)
     fractions = by_outcome(runs, factor)
@@ -274,9 +329,38 @@ def main():
                 sys.exit("the dry run deposits no bed: its seconds per grain are unknown (--pilot-beds)")
             deposition[bed] = per_grain * grains
     level = 1 - (1 - a.confidence) / N
+    # The spread of max F_boul over a case's locations, by radius: how far the mean over the
+    # locations an adaptive case runs may fall from the mean over all N.
+    tolerance = a.mean_tolerance or 0.05
+    by_radius = {}
+    for rb, cv in spreads:
+        by_radius.setdefault(rb, []).append(cv)
+    fewest = [1] * len(played)
+    if by_radius:
+        print(f"s / mean of max F_boul over a case's locations, by radius (cases): "
+              + ", ".join(f"R_b {rb:g} {sum(v) / len(v):.3f} ({len(v)})" for rb, v in sorted(by_radius.items())))
+        missing = 0.0
+        for j, c in enumerate(d["per_case"]):
+            rb = min(by_radius, key=lambda r: (abs(math.log(r / c["radius_rm"])), r))
+            cv = sum(by_radius[rb]) / len(by_radius[rb])
+            n = min(N, rows[j][4])
+            se = cv * math.sqrt((N - n) / ((N - 1) * n)) if n < N else 0.0
+            missing += math.erfc(tolerance / (se * math.sqrt(2))) if se > 0 else 0.0
+            if a.mean_tolerance:
+                fewest[j] = locations_for_mean(cv, N, a.mean_tolerance, a.confidence)
+        print(f"adaptive as the daemon stops (the locations above): about {missing:.0f} of {len(rows)} cells expected "
+              f"with their mean max F_boul more than {100 * tolerance:g} % from the mean over all {N} locations "
+              f"(normal approximation, the radius's spread)")
+        if a.mean_tolerance:
+            print(f"the play's cases also wait for the mean within {100 * a.mean_tolerance:g} % at {a.confidence:g}: "
+                  + ", ".join(f"R_b {rb:g} {locations_for_mean(sum(v) / len(v), N, a.mean_tolerance, a.confidence)}"
+                              for rb, v in sorted(by_radius.items())) + " locations at least")
+    elif a.mean_tolerance:
+        sys.exit("--mean-tolerance: no case of the store has 4 done locations")
     walls = []
     for seed in range(a.seeds):
-        wall, jobs = play([(c[0], c[1], c[2]) for c in played], N, p_cri, level, workers, deposition, seed)
+        wall, jobs = play([(c[0], c[1], c[2], n) for c, n in zip(played, fewest)], N, p_cri, level, workers,
+                          deposition, seed)
         walls.append((wall, jobs))
     print(f"played through the claim order ({a.seeds} plays; {len(deposition)} beds deposited at "
           f"{(per_grain or 0) * 1e3:.2f} ms per grain, not the pilot's on H {', '.join(f'{h:g}' for h in sorted(pilot))}): "

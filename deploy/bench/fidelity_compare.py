@@ -6,8 +6,8 @@ agree, and the relative difference of the cell's mean max F_boul; then the summa
 diagram issue asks for (cells with the same verdict, cells with the mean max F_boul within the
 tolerance), the locations done in both whose local verdict differs at some alpha_cri of
 0, 0.01, ... up to the reference's criteria.alpha_max, and the job wall of each campaign.
-Where the two ran other locations of a cell (a candidate with adaptive locations stops early),
-the cell's dF/F is split in two: "subset", the reference's mean over the locations done in both
+Where the reference ran every location the candidate did and more (a candidate with adaptive
+locations stops early), the cell's dF/F is split in two: "subset", the reference's mean over the locations done in both
 against its mean over all its own (what running fewer locations moves), and "same locs", the
 candidate against the reference over the locations done in both (what the fidelity moves).
 
@@ -65,11 +65,11 @@ def location_changes(ref_url, ref_id, url, cand_id, cases):
 
 
 def split(ref_url, ref_id, ref_case, url, cand_id, cand_case):
-    """(subset, same locs) relative differences of the mean max F_boul, or None where both ran the
-    same locations."""
+    """(subset, same locs) relative differences of the mean max F_boul, or None unless the
+    reference ran every location the candidate did and more."""
     a, b = done_locations(ref_url, ref_id, ref_case), done_locations(url, cand_id, cand_case)
     both = a.keys() & b.keys()
-    if a.keys() == b.keys() or not both:
+    if not both or both != b.keys() or a.keys() == b.keys():
         return None
     whole, common, cand = mean_force(a, a.keys()), mean_force(a, both), mean_force(b, both)
     if not whole or not common or cand is None:
@@ -134,7 +134,7 @@ def main():
           + (f" ({100 * same / decided:.1f} %)" if decided else ""))
     print(f"mean max F_boul within {100 * a.tolerance:g} %: {within} of {compared} cells; worst {100 * worst:.2f} %")
     if worst_parts:
-        print(f"  of which, worst over the cells run on other locations: {100 * worst_parts[0]:.2f} % from the subset, "
+        print(f"  of which, worst over the cells the candidate ran on fewer locations: {100 * worst_parts[0]:.2f} % from the subset, "
               f"{100 * worst_parts[1]:.2f} % from the fidelity on the same locations")
     n, changed, alpha_max = location_changes(ref_url, a.ref, a.url, a.candidate,
                                              sorted(ref[k]["case"] for k in ref if k in cand))
