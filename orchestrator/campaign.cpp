@@ -127,6 +127,8 @@ std::vector<Violation> campaign_violations(const json& spec, const Limits& limit
   const int a = n["locations"]["per_side"].get<int>();
   if (a > 1 && !(n["locations"]["area"].get<double>() > 0))
     add("/locations/area", "must be > 0 when per_side > 1 (the locations would coincide)");
+  if (n["locations"].contains("mean_tolerance") && !n["locations"]["adaptive"].get<bool>())
+    add("/locations/mean_tolerance", "only with locations.adaptive true (every location runs otherwise)");
   const std::size_t total = p.jobs();
   if (total > limits.max_jobs)
     add("/grid", std::to_string(p.cases.size()) + " cases x " + std::to_string(p.locations.size()) +

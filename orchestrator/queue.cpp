@@ -13,6 +13,7 @@
 #include "common/verdict_confidence.h"
 #include "compression.h"
 #include "database.h"
+#include "stats.h"
 
 namespace talus::orch {
 
@@ -86,13 +87,17 @@ void stop_when_decided(sql::Connection& db, const std::string& campaign, const s
     case_idx = q.integer(0);
   }
   int done = 0, bounced = 0, pending = 0;
+  std::vector<double> forces;  // max F_boul of the done locations, for locations.mean_tolerance
   {
     auto q = db.prepare("SELECT r.metrics FROM jobs j JOIN results r ON r.job = j.id "
                         "WHERE j.campaign = ? AND j.case_idx = ? AND j.state = ?");
     q.bind_all(campaign, case_idx, name(JobState::done));
     while (q.step()) {
       ++done;
-      if (common::local_bounce(json::parse(q.text(0)), alpha_cri)) ++bounced;
+      const json metrics = json::parse(q.text(0));
+      if (common::local_bounce(metrics, alpha_cri)) ++bounced;
+      const auto f = metrics.find("max_f_boul");
+      if (f != metrics.end() && f->is_number()) forces.push_back(f->get<double>());
     }
   }
   {
@@ -119,6 +124,16 @@ void stop_when_decided(sql::Connection& db, const std::string& campaign, const s
         << " of " << done + pending << " bounce, " << (bounce ? "at or above" : "below") << " p_cri " << p_cri;
   } else {
     return;
+  }
+  // With locations.mean_tolerance the cell's mean max F_boul must be known too: against the mean
+  // over every location the case can still have (those done and those to come).
+  const double tolerance = normalized["locations"].value("mean_tolerance", 0.0);
+  if (tolerance > 0) {
+    const double w = mean_relative_half_width(summarize(forces), forces.size() + std::size_t(pending),
+                                              common::kVerdictConfidence);
+    if (!(w <= tolerance)) return;
+    why << "; its mean max F_boul over them within " << 100 * w << " % of the mean over all its locations (at most "
+        << 100 * tolerance << " %, at " << common::kVerdictConfidence << ")";
   }
   db.prepare("UPDATE jobs SET state = ?, finished_at = ?, error_code = ?, error_message = ? "
              "WHERE campaign = ? AND case_idx = ? AND state = ?")

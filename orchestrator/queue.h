@@ -88,7 +88,8 @@ class Queue {
   // running --complete--> done, the result inserted in the same transaction. False (nothing
   // written) when that attempt is no longer the running one. In an adaptive campaign, a result
   // that makes its case's verdict significant ends the case's queued jobs `cancelled`
-  // (kNotNeeded, kSettled), in the same transaction. `analysis`: the result's analyses object (null: none).
+  // (kNotNeeded, kSettled), in the same transaction; with locations.mean_tolerance, only once
+  // the case's mean max F_boul is known within it too (stats.h mean_relative_half_width). `analysis`: the result's analyses object (null: none).
   bool complete(const std::string& job, int attempt, const json& metrics, const json& run,
                 const json& series, double now, const json& analysis = nullptr);
   // running --fail--> queued (retry_at set: not before then) or failed (unset), the reason kept;

@@ -179,6 +179,14 @@ MeanInterval mean_interval(const Summary& s, double confidence) {
   return m;
 }
 
+double mean_relative_half_width(const Summary& s, std::size_t population, double confidence) {
+  if (s.n > population) throw std::invalid_argument("more values than the population holds");
+  if (s.n == population) return 0;
+  if (s.n < 2 || s.mean == 0) return std::numeric_limits<double>::infinity();
+  const double n = double(s.n), N = double(population);
+  return t_critical(confidence, n - 1) * s.sd / std::sqrt(n) * std::sqrt((N - n) / (N - 1)) / std::abs(s.mean);
+}
+
 MeanDifference mean_difference(const Summary& a, const Summary& b, double confidence) {
   if (a.n < 2 || b.n < 2)
     throw std::invalid_argument("the difference of means needs at least 2 values in each sample");

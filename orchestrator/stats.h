@@ -40,6 +40,12 @@ struct MeanInterval {
 // Needs n >= 2 (throws std::invalid_argument otherwise).
 MeanInterval mean_interval(const Summary& s, double confidence);
 
+// How close the mean of n values drawn without replacement from N is to the mean of all N: the
+// half-width of its confidence interval, t* s / sqrt(n) x sqrt((N - n) / (N - 1)) (t* with n - 1
+// dof; the finite-population factor makes it 0 once every value is drawn), relative to |mean|.
+// +inf when n < 2 (short of all N) or the mean is 0; needs n <= N.
+double mean_relative_half_width(const Summary& s, std::size_t population, double confidence);
+
 struct MeanDifference {
   double difference = 0;   // mean1 - mean2
   double half_width = 0;   // t* sqrt(s1^2/n1 + s2^2/n2)

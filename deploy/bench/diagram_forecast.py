@@ -33,15 +33,16 @@ every bed of the grid deposited on its first claim except those the pilot deposi
 default the thinnest and the thickest layer), and prints the wall of each play.
 
 The cell's mean max F_boul over the locations an adaptive case runs is not the mean over all N:
-from the spread s / mean of the store's cases (by the nearest radius) the script prints how many
-cells are expected more than 5 % off (normal approximation, finite population), and with
---mean-tolerance T plays the campaign as if each case also waited until the t interval of its
-mean, finite-population corrected, is within T of the mean (a rule the daemon does not have).
+the play draws each case's N forces from a normal law with the spread s / mean of the store's
+cases of the nearest radius and counts the cells more than 5 % off the mean over all N; with
+--mean-tolerance T each case also waits, as the daemon's locations.mean_tolerance T makes it,
+until the t interval of its mean (finite-population corrected) is within T.
 
   python3 deploy/bench/diagram_forecast.py --data DIR SPEC --map MAP [--patch JSON] [--mixed-fraction F]
                                            [--seeds S] [--pilot-beds H,H] [--mean-tolerance T]
 """
 import argparse
+import functools
 import heapq
 import json
 import math
@@ -126,6 +127,7 @@ def store_spreads(url):
     return out
 
 
+@functools.lru_cache(maxsize=None)
 def t_quantile(p, k):
     """The p quantile (p > 0.5) of Student's t with k degrees of freedom: bisection on its CDF,
     the density integrated by Simpson's rule (the standard library has no t distribution)."""
@@ -144,26 +146,31 @@ def t_quantile(p, k):
     return (lo + hi) / 2
 
 
-def locations_for_mean(cv, N, tolerance, confidence):
-    """The fewest locations n whose mean max F_boul is within `tolerance` (relative) of the mean over
-    all N at `confidence`, for a spread cv = s / mean: t* cv sqrt((N - n) / ((N - 1) n)) <= tolerance
-    (the t interval with the finite-population factor: the target is the N locations' mean)."""
-    for n in range(2, N):
-        if t_quantile((1 + confidence) / 2, n - 1) * cv * math.sqrt((N - n) / ((N - 1) * n)) <= tolerance:
-            return n
-    return N
+def mean_half_width(values, population, confidence):
+    """The relative half-width of the t interval of the mean of `values`, drawn without replacement
+    from `population`, for the mean of all of them (orchestrator/stats.h mean_relative_half_width)."""
+    n = len(values)
+    if n == population:
+        return 0.0
+    m = sum(values) / n if n else 0.0
+    if n < 2 or m == 0:
+        return math.inf
+    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1))
+    return t_quantile((1 + confidence) / 2, n - 1) * sd / math.sqrt(n) * math.sqrt((population - n) / (population - 1)) / abs(m)
 
 
-def play(cases, N, p_cri, level, workers, deposition, seed):
-    """One play of the campaign through the daemon's claim order: the wall [s] and the jobs run.
-    cases: [(sample, job wall [s], bouncing locations m, fewest locations)] in case order;
-    deposition: {sample: s}."""
+def play(cases, N, p_cri, level, workers, deposition, seed, tolerance=None, confidence=0.95, off=0.05):
+    """One play of the campaign through the daemon's claim order: the wall [s], the jobs run and the
+    cells whose mean max F_boul over the locations run is more than `off` from the mean over all N.
+    cases: [(sample, job wall [s], bouncing locations m, s / mean of max F_boul)] in case order;
+    deposition: {sample: s}; tolerance: locations.mean_tolerance (None: the verdict alone)."""
     rng = random.Random(seed)
-    outcomes = []
-    for _, _, m, _ in cases:
+    outcomes, forces = [], []
+    for _, _, m, cv in cases:
         order = [True] * m + [False] * (N - m)
         rng.shuffle(order)
         outcomes.append(order)
+        forces.append([rng.gauss(1.0, cv) for _ in range(N)])
     claimed = [0] * len(cases)   # locations claimed, in rank order
     done = [[0, 0] for _ in cases]  # done, bounced
     closed = [False] * len(cases)
@@ -205,7 +212,9 @@ def play(cases, N, p_cri, level, workers, deposition, seed):
             idle.discard(w)
             heapq.heappush(events, (start + wall, w))
         if not events:
-            return now, jobs
+            far = sum(abs(sum(f[:d[0]]) / d[0] - sum(f) / N) > off * abs(sum(f) / N)
+                      for f, d in zip(forces, done) if d[0])
+            return now, jobs, far
         now, w = heapq.heappop(events)
         if w < 0:
             continue
@@ -218,8 +227,10 @@ def play(cases, N, p_cri, level, workers, deposition, seed):
         d = done[i]
         d[1] += outcomes[i][d[0]]
         d[0] += 1
-        if (d[0] >= cases[i][3] and decided(d[1], d[0], level, p_cri, N) is not None) or d[0] == N:
+        if d[0] == N:
             closed[i] = True
+        elif decided(d[1], d[0], level, p_cri, N) is not None:
+            closed[i] = tolerance is None or mean_half_width(forces[i][:d[0]], N, confidence) <= tolerance
 
 
 def main():
@@ -236,9 +247,8 @@ def main():
     ap.add_argument("--no-outcome", action="store_true", help="keep the dry run's simulated fraction per case")
     ap.add_argument("--seeds", type=int, default=10, help="plays of the campaign through the claim order")
     ap.add_argument("--mean-tolerance", type=float,
-                    help="the play's cases also wait until their mean max F_boul is within this (relative) of "
-                         "the mean over all their locations, at --confidence, for the spread s / mean of the "
-                         "store's cases of the nearest radius (a rule the daemon does not have)")
+                    help="play the campaign with locations.mean_tolerance T: each case also waits until its "
+                         "mean max F_boul is within T of the mean over all its locations, at --confidence")
     ap.add_argument("--pilot-beds", help="thicknesses [R_m] whose beds the pilot deposits (default: the grid's "
                                          "thinnest and thickest)")
     ap.add_argument("--also", action="append", default=[],
@@ -329,44 +339,30 @@ def main():
                 sys.exit("the dry run deposits no bed: its seconds per grain are unknown (--pilot-beds)")
             deposition[bed] = per_grain * grains
     level = 1 - (1 - a.confidence) / N
-    # The spread of max F_boul over a case's locations, by radius: how far the mean over the
-    # locations an adaptive case runs may fall from the mean over all N.
-    tolerance = a.mean_tolerance or 0.05
+    # The spread of max F_boul over a case's locations, by radius: the play draws each case's
+    # forces from it, to see how far the mean over the locations run falls from the mean over all N.
     by_radius = {}
     for rb, cv in spreads:
         by_radius.setdefault(rb, []).append(cv)
-    fewest = [1] * len(played)
-    if by_radius:
-        print(f"s / mean of max F_boul over a case's locations, by radius (cases): "
-              + ", ".join(f"R_b {rb:g} {sum(v) / len(v):.3f} ({len(v)})" for rb, v in sorted(by_radius.items())))
-        missing = 0.0
-        for j, c in enumerate(d["per_case"]):
-            rb = min(by_radius, key=lambda r: (abs(math.log(r / c["radius_rm"])), r))
-            cv = sum(by_radius[rb]) / len(by_radius[rb])
-            n = min(N, rows[j][4])
-            se = cv * math.sqrt((N - n) / ((N - 1) * n)) if n < N else 0.0
-            missing += math.erfc(tolerance / (se * math.sqrt(2))) if se > 0 else 0.0
-            if a.mean_tolerance:
-                fewest[j] = locations_for_mean(cv, N, a.mean_tolerance, a.confidence)
-        print(f"adaptive as the daemon stops (the locations above): about {missing:.0f} of {len(rows)} cells expected "
-              f"with their mean max F_boul more than {100 * tolerance:g} % from the mean over all {N} locations "
-              f"(normal approximation, the radius's spread)")
-        if a.mean_tolerance:
-            print(f"the play's cases also wait for the mean within {100 * a.mean_tolerance:g} % at {a.confidence:g}: "
-                  + ", ".join(f"R_b {rb:g} {locations_for_mean(sum(v) / len(v), N, a.mean_tolerance, a.confidence)}"
-                              for rb, v in sorted(by_radius.items())) + " locations at least")
-    elif a.mean_tolerance:
-        sys.exit("--mean-tolerance: no case of the store has 4 done locations")
-    walls = []
-    for seed in range(a.seeds):
-        wall, jobs = play([(c[0], c[1], c[2], n) for c, n in zip(played, fewest)], N, p_cri, level, workers,
-                          deposition, seed)
-        walls.append((wall, jobs))
-    print(f"played through the claim order ({a.seeds} plays; {len(deposition)} beds deposited at "
+    if not by_radius:
+        sys.exit("no case of the store has 4 done locations: the spread of max F_boul is unknown")
+    print("s / mean of max F_boul over a case's locations, by radius (cases): "
+          + ", ".join(f"R_b {rb:g} {sum(v) / len(v):.3f} ({len(v)})" for rb, v in sorted(by_radius.items())))
+    spread = []
+    for c in d["per_case"]:
+        rb = min(by_radius, key=lambda r: (abs(math.log(r / c["radius_rm"])), r))
+        spread.append(sum(by_radius[rb]) / len(by_radius[rb]))
+    plays = [play([(c[0], c[1], c[2], cv) for c, cv in zip(played, spread)], N, p_cri, level, workers, deposition,
+                  seed, a.mean_tolerance, a.confidence) for seed in range(a.seeds)]
+    rule = (f"each case also waiting for its mean max F_boul within {100 * a.mean_tolerance:g} % at {a.confidence:g}"
+            if a.mean_tolerance else "each case stopped by its verdict alone")
+    print(f"played through the claim order ({a.seeds} plays, {rule}; {len(deposition)} beds deposited at "
           f"{(per_grain or 0) * 1e3:.2f} ms per grain, not the pilot's on H {', '.join(f'{h:g}' for h in sorted(pilot))}): "
-          f"wall {min(w for w, _ in walls) / 3600:.2f}-{max(w for w, _ in walls) / 3600:.2f} h, "
-          f"mean {sum(w for w, _ in walls) / len(walls) / 3600:.2f} h; jobs run {min(j for _, j in walls)}-"
-          f"{max(j for _, j in walls)}")
+          f"wall {min(p[0] for p in plays) / 3600:.2f}-{max(p[0] for p in plays) / 3600:.2f} h, "
+          f"mean {sum(p[0] for p in plays) / len(plays) / 3600:.2f} h; jobs run {min(p[1] for p in plays)}-"
+          f"{max(p[1] for p in plays)}; cells whose mean max F_boul is more than 5 % off the mean over all {N} "
+          f"locations: {min(p[2] for p in plays)}-{max(p[2] for p in plays)}, "
+          f"mean {sum(p[2] for p in plays) / len(plays):.1f} of {len(played)}")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ add_executable(daemon_unit_tests
   test_calibration.cpp
   test_store.cpp
   test_store_study.cpp
+  test_adaptive_mean.cpp
   test_pilot.cpp
   test_cost_fraction.cpp
   test_cost_slot.cpp

@@ -51,8 +51,11 @@ TEST(CampaignSchema, EveryPropertyHasADescriptionAndOptionalOnesADefault) {
                                                                           bool required) {
     EXPECT_TRUE(s.contains("description")) << at;
     // fidelity.auto is filled in with its fields' defaults only when fidelity.mode is auto;
-    // analysis.cases omitted means every case, which no list can say.
-    if (!required && at != "" && at != "/fidelity/auto" && at != "/analysis/cases") {
+    // analysis.cases omitted means every case, which no list can say; locations.mean_tolerance
+    // omitted means the verdict alone stops an adaptive case, which no tolerance can say (and a
+    // default would change every campaign's content hash).
+    if (!required && at != "" && at != "/fidelity/auto" && at != "/analysis/cases" &&
+        at != "/locations/mean_tolerance") {
       EXPECT_TRUE(s.contains("default")) << at << " has no default";
     }
     if (!s.contains("properties")) return;
@@ -239,6 +242,8 @@ TEST(CampaignSpec, ViolationsNameTheirPointer) {
       {"unknown deposition option", [](json& s) { s["deposition"]["speed"] = 1; }, "/deposition/speed", "unknown property"},
       {"deposition not an object", [](json& s) { s["deposition"] = "count"; }, "/deposition", "object"},
       {"coincident locations", [](json& s) { s["locations"]["area"] = 0; }, "/locations/area", "coincide"},
+      {"mean tolerance without adaptive", [](json& s) { s["locations"]["mean_tolerance"] = 0.05; }, "/locations/mean_tolerance", "only with locations.adaptive true"},
+      {"mean tolerance 0", [](json& s) { s["locations"]["adaptive"] = true; s["locations"]["mean_tolerance"] = 0; }, "/locations/mean_tolerance", "> 0"},
       {"not an object", [](json& s) { s = json::array({1, 2}); }, "", "object"},
       // The scene schema's physical ranges reach the campaign's fields.
       {"speed beyond the range", [](json& s) { s["boulder"]["speed"] = 1e308; }, "/boulder/speed", "<= 200"},
