@@ -42,6 +42,7 @@ until the t interval of its mean (finite-population corrected) is within T.
                                            [--seeds S] [--pilot-beds H,H] [--mean-tolerance T]
 """
 import argparse
+import contextlib
 import functools
 import heapq
 import json
@@ -70,6 +71,22 @@ def fraction_of(m, rb, h, mixed_fraction):
     if h in col.get("mixed", []):
         return mixed_fraction, "mixed (assumed)"
     return (1.0 if h < col["bounce_below"] else 0.0), "assumed"
+
+
+@contextlib.contextmanager
+def kept_store(build, data, workers, url=None):
+    """The URL of a talusd serving the kept data directory (or `url` as it is), stopped after."""
+    if url:
+        yield url
+        return
+    stale = os.path.join(data, "port")  # the kept run's: talusd writes its own
+    if os.path.exists(stale):
+        os.remove(stale)
+    proc, url = start_talusd(build, data, os.path.join(data, "cache"), workers)
+    try:
+        yield url
+    finally:
+        stop_talusd(proc, data, True)
 
 
 def store_runs(url):
@@ -104,13 +121,17 @@ def by_outcome(runs, factor):
     return out
 
 
+def nearest_radius(radii, rb):
+    """The radius of `radii` nearest rb by ratio (ties: the smaller), as the cost model takes it."""
+    return min(radii, key=lambda r: (abs(math.log(r / rb)), r))
+
+
 def nearest(fractions, bounced, rb):
-    keys = [k for k in fractions if k[0] == bounced]
-    if not keys:
+    radii = [k[1] for k in fractions if k[0] == bounced]
+    if not radii:
         return None
-    k = min(keys, key=lambda k: (abs(math.log(k[1] / rb)), k[1]))
-    v = fractions[k]
-    return sum(v) / len(v), k[1]
+    v = fractions[bounced, nearest_radius(radii, rb)]
+    return sum(v) / len(v)
 
 
 def store_spreads(url):
@@ -258,33 +279,18 @@ def main():
     spec = merged(spec, {"locations": {"adaptive": False}})
     m = json.load(open(a.map))
     mixed_fraction = a.mixed_fraction if a.mixed_fraction is not None else m.get("mixed_fraction", 0.5)
-    proc = None
-    url = a.url
-    if not url:
-        if not a.data:
-            sys.exit("--data or --url")
-        stale = os.path.join(a.data, "port")  # the kept run's: talusd writes its own
-        if os.path.exists(stale):
-            os.remove(stale)
-        proc, url = start_talusd(a.build, a.data, os.path.join(a.data, "cache"), a.workers)
+    if not a.url and not a.data:
+        sys.exit("--data or --url")
     factor = spec["fidelity"].get("time_step_factor")
-    try:
+    runs, spreads = [], []
+    with kept_store(a.build, a.data, a.workers, a.url) as url:
         status, d = call(url + "/v1/campaigns?dry_run=true", spec)
-        runs = [] if a.no_outcome else store_runs(url)
-        spreads = store_spreads(url)
-    finally:
-        if proc:
-            stop_talusd(proc, a.data, True)
-    for other in [] if a.no_outcome else a.also:
-        stale = os.path.join(other, "port")
-        if os.path.exists(stale):
-            os.remove(stale)
-        proc, other_url = start_talusd(a.build, other, os.path.join(other, "cache"), 1)  # a finished store: nothing to run
-        try:
-            runs += store_runs(other_url)
-            spreads += store_spreads(other_url)
-        finally:
-            stop_talusd(proc, other, True)
+        runs += [] if a.no_outcome else store_runs(url)
+        spreads += store_spreads(url)
+    for other in a.also:
+        with kept_store(a.build, other, 1) as url:  # a finished store: nothing to run
+            runs += [] if a.no_outcome else store_runs(url)
+            spreads += store_spreads(url)
     fractions = by_outcome(runs, factor)
     if status != 200:
         sys.exit(f"dry run refused ({status}): {d}")
@@ -304,7 +310,7 @@ def main():
         job = c["job_wall_seconds"]
         b, nb = nearest(fractions, True, c["radius_rm"]), nearest(fractions, False, c["radius_rm"])
         if b and nb and c["fraction"]:
-            mix = f * b[0] + (1 - f) * nb[0]
+            mix = f * b + (1 - f) * nb
             job = c["job_overhead_seconds"] + (job - c["job_overhead_seconds"]) * mix / c["fraction"]
         slot += runs * job
         full += N * job
@@ -350,7 +356,7 @@ def main():
           + ", ".join(f"R_b {rb:g} {sum(v) / len(v):.3f} ({len(v)})" for rb, v in sorted(by_radius.items())))
     spread = []
     for c in d["per_case"]:
-        rb = min(by_radius, key=lambda r: (abs(math.log(r / c["radius_rm"])), r))
+        rb = nearest_radius(by_radius, c["radius_rm"])
         spread.append(sum(by_radius[rb]) / len(by_radius[rb]))
     plays = [play([(c[0], c[1], c[2], cv) for c, cv in zip(played, spread)], N, p_cri, level, workers, deposition,
                   seed, a.mean_tolerance, a.confidence) for seed in range(a.seeds)]

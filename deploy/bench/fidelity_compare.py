@@ -21,6 +21,7 @@ thickness_rm); a cell undecided in either campaign is listed and left out of the
 No assertion: it prints figures. Only the Python standard library.
 """
 import argparse
+import functools
 import json
 import sys
 import urllib.request
@@ -42,7 +43,8 @@ def local_bounce(row, alpha):
     return tp is not None and tp >= 0 and f is not None and w is not None and f <= alpha * w
 
 
-def done_locations(url, cid, case):
+@functools.lru_cache(maxsize=None)
+def done_locations(url, cid, case):  # read once per case: location_changes and split both ask
     return {r["location"]: r for r in get(f"{url}/v1/campaigns/{cid}/cases/{case}/locations")["locations"]
             if r["state"] == "done"}
 
