@@ -168,15 +168,17 @@ TEST(Triaxial, BiaxialCompactsAndHoldsSigma3) {
 
 // Determinism: the same test on one thread and on two gives the same numbers, bit for bit
 // (a sample above kParallelFromBodies, so that the two-thread run does run in parallel; biaxial
-// at 1 MPa and the loosest tolerance, where it compacts soonest). Also: a high pressure compacts
+// at 1 MPa, a loose tolerance and a time step of 0.5 t_crit, where it compacts in the fewest
+// steps: 10 354 of its 10 467, about 12 s in a Release build, 9 times that sanitized). Also: a high pressure compacts
 // without crushing the sample while its network forms (a loose growth of 8 % a cycle once did).
 TEST(Triaxial, SameNumbersWhateverTheThreadCount) {
   TriaxialSpec t = small(45, true, 1e6);
+  t.time_step_factor = 0.5;
   t.medium.dimension = 2;
   t.grains = int(kParallelFromBodies) + 100;
-  t.compaction_tolerance = 0.02;
-  t.max_axial_strain = 0.001;
-  t.series_strain = 2e-4;
+  t.compaction_tolerance = 0.05;
+  t.max_axial_strain = 0.0005;
+  t.series_strain = 1e-4;
   const TriaxialResult one = run_triaxial(t);
   t.threads = 2;
   const TriaxialResult two = run_triaxial(t);

@@ -108,13 +108,12 @@ function(talus_fuzz name)
   set_tests_properties(Fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT ${t300})  # t300: tests/CMakeLists.txt
 endfunction()
 
-# Inputs per run: some 15 s each with the driver on 2 cores in a Release build (measured with the
-# machine otherwise busy at a load of 3: campaign 14.5 s, study 14.9 s, scene 8.7 s, worker_message
-# 12.1 s, http 15 s; an input that gets past the JSON reader costs the most).
-talus_fuzz(campaign RUNS 6000 SEEDS ${_examples}/campaigns LIBS talus_orchestrator talus_fuzz_runnable)
-talus_fuzz(study RUNS 7000 SEEDS ${_examples}/studies LIBS talus_fuzz_runnable)
-talus_fuzz(scene RUNS 60000 SEEDS ${_seeds}/scene LIBS talus_engine_app)
-talus_fuzz(worker_message RUNS 40000 SEEDS ${_seeds}/worker_message LIBS talus_engine_app)
-talus_fuzz(http RUNS 5000 SEEDS ${_seeds}/http LIBS talus_api GTest::gtest)
-target_include_directories(fuzz_http PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
-target_compile_definitions(fuzz_http PRIVATE TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Inputs per run: some 7 s each with the driver in a Release build, about 10 times that sanitized
+# (half the counts that took campaign 14.5 s, study 14.9 s, scene 8.7 s, worker_message 12.1 s,
+# http 15 s on 2 cores at a load of 3; an input that gets past the JSON reader costs the most).
+# These are the suite's bounded regression runs; deploy/fuzz.sh runs libFuzzer for as long as asked.
+talus_fuzz(campaign RUNS 3000 SEEDS ${_examples}/campaigns LIBS talus_orchestrator talus_fuzz_runnable)
+talus_fuzz(study RUNS 3500 SEEDS ${_examples}/studies LIBS talus_fuzz_runnable)
+talus_fuzz(scene RUNS 30000 SEEDS ${_seeds}/scene LIBS talus_engine_app)
+talus_fuzz(worker_message RUNS 20000 SEEDS ${_seeds}/worker_message LIBS talus_engine_app)
+talus_fuzz(http RUNS 2500 SEEDS ${_seeds}/http LIBS talus_api GTest::gtest)
