@@ -35,6 +35,7 @@ World impact_world(const Sample& bed, int threads, const BenchOptions& o) {
   s.threads = threads;
   s.time_step_factor = o.time_step_factor;
   if (o.skin_per_radius > 0) s.skin = o.skin_per_radius * bed.medium.max_radius();
+  s.skin_lifetime_steps = o.skin_lifetime_steps;
   World w(s);
   Material m = Material::impact();
   m.twisting = o.twisting;

@@ -18,6 +18,7 @@ struct BenchOptions {
   bool twisting = true;    // false: the contact law without its twisting moment, as LIGGGHTS has it
   double time_step_factor = Settings{}.time_step_factor;  // f in dt = f t_crit
   double skin_per_radius = 0;  // Verlet skin / largest grain radius; 0: the engine's default
+  double skin_lifetime_steps = Settings{}.skin_lifetime_steps;  // fast bodies' margins (0: none)
   int analysis_pairs = 3;  // bench impact: runs without and with the analyses, alternating (0: none)
 };
 

@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-3, 1.0));
   b->add_option("--skin", bench.skin_per_radius, "Verlet skin per largest grain radius (default: the engine's)")
       ->check(CLI::PositiveNumber);
+  b->add_option("--skin-steps", bench.skin_lifetime_steps,
+                "a fast body's Verlet margin: its speed times this many steps (0: half the skin for all)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   b->add_option("--export", bench.export_dir, "write grains.txt and scene.json for the peers, then stop");
   b->add_flag("!--no-twisting", bench.twisting,
               "the contact law without its twisting moment (LIGGGHTS has none): for the peers' trajectory check");

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace talus {
 
@@ -63,32 +64,67 @@ void BroadPhase::bin(const Bodies& B, std::size_t n_grid, double cell) {
   for (std::size_t i = 0; i < n_grid; ++i) cell_items_[fill[cell_of_[i]]++] = std::uint32_t(i);
 }
 
-// Calls visit(j) for every body j > i within r_i + r_j + skin of body i, j ascending.
+// Calls visit(j) for every grain j in the cells within k of grain i's (i's own included).
 template <class Visit>
-void BroadPhase::for_each_candidate(const Bodies& B, std::size_t n_grid, double skin,
-                                    std::size_t i, Visit&& visit) const {
+void BroadPhase::for_each_in_block(const Bodies&, std::size_t i, int k, Visit&& visit) const {
+  const std::uint32_t c = cell_of_[i];
+  const int cx = int(c % nx_), cy = int((c / nx_) % ny_), cz = int(c / (std::size_t(nx_) * ny_));
+  for (int z = std::max(cz - k, 0); z <= std::min(cz + k, nz_ - 1); ++z)
+    for (int y = std::max(cy - k, 0); y <= std::min(cy + k, ny_ - 1); ++y)
+      for (int x = std::max(cx - k, 0); x <= std::min(cx + k, nx_ - 1); ++x) {
+        const std::size_t cell = (std::size_t(z) * ny_ + y) * nx_ + x;
+        for (std::uint32_t q = cell_start_[cell]; q < cell_start_[cell + 1]; ++q) visit(cell_items_[q]);
+      }
+}
+
+// The pairs of a fast grain b with slow grains a < b, which a's own search (its neighbouring cells,
+// its margin) cannot reach: listed once per rebuild, for a's row.
+void BroadPhase::list_fast_pairs(const Bodies& B, std::size_t n_grid) {
+  fast_.clear();
+  for (std::size_t i = 0; i < n_grid; ++i)
+    if (margin_[i] > half_) fast_.push_back(std::uint32_t(i));
+  fast_first_.assign(n_grid + 1, 0);
+  fast_pair_.clear();
+  if (fast_.empty()) return;
+  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> found;
+  found.clear();
+  for (std::uint32_t b : fast_) {
+    for_each_in_block(B, b, fast_cells_, [&](std::uint32_t a) {
+      if (a >= b || margin_[a] > half_) return;
+      const double reach = B.r[a] + B.r[b] + margin_[a] + margin_[b];
+      if ((B.x[a] - B.x[b]).squaredNorm() < reach * reach) found.emplace_back(a, b);
+    });
+  }
+  std::sort(found.begin(), found.end());
+  for (const auto& [a, b] : found) ++fast_first_[a + 1];
+  for (std::size_t i = 0; i < n_grid; ++i) fast_first_[i + 1] += fast_first_[i];
+  fast_pair_.reserve(found.size());
+  for (const auto& ab : found) fast_pair_.push_back(ab.second);
+}
+
+// Calls visit(j) for every body j > i within r_i + r_j + h_i + h_j of body i, j ascending.
+template <class Visit>
+void BroadPhase::for_each_candidate(const Bodies& B, std::size_t n_grid, std::size_t i,
+                                    Visit&& visit) const {
   const std::size_t n = B.size();
   const Vec3 xi = B.x[i];
-  const double ri = B.r[i];
+  const double ri = B.r[i], hi = margin_[i];
   auto near = [&](std::size_t j) {
-    const double reach = ri + B.r[j] + skin;
+    const double reach = ri + B.r[j] + hi + margin_[j];
     return (B.x[j] - xi).squaredNorm() < reach * reach;
   };
   if (i < n_grid) {
-    // Grid neighbours, gathered then visited in ascending order (at most a few dozen).
+    // Grid neighbours, gathered then visited in ascending order (at most a few dozen): a slow
+    // grain's among the slow ones of its neighbouring cells, then those fast grains found; a fast
+    // grain's among all of a wider block.
     thread_local std::vector<std::uint32_t> found;
     found.clear();
-    const std::uint32_t c = cell_of_[i];
-    const int cx = int(c % nx_), cy = int((c / nx_) % ny_), cz = int(c / (std::size_t(nx_) * ny_));
-    for (int z = std::max(cz - 1, 0); z <= std::min(cz + 1, nz_ - 1); ++z)
-      for (int y = std::max(cy - 1, 0); y <= std::min(cy + 1, ny_ - 1); ++y)
-        for (int x = std::max(cx - 1, 0); x <= std::min(cx + 1, nx_ - 1); ++x) {
-          const std::size_t cell = (std::size_t(z) * ny_ + y) * nx_ + x;
-          for (std::uint32_t k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
-            const std::uint32_t j = cell_items_[k];
-            if (j > i && near(j)) found.push_back(j);
-          }
-        }
+    const bool fast = hi > half_;
+    for_each_in_block(B, i, fast ? fast_cells_ : 1, [&](std::uint32_t j) {
+      if (j > i && (fast || !(margin_[j] > half_)) && near(j)) found.push_back(j);
+    });
+    if (!fast)
+      for (std::uint32_t k = fast_first_[i]; k < fast_first_[i + 1]; ++k) found.push_back(fast_pair_[k]);
     std::sort(found.begin(), found.end());
     for (std::uint32_t j : found) visit(j);
   }
@@ -98,13 +134,21 @@ void BroadPhase::for_each_candidate(const Bodies& B, std::size_t n_grid, double 
 }
 
 void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<Wall>& walls,
-                         const std::vector<Material>& materials, double skin, int threads,
+                         const std::vector<Material>& materials, const SkinRule& skin, int threads,
                          ContactSet& set) {
   const std::size_t n = B.size();
   ++rebuilds_;
   double rmax = 0;
   for (std::size_t i = 0; i < n_grid; ++i) rmax = std::max(rmax, B.r[i]);
-  bin(B, n_grid, 2 * rmax + skin);
+  margin_.resize(n);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) margin_[i] = skin.margin(B.v[i].norm());
+  half_ = skin.half;
+  // A slow pair is within a cell of each other's; a fast grain's pairs reach up to
+  // 2 r_max + half + cap.
+  bin(B, n_grid, 2 * rmax + 2 * skin.half);
+  fast_cells_ = std::max(1, int(std::ceil((2 * rmax + skin.half + std::max(skin.cap, skin.half)) / cell_)));
+  list_fast_pairs(B, n_grid);
 
   // The lists just used become `old`, the history to carry, and are kept as the next rebuild's
   // buffers: a rebuild writes into memory it already holds instead of fresh pages (the lists are
@@ -122,7 +166,7 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = 0;
     std::uint32_t* row = scratch_.data() + i * kRow;
-    for_each_candidate(B, n_grid, skin, i, [&](std::size_t j) {
+    for_each_candidate(B, n_grid, i, [&](std::size_t j) {
       if (k < kRow) row[k] = std::uint32_t(j);
       ++k;
     });
@@ -146,7 +190,7 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
       const std::uint32_t* row = scratch_.data() + i * kRow;
       for (std::uint32_t q = 0; q < count_[i + 1]; ++q) add(row[q]);
     } else {
-      for_each_candidate(B, n_grid, skin, i, add);
+      for_each_candidate(B, n_grid, i, add);
     }
   }
   // Reverse index: the pairs in which body i is b, in pair order.
@@ -164,7 +208,8 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = 0;
-    for (const Wall& wall : walls) k += wall.distance(B.x[i]) < B.r[i] + skin;
+    const double reach = B.r[i] + 2 * margin_[i];
+    for (const Wall& wall : walls) k += wall.distance(B.x[i]) < reach;
     set.wall_first[i + 1] = k;
   }
   for (std::size_t i = 0; i < n; ++i) set.wall_first[i + 1] += set.wall_first[i];
@@ -172,8 +217,9 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t k = set.wall_first[i];
+    const double reach = B.r[i] + 2 * margin_[i];
     for (std::size_t w = 0; w < walls.size(); ++w) {
-      if (!(walls[w].distance(B.x[i]) < B.r[i] + skin)) continue;
+      if (!(walls[w].distance(B.x[i]) < reach)) continue;
       Contact& c = set.walls[k++];
       if (history && carry(old.walls, old.wall_first[i], old.wall_first[i + 1], std::int32_t(w), c)) continue;
       c = Contact{};
@@ -188,9 +234,9 @@ void BroadPhase::rebuild(const Bodies& B, std::size_t n_grid, const std::vector<
 
 std::size_t BroadPhase::bytes() const {
   const auto u32 = sizeof(std::uint32_t);
-  return ref_.capacity() * sizeof(Vec3) + spare_.bytes() +
+  return ref_.capacity() * sizeof(Vec3) + margin_.capacity() * sizeof(double) + spare_.bytes() +
          (cell_of_.capacity() + cell_start_.capacity() + cell_items_.capacity() + count_.capacity() +
-          scratch_.capacity()) * u32;
+          scratch_.capacity() + fast_.capacity() + fast_first_.capacity() + fast_pair_.capacity()) * u32;
 }
 
 }  // namespace talus

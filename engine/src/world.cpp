@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -174,14 +175,18 @@ void World::prepare() {
     if (rmax == 0)
       for (double r : bodies_.r) rmax = std::max(rmax, r);
     skin_ = settings_.skin > 0 ? settings_.skin : kSkinPerRadius * rmax;
+    skin_cap_ = kMaxMarginPerRadius * rmax;
   }
-  // Two bodies approach by at most twice the largest displacement and radius growth; a body and
-  // a wall by those once plus the wall's translation.
-  const double drift = max_disp_ + grown_;
-  if (lists_stale_ || 2 * drift > skin_ || drift + moved_ > skin_) {
-    broad_.rebuild(bodies_, n_grains_, walls_, materials_, skin_, active_threads_, contacts_);
+  // A pair was listed within the sum of its bodies' margins, a body and a wall within twice the
+  // body's: the lists hold while every body's displacement and radius growth stay within its
+  // margin, and those plus the walls' translation within twice it.
+  if (lists_stale_ || excess_ + grown_ > 0 || wall_excess_ + grown_ + moved_ > 0) {
+    const double lifetime = settings_.skin_lifetime_steps * dt_;
+    broad_.rebuild(bodies_, n_grains_, walls_, materials_, {skin_ / 2, lifetime, skin_cap_},
+                   active_threads_, contacts_);
     lists_stale_ = false;
-    max_disp_ = grown_ = moved_ = 0;
+    grown_ = moved_ = 0;
+    excess_ = wall_excess_ = -std::numeric_limits<double>::infinity();
   }
 }
 
@@ -289,9 +294,11 @@ void World::integrate() {
   const bool planar = settings_.dimension == 2;
   const double vmax2 = settings_.max_speed * settings_.max_speed;
   const std::vector<Vec3>& ref = broad_.reference();
+  const std::vector<double>& margin = broad_.margins();
   std::size_t bad = 0;
-  double disp2 = 0;
-#pragma omp parallel for schedule(static) num_threads(active_threads_) reduction(+ : bad) reduction(max : disp2)
+  double excess = -std::numeric_limits<double>::infinity(), wall_excess = excess;
+#pragma omp parallel for schedule(static) num_threads(active_threads_) reduction(+ : bad) \
+    reduction(max : excess, wall_excess)
   for (std::size_t i = 0; i < B.size(); ++i) {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     double ws = 0, wb = 0, wt = 0;
@@ -348,10 +355,13 @@ void World::integrate() {
     }
     B.x[i] += v * dt;
     bad += !(v.squaredNorm() <= vmax2) || !(w.allFinite());
-    disp2 = std::max(disp2, (B.x[i] - ref[i]).squaredNorm());
+    const double disp = (B.x[i] - ref[i]).norm();
+    excess = std::max(excess, disp - margin[i]);
+    wall_excess = std::max(wall_excess, disp - 2 * margin[i]);
   }
   bad_bodies_ = bad;
-  max_disp_ = std::sqrt(disp2);
+  excess_ = excess;
+  wall_excess_ = wall_excess;
 }
 
 void World::move_walls() {

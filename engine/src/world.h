@@ -23,6 +23,8 @@ struct Settings {
   Vec3 gravity{0, 0, -9.81};
   double time_step_factor = 0.2;    // f in dt = f t_crit, when no step is fixed
   double skin = 0;                  // Verlet skin [m]; 0: kSkinPerRadius x the largest grain radius
+  double skin_lifetime_steps = kSkinLifetimeSteps;  // a fast body's margin: its |v| x this many
+                                    // steps (broad_phase.h); 0: every margin half the skin
   double newton_damping = 0;        // lambda; deposition and quasi-static runs only (MODEL.md 3)
   double max_speed = 1e3;           // guard: a body faster than this [m/s] is a blow-up
   double max_overlap = 1.0;         // guard: overlap / smaller radius beyond this ends the run:
@@ -122,11 +124,14 @@ class World {
   std::vector<std::uint8_t> pair_live_, wall_live_;
   BroadPhase broad_;
   bool lists_stale_ = true;
-  double max_disp_ = 0;
+  // Since the lists were built, the largest displacement beyond a body's margin, and beyond twice
+  // it [m] (negative: within).
+  double excess_ = 0, wall_excess_ = 0;
   double grown_ = 0;   // largest radius growth since the lists were built [m]
   double moved_ = 0;   // largest wall translation since the lists were built [m]
   double scaled_since_step_ = 1;  // radius growth since the automatic step was taken
   double skin_ = 0;
+  double skin_cap_ = 0;  // the largest margin [m]
   double dt_ = 0;
   bool dt_fixed_ = false;
   double time_ = 0;

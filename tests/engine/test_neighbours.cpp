@@ -78,3 +78,51 @@ TEST_P(Neighbours, MatchBruteForceOnRandomPackings) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, Neighbours, ::testing::Values(1, 2, 3));
+
+// A few grains flying fast through a slow packing (what an impact throws up), with the fast
+// bodies' wider margins (broad_phase.h) and without: both find exactly the brute-force pairs at
+// every step, the runs agree to the bit (the lists differ only by pairs that do not touch), and
+// the margins rebuild the lists less often.
+TEST(Neighbours, FastGrainsThroughASlowPackingMatchBruteForceAndRebuildLess) {
+  Material soft = frictionless();
+  soft.normal_modulus = 1e5;
+  auto make = [&](double lifetime_steps) {
+    Settings s;
+    s.gravity = Vec3(0, 0, -9.81);
+    s.max_overlap = 10;
+    s.threads = 2;
+    s.skin_lifetime_steps = lifetime_steps;
+    World w(s);
+    w.add_material(soft);
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0, 1);
+    const double L = 4;
+    for (int i = 0; i < 1200; ++i) {
+      const std::size_t k = w.add_grain(Vec3(L * u(rng), L * u(rng), L * u(rng)), 0.1 + 0.1 * u(rng));
+      // Fast ones fly level, so that they stay among the others (the box has no lid).
+      const bool fast = i % 20 == 0;
+      const Vec3 along(u(rng) - 0.5, u(rng) - 0.5, fast ? 0 : u(rng) - 0.5);
+      w.bodies().v[k] = along.normalized() * (fast ? 15 + 15 * u(rng) : 0.05);
+    }
+    w.add_box(L, L);
+    w.set_time_step(5e-4);
+    return w;
+  };
+  World with = make(kSkinLifetimeSteps), without = make(0);
+  std::size_t touching = 0;
+  for (int step = 0; step < 400; ++step) {
+    const std::vector<Vec3> x = with.bodies().x;
+    with.step();
+    without.step();
+    const PairSet expected = brute_pairs(x, with.bodies().r);
+    ASSERT_EQ(engine_set(with.contacts().pairs), expected) << "step " << step;
+    ASSERT_EQ(engine_set(with.contacts().walls), brute_walls(with, x)) << "step " << step;
+    touching += expected.size();
+  }
+  for (std::size_t i = 0; i < with.bodies().size(); ++i) {
+    ASSERT_EQ(with.bodies().x[i], without.bodies().x[i]) << "body " << i;
+    ASSERT_EQ(with.bodies().w[i], without.bodies().w[i]) << "body " << i;
+  }
+  EXPECT_GT(touching, 1000u);
+  EXPECT_LT(2 * with.rebuilds(), without.rebuilds()) << with.rebuilds() << " against " << without.rebuilds();
+}
