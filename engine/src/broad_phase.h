@@ -24,9 +24,10 @@ namespace talus {
 
 // The default Verlet skin, per largest grain radius (Settings::skin = 0). A trade-off: a larger
 // skin lists more candidate pairs to test every step, a smaller one rebuilds more often. With
-// 0.2 the lists last until a body has moved 0.1 r_max (several steps for a grain at 20 m/s);
-// README "Performance" measured on the reference bed: 69 000 candidates for 26 000 touching
-// contacts, about 60 rebuilds per 1000 impact steps.
+// 0.2 a slow body's margin is 0.1 r_max (several steps for a grain at 20 m/s); README
+// "Performance" measured on the reference bed: 69 000 candidates for 26 000 touching contacts,
+// and, at f 0.4, 86 rebuilds per 1000 impact steps with every margin half the skin, 39 with the
+// fast bodies' margins.
 inline constexpr double kSkinPerRadius = 0.2;
 // A fast body's margin: the distance it covers in this many steps at its speed of the rebuild
 // (Settings::skin_lifetime_steps; 0 keeps every margin at half the skin), at most this many
