@@ -51,12 +51,21 @@ json dry_run_json(orch::Store& store, const orch::Plan& plan, const orch::Plan& 
 }  // namespace
 
 json Api::campaign_json(const orch::CampaignRow& c, bool full) {
-  // The cost model is only asked while jobs are left: a finished campaign's ETA is 0.
+  // The cost model is only asked while jobs are left (a finished campaign's ETA is 0) or its pilot
+  // runs (for the pace of a run that has not reported one).
   std::optional<orch::CostModel> model;
-  if (c.counts.pending() > 0) model.emplace(store_.done_runs(c.id, orch::kCalibrationJobs));
-  CampaignActivity a = campaign_activity(c, backend_, model ? model->throughput(c.id, c.normalized) : kNoEstimate);
+  if (c.counts.pending() > 0 || c.piloting()) model.emplace(store_.done_runs(c.id, orch::kCalibrationJobs));
+  std::optional<orch::Counts> pilot;
+  if (c.piloting()) {
+    pilot.emplace();
+    for (const std::string& id : c.pilots)
+      if (const auto s = store_.campaign(id))
+        for (const orch::JobState k : orch::kJobStates) (*pilot)[k] += s->counts[k];
+  }
+  CampaignActivity a =
+      campaign_activity(c, backend_, model ? model->throughput(c.id, c.normalized) : kNoEstimate, pilot);
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
-  if (model) {
+  if (model && c.counts.pending() > 0) {
     a.model_jobs = model->done_jobs();
     a.remaining_wall = orch::remaining_wall(*model, c, store_.cases(c.id), store_.jobs(c.id, std::nullopt, false),
                                             int(a.workers), orch::now_seconds());

@@ -27,11 +27,24 @@ const char* const kLocationMetrics[] = {"t_prime",         "weight",            
                                         "max_penetration", "final_penetration", "impact_duration"};
 
 // Seconds until every pending job is done, by the cost model (orch::remaining_wall): 0 when none
-// is pending, null when the campaign is cancelled or the model was not asked.
+// is pending, null (eta_reason says why) while the campaign pilots, when it is cancelled, or when
+// the model was not asked.
 json eta_seconds(const orch::CampaignRow& c, const CampaignActivity& a) {
+  if (a.pilot) return nullptr;
   if (c.counts.pending() == 0) return 0.0;
   if (c.cancelled || !std::isfinite(a.remaining_wall)) return nullptr;
   return a.remaining_wall;
+}
+
+// Why eta_seconds is null; null when it is a number.
+json eta_reason(const orch::CampaignRow& c, const CampaignActivity& a) {
+  if (a.pilot)
+    return "piloting: the campaign's jobs are planned once its pilot studies have chosen their fidelity "
+           "(progress.pilot counts the pilot's runs; the dry run prices the jobs at the pilot's reference)";
+  if (c.counts.pending() == 0) return nullptr;
+  if (c.cancelled) return "cancelled";
+  if (!std::isfinite(a.remaining_wall)) return "the cost model was not asked";
+  return nullptr;
 }
 
 // Where the ETA's constants came from: "store" (with how many done jobs, and whether the
@@ -82,20 +95,25 @@ json case_cost_json(const orch::CaseCost& c, int threads) {
 }  // namespace
 
 CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend,
-                                   const orch::Estimate& model_rate) {
+                                   const orch::Estimate& model_rate, std::optional<orch::Counts> pilot) {
   CampaignActivity a;
   a.model_rate = model_rate;
+  a.pilot = pilot;
   const double stand_in = std::isfinite(model_rate.value) ? model_rate.value : 0.0;
+  auto ours = [&](const std::string& campaign) {
+    return campaign == c.id || (pilot && std::find(c.pilots.begin(), c.pilots.end(), campaign) != c.pilots.end());
+  };
   if (backend) {
     a.workers = double(backend->size());
     for (const auto& [job, l] : backend->live())
-      if (l.campaign == c.id) {
+      if (ours(l.campaign)) {
         a.live_rate += l.rate > 0 ? l.rate : stand_in;
         ++a.live_jobs;
       }
   }
   // Jobs the store has running that the backend does not list (yet): at the model's pace too.
-  if (c.counts.running > a.live_jobs) a.live_rate += double(c.counts.running - a.live_jobs) * stand_in;
+  const std::int64_t running = c.counts.running + (pilot ? pilot->running : 0);
+  if (running > a.live_jobs) a.live_rate += double(running - a.live_jobs) * stand_in;
   a.mean_job_wall = c.counts.done > 0 ? c.done_wall / double(c.counts.done) : kNaN;
   return a;
 }
@@ -122,6 +140,12 @@ json progress_json(const orch::Counts& n) {
 json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool full) {
   const orch::Counts& n = c.counts;
   const double measured_rate = c.done_wall > 0 ? c.done_particle_steps / c.done_wall : kNaN;
+  json progress = progress_json(n);
+  if (a.pilot) {
+    progress["fraction"] = nullptr;  // no job planned yet: nothing is a fraction of what is to come
+    progress["pilot"] = progress_json(*a.pilot);
+  }
+  const bool running = n.running > 0 || (a.pilot && a.pilot->running > 0);
   json j = {{"id", c.id},
             {"kind", c.kind},
             {"name", c.name},
@@ -131,14 +155,15 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
             {"hash", c.hash},
             {"cases", c.cases},
             {"locations", c.locations},
-            {"progress", progress_json(n)},
+            {"progress", progress},
             {"rate",
-             {{"particle_steps_per_s", json_number(n.running > 0 ? a.live_rate : measured_rate)},
+             {{"particle_steps_per_s", json_number(running ? a.live_rate : measured_rate)},
               {"measured_particle_steps_per_s", json_number(measured_rate)},
               {"model_particle_steps_per_s", json_number(a.model_rate.value)},
               {"mean_job_wall", json_number(a.mean_job_wall)}}},
             {"eta_seconds", eta_seconds(c, a)},
             {"eta_model", eta_model(a)},
+            {"eta_reason", eta_reason(c, a)},
             {"fidelity", fidelity_brief(c)}};
   if (full) {
     j["spec"] = verbatim_spec(c);

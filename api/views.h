@@ -5,6 +5,7 @@
 // to one answer.
 #pragma once
 #include <limits>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -32,11 +33,15 @@ struct CampaignActivity {
   orch::Estimate model_rate{std::numeric_limits<double>::quiet_NaN(), orch::Basis::prior};  // one slot's throughput
   std::size_t model_jobs = 0;  // done jobs the model was calibrated on
   double remaining_wall = std::numeric_limits<double>::quiet_NaN();  // [s] orch::remaining_wall (NaN: not computed)
+  // While the campaign pilots (fidelity mode auto): its pilot studies' runs, summed; its own jobs
+  // are not planned yet.
+  std::optional<orch::Counts> pilot;
 };
 // The live part, with `model_rate` (the cost model's throughput of one slot) standing in for a
-// running job that has not reported a rate.
+// running job that has not reported a rate. `pilot`: the pilot studies' runs while c pilots; their
+// running jobs then count as the campaign's.
 CampaignActivity campaign_activity(const orch::CampaignRow& c, const orch::Backend* backend,
-                                   const orch::Estimate& model_rate);
+                                   const orch::Estimate& model_rate, std::optional<orch::Counts> pilot = {});
 
 // Jobs (or a study's runs) by state: total, each state, and the finished fraction.
 json progress_json(const orch::Counts& counts);
@@ -44,8 +49,10 @@ json progress_json(const orch::Counts& counts);
 // The submitted spec of a campaign or study as JSON (as text when it does not parse).
 json verbatim_spec(const orch::CampaignRow& c);
 
-// id, name, state, counts, progress, rate, eta_seconds, eta_model; `full` adds the verbatim and
-// normalized specs and the links.
+// id, name, state, counts, progress, rate, eta_seconds, eta_model, eta_reason; `full` adds the
+// verbatim and normalized specs and the links. While the campaign pilots, progress.fraction and
+// eta_seconds are null (its jobs are not planned before the pilot chooses their fidelity),
+// progress.pilot counts the pilot's runs and eta_reason says why.
 json campaign_json(const orch::CampaignRow& c, const CampaignActivity& activity, bool full);
 
 // The answer of POST /v1/campaigns?dry_run=true: the plan's predicted cost in total and per case,

@@ -88,7 +88,8 @@ components:
         queued: { type: integer }
         failed: { type: integer }
         cancelled: { type: integer }
-        fraction: { type: number, description: "Finished (done, failed or cancelled) over total." }
+        fraction: { type: number, nullable: true, description: "Finished (done, failed or cancelled) over total; 1 for a study with no runs; null for a campaign while it pilots (no job planned yet)." }
+        pilot: { $ref: "#/components/schemas/Progress", description: "A campaign while it pilots (fidelity mode auto) only: its pilot studies' runs, summed (each study's under GET .../fidelity)." }
     Campaign:
       type: object
       properties:
@@ -106,11 +107,12 @@ components:
         rate:
           type: object
           properties:
-            particle_steps_per_s: { type: number, nullable: true, description: "While jobs run, the sum of their live rates (a job that has reported none yet counts at model_particle_steps_per_s); else the measured one." }
+            particle_steps_per_s: { type: number, nullable: true, description: "While jobs run (a piloting campaign's: its pilot runs), the sum of their live rates (a job that has reported none yet counts at model_particle_steps_per_s); else the measured one." }
             measured_particle_steps_per_s: { type: number, nullable: true }
             model_particle_steps_per_s: { type: number, nullable: true, description: "The cost model's throughput of one worker slot (particle-steps per second of slot time, claim to result); null when no job is left." }
             mean_job_wall: { type: number, nullable: true, description: "Mean wall time of a done job [s]." }
-        eta_seconds: { type: number, nullable: true, description: "By the cost model (orchestrator/cost_model.h): the predicted wall of every queued job and what is left of every running one (its prediction less its time since the claim), shared over the workers and at least the longest; 0 when nothing is left, null when cancelled." }
+        eta_seconds: { type: number, nullable: true, description: "By the cost model (orchestrator/cost_model.h): the predicted wall of every queued job and what is left of every running one (its prediction less its time since the claim), shared over the workers and at least the longest; 0 when nothing is left; null when cancelled or while the campaign pilots (eta_reason says why)." }
+        eta_reason: { type: string, nullable: true, description: "Why eta_seconds is null (e.g. 'piloting: ...'); null when it is a number." }
         eta_model:
           type: object
           nullable: true

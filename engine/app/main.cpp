@@ -42,6 +42,10 @@ int main(int argc, char** argv) {
   r->add_option("--threads", run.threads, "threads (overrides run.threads)")->check(CLI::NonNegativeNumber);
   r->add_option("--duration", run.duration, "simulated duration [s] (overrides run.duration)")
       ->check(CLI::PositiveNumber);
+  r->add_option("--skin-steps", run.skin_lifetime_steps,
+                "a fast body's Verlet margin in the impact: its speed times this many steps (0: half the skin "
+                "for all; default: the engine's); the same results, another speed")
+      ->check(CLI::NonNegativeNumber);
 
   talus::app::StudyOptions study;
   CLI::App* st = app.add_subcommand("study", "run a fidelity study (schemas/study.schema.json): variants against the reference");

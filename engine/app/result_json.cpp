@@ -80,6 +80,7 @@ json run_info_json(const ImpactResult& r) {
           {"wall", r.wall},
           {"particle_steps_per_s", r.particle_steps_per_s},
           {"steps", r.steps},
+          {"list_rebuilds", r.list_rebuilds},
           {"grains", r.grains},
           {"length", r.length},
           {"width", r.width},

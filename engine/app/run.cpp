@@ -59,6 +59,7 @@ int execute(const Scene& scene, const RunOptions& o, const std::string& where) {
   }
   ImpactSpec spec = scene.spec;
   if (o.threads > 0) spec.threads = spec.deposition.threads = o.threads;
+  if (o.skin_lifetime_steps) spec.skin_lifetime_steps = o.skin_lifetime_steps;
   spec.output_dir = o.out;  // frames: DIR/frames.pvd and DIR/frames/
   Ticker deposition_tick, impact_tick;
   spec.deposition.progress = [&](const std::string& phase, double t) {

@@ -6,6 +6,7 @@
 // 3 unstable, 4 outside the model's validity, 1 internal error, 130 interrupted (SIGINT /
 // SIGTERM): common/protocol.h exit_status.
 #pragma once
+#include <optional>
 #include <string>
 
 #include "defaults.h"
@@ -18,6 +19,7 @@ struct RunOptions {
   std::string cache = kDefaultCacheDir;   // sample cache directory
   int threads = 0;                   // > 0: overrides run.threads
   double duration = 0;               // > 0: overrides run.duration
+  std::optional<double> skin_lifetime_steps;  // overrides the engine's fast bodies' margins (impact)
 };
 
 int run_scene_file(const RunOptions& options);

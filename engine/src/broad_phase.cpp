@@ -86,7 +86,7 @@ void BroadPhase::list_fast_pairs(const Bodies& B, std::size_t n_grid) {
   fast_first_.assign(n_grid + 1, 0);
   fast_pair_.clear();
   if (fast_.empty()) return;
-  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> found;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>>& found = fast_found_;
   found.clear();
   for (std::uint32_t b : fast_) {
     for_each_in_block(B, b, fast_cells_, [&](std::uint32_t a) {

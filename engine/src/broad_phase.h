@@ -13,6 +13,7 @@
 // the run is the same to the bit.
 #pragma once
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "body.h"
@@ -91,6 +92,7 @@ class BroadPhase {
   std::vector<std::uint32_t> fast_;  // grains with a margin above half_, ascending
   // The pairs (slow a < fast b) that fast grains found, by a: [fast_first_[a], fast_first_[a + 1]).
   std::vector<std::uint32_t> fast_first_, fast_pair_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> fast_found_;  // list_fast_pairs' (a, b), unsorted
   ContactSet spare_;       // the lists before the last rebuild: the next one's buffers
   // Grid: cells of size cell_ over the grains' bounding box, bodies sorted by cell.
   Vec3 origin_ = Vec3::Zero();

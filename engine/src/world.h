@@ -1,6 +1,7 @@
 // The DEM world: bodies, walls, materials, contacts, and the step loop (MODEL.md 1-3).
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "body.h"
@@ -125,8 +126,8 @@ class World {
   BroadPhase broad_;
   bool lists_stale_ = true;
   // Since the lists were built, the largest displacement beyond a body's margin, and beyond twice
-  // it [m] (negative: within).
-  double excess_ = 0, wall_excess_ = 0;
+  // it [m] (negative: within; lists_stale_ forces the first build).
+  double excess_ = -std::numeric_limits<double>::infinity(), wall_excess_ = excess_;
   double grown_ = 0;   // largest radius growth since the lists were built [m]
   double moved_ = 0;   // largest wall translation since the lists were built [m]
   double scaled_since_step_ = 1;  // radius growth since the automatic step was taken

@@ -80,6 +80,13 @@ TEST(DaemonPilot, AutoCampaignRunsItsPilotThenItsJobsAtTheChoice) {
   const std::string id = sub.doc()["id"];
   EXPECT_EQ(sub.doc()["state"], "piloting");
   EXPECT_EQ(sub.doc()["jobs"], 0);
+  // No job is planned yet: no fraction done nor ETA (with the reason), the pilot's runs counted
+  // instead, as many as the dry run said.
+  const json progress = sub.doc()["progress"];
+  EXPECT_TRUE(progress["fraction"].is_null()) << progress.dump();
+  EXPECT_EQ(progress["pilot"]["total"].get<double>(), dry.doc()["fidelity"]["pilot"]["runs"].get<double>());
+  EXPECT_TRUE(sub.doc()["eta_seconds"].is_null()) << sub.doc().dump();
+  EXPECT_NE(sub.doc()["eta_reason"].get<std::string>().find("piloting"), std::string::npos);
   const json piloting = d.get("/v1/campaigns/" + id + "/fidelity").doc();
   EXPECT_EQ(piloting["mode"], "auto");
   ASSERT_EQ(piloting["pilot"].size(), 4u) << piloting.dump(1);
@@ -88,6 +95,10 @@ TEST(DaemonPilot, AutoCampaignRunsItsPilotThenItsJobsAtTheChoice) {
 
   const json c = d.wait_completed(id);
   EXPECT_EQ(c["state"], "completed") << d.log_tail();
+  EXPECT_EQ(c["progress"]["fraction"], 1.0);
+  EXPECT_FALSE(c["progress"].contains("pilot"));
+  EXPECT_EQ(c["eta_seconds"], 0.0);
+  EXPECT_TRUE(c["eta_reason"].is_null());
   check_chosen(d, id);
 
   // A campaign at fixed fidelity says so.

@@ -1,6 +1,7 @@
 // What a run reports about the model's validity and about what it could not know: the result
 // JSON of a run with an unknown final penetration and a lateral_walls flag against the result
-// schema, and `talus-engine run` on contacts too soft for the load (outside_validity, exit 4).
+// schema, `talus-engine run` on contacts too soft for the load (outside_validity, exit 4), and its
+// --skin-steps speed knob (the same results).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -81,4 +82,27 @@ TEST(RunCommand, SoftContactsEndOutsideValidity) {
   EXPECT_NE(log.find("error outside_validity: outside validity (overlap): at t = "), std::string::npos) << log;
   EXPECT_NE(log.find("% beyond the limit 1"), std::string::npos) << log;
   EXPECT_EQ(log.find("error unstable"), std::string::npos) << log;
+}
+
+// `run --skin-steps` is a speed knob: every margin at half the skin (0) against the engine's fast
+// bodies' margins on the 2D example, whose boulder throws grains into the air. The series and the
+// metrics are the same bits; the lists are rebuilt less often with the margins.
+TEST(RunCommand, SkinStepsChangeTheRebuildsNotTheResults) {
+  const std::string out = talus::test::fresh_dir("talus-skin", "steps");
+  const std::string scene = (kSchemas / "examples" / "impact.json").string();
+  auto run = [&](const std::string& name, const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"run", scene, "--out", out + "/" + name, "--cache", out + "/cache", "--threads", "2"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    EXPECT_EQ(run_engine(args, out + "/" + name + ".log"), 0) << read_text(out + "/" + name + ".log");
+    return read_json(out + "/" + name + "/metrics.json");
+  };
+  const json margins = run("margins", {}), half = run("half", {"--skin-steps", "0"});
+  EXPECT_EQ(read_text(out + "/margins/series.csv"), read_text(out + "/half/series.csv"));
+  EXPECT_EQ(margins["metrics"], half["metrics"]);
+  EXPECT_EQ(margins["run"]["steps"], half["run"]["steps"]);
+  EXPECT_LT(margins["run"]["list_rebuilds"].get<int>(), half["run"]["list_rebuilds"].get<int>())
+      << margins["run"].dump() << half["run"].dump();
+  // A negative count is refused by name.
+  EXPECT_NE(run_engine({"run", scene, "--out", out + "/bad", "--skin-steps", "-1"}, out + "/bad.log"), 0);
+  EXPECT_NE(read_text(out + "/bad.log").find("--skin-steps"), std::string::npos) << read_text(out + "/bad.log");
 }

@@ -43,6 +43,7 @@ World impact_world(const ImpactSpec& spec, const Sample& sample) {
   settings.dimension = sample.medium.dimension;
   settings.time_step_factor = spec.time_step_factor;
   settings.threads = spec.threads;
+  if (spec.skin_lifetime_steps) settings.skin_lifetime_steps = *spec.skin_lifetime_steps;
   World w(settings);
   Material grains = spec.contact;
   grains.density = sample.medium.density;
@@ -266,6 +267,7 @@ ImpactResult impact_on(const ImpactSpec& spec, const Sample& sample, bool reused
   res.series.rows = std::move(recording.rows);
   res.simulated = w.time();
   res.steps = w.steps();
+  res.list_rebuilds = w.rebuilds();
   res.wall = seconds_since(start);
   res.particle_steps_per_s = double(w.bodies().size()) * double(w.steps()) / std::max(res.wall, 1e-9);
   return res;

@@ -60,6 +60,9 @@ struct ImpactSpec {
   double domain_margin = 1.5;         // auto domain: factor on the wave-criterion extent
   double energy_tolerance = 0.05;     // energy drift / boulder's initial kinetic energy
   int threads = 0;
+  // A fast body's Verlet margin in steps (Settings::skin_lifetime_steps, broad_phase.h); unset:
+  // the engine's. A speed knob only: the results are the same bits whatever it is.
+  std::optional<double> skin_lifetime_steps;
   AnalysisSpec analysis;              // none unless asked
   std::string output_dir;             // where a run writes files (frames); "": none can be written
 };
@@ -89,6 +92,7 @@ struct ImpactResult {
   double wall = 0;                  // whole run, sample preparation included [s]
   double particle_steps_per_s = 0;  // impact phase only
   std::uint64_t steps = 0;
+  std::uint64_t list_rebuilds = 0;  // neighbour list rebuilds of the impact (broad_phase.h)
   std::size_t grains = 0;
   double length = 0, width = 0;             // the box used (auto domain may cut it)
   bool early_stopped = false, auto_domain = false;
