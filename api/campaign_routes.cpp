@@ -67,8 +67,11 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
   if (model && c.counts.pending() > 0) {
     a.model_jobs = model->done_jobs();
-    a.remaining_wall = orch::remaining_wall(*model, c, store_.cases(c.id), store_.jobs(c.id, std::nullopt, false),
-                                            int(a.workers), orch::now_seconds());
+    // An adaptive campaign's ETA reads its results' verdicts (orch::adaptive_claims).
+    a.expected_locations = orch::expected_locations_priced(c.normalized);
+    a.remaining_wall = orch::remaining_wall(*model, c, store_.cases(c.id),
+                                            store_.jobs(c.id, std::nullopt, a.expected_locations), int(a.workers),
+                                            orch::now_seconds());
   }
   return api::campaign_json(c, a, full);
 }

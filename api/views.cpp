@@ -53,7 +53,8 @@ json eta_model(const CampaignActivity& a) {
   if (!std::isfinite(a.remaining_wall)) return nullptr;
   return {{"source", a.model_jobs > 0 ? "store" : "prior"},
           {"done_jobs", a.model_jobs},
-          {"throughput", orch::basis_name(a.model_rate.basis)}};
+          {"throughput", orch::basis_name(a.model_rate.basis)},
+          {"locations", a.expected_locations ? "expected" : "all"}};
 }
 
 json basis_json(const orch::JobCost& j) {
@@ -69,6 +70,13 @@ json depositions_json(const orch::DepositionCost& d) {
   json samples = json::array();
   for (const auto& [key, seconds] : d.samples) samples.push_back({{"sample", key}, {"slot_seconds", json_number(seconds)}});
   return {{"samples", samples}, {"slot_seconds", json_number(d.slot_seconds)}};
+}
+
+json totals_json(const orch::AdaptiveBound::Totals& t) {
+  return {{"particle_steps", json_number(t.particle_steps)},
+          {"core_hours", json_number(t.core_hours)},
+          {"wall_seconds", json_number(t.wall)},
+          {"slot_seconds", json_number(t.slot_seconds)}};
 }
 
 json case_cost_json(const orch::CaseCost& c, int threads) {
@@ -201,13 +209,17 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
             {"depositions", depositions_json(cost.depositions)}}},
           {"adaptive", cost.adaptive ? json{{"fewest_locations_bounce", cost.adaptive->fewest_bounce},
                                             {"fewest_locations_no_bounce", cost.adaptive->fewest_no_bounce},
-                                            {"lowest",
-                                             {{"particle_steps", json_number(cost.adaptive->particle_steps)},
-                                              {"core_hours", json_number(cost.adaptive->core_hours)},
-                                              {"wall_seconds", json_number(cost.adaptive->wall)},
-                                              {"slot_seconds", json_number(cost.adaptive->slot_seconds)}}},
-                                            {"note", "lowest: every case decided at its fewest locations; total: "
-                                                     "every location run"}}
+                                            {"lowest", totals_json(cost.adaptive->lowest)},
+                                            {"expected_locations", cost.adaptive->expected_locations > 0
+                                                                       ? json(cost.adaptive->expected_locations)
+                                                                       : json(nullptr)},
+                                            {"expected", cost.adaptive->expected_locations > 0
+                                                             ? totals_json(cost.adaptive->expected)
+                                                             : json(nullptr)},
+                                            {"note", "lowest: every case decided at its fewest locations; expected: "
+                                                     "every case at the locations it is expected to run before any "
+                                                     "result (a Jeffreys prior on its bounce probability; null with "
+                                                     "mean_tolerance), as the ETA starts; total: every location run"}}
                                       : json(nullptr)},
           {"per_case", cases},
           {"model",

@@ -36,6 +36,7 @@ struct CampaignActivity {
   // While the campaign pilots (fidelity mode auto): its pilot studies' runs, summed; its own jobs
   // are not planned yet.
   std::optional<orch::Counts> pilot;
+  bool expected_locations = false;  // the ETA priced adaptive cases' expected locations (cost_model.h)
 };
 // The live part, with `model_rate` (the cost model's throughput of one slot) standing in for a
 // running job that has not reported a rate. `pilot`: the pilot studies' runs while c pilots; their

@@ -47,6 +47,7 @@ add_library(talus_common STATIC
   task_files.cpp
   validity.cpp
   verdict_confidence.cpp
+  adaptive_walk.cpp
   study.cpp study_errors.cpp study_knobs.cpp study_report.cpp study_scene.cpp pareto.cpp axis_boundary.cpp
 )
 talus_precompile(talus_common <nlohmann/json.hpp>)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <mutex>
 #include <numbers>
 #include <queue>
 
@@ -13,6 +14,8 @@
 #include "common/domain_guess.h"
 #include "common/grain_count.h"
 #include "common/triaxial.h"
+#include "common/adaptive_walk.h"
+#include "common/bouncing.h"
 #include "common/verdict_confidence.h"
 
 namespace talus::orch {
@@ -371,6 +374,22 @@ double schedule_wall(const std::vector<double>& walls, int workers) {
   return end;
 }
 
+namespace {
+
+// The stop table of a case size and p_cri, made once (a few thousand exact intervals) and kept:
+// a campaign's ETA is asked at every poll.
+const common::AdaptiveStop& stop_rule(int locations, double p_cri) {
+  static std::mutex mutex;
+  static std::map<std::pair<int, double>, common::AdaptiveStop> rules;
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto key = std::pair(locations, p_cri);
+  auto at = rules.find(key);
+  if (at == rules.end()) at = rules.emplace(key, common::AdaptiveStop(locations, p_cri)).first;
+  return at->second;
+}
+
+}  // namespace
+
 PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads) {
   PlanCost p;
   std::vector<double> walls;
@@ -405,20 +424,65 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
     const double p_cri = plan.normalized["criteria"]["p_cri"].get<double>();
     b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);
     b.fewest_no_bounce = common::fewest_decisive(int(per_case), p_cri, false);
-    const std::size_t k = std::size_t(std::min(b.fewest_bounce, b.fewest_no_bounce));
-    std::vector<double> fewest;
-    for (const auto& [sample, seconds] : p.depositions.samples) fewest.push_back(seconds);
-    b.slot_seconds = p.depositions.slot_seconds;
-    for (const CaseCost& cc : p.cases) {
-      b.particle_steps += double(k) * cc.job.particle_steps;
-      b.slot_seconds += double(k) * cc.job.wall;
-      fewest.insert(fewest.end(), k, cc.job.wall);
-    }
-    b.core_hours = b.slot_seconds * double(std::max(threads, 1)) / 3600;
-    b.wall = schedule_wall(fewest, workers);
+    if (expected_locations_priced(plan.normalized) && per_case > 0)
+      b.expected_locations = common::expected_locations(stop_rule(int(per_case), p_cri), 0, 0);
+    // The cases at `locations` each (the last one in part), with the depositions.
+    auto totals = [&](double locations) {
+      AdaptiveBound::Totals t;
+      std::vector<double> jobs;
+      for (const auto& [sample, seconds] : p.depositions.samples) jobs.push_back(seconds);
+      t.slot_seconds = p.depositions.slot_seconds;
+      for (const CaseCost& cc : p.cases) {
+        t.particle_steps += locations * cc.job.particle_steps;
+        t.slot_seconds += locations * cc.job.wall;
+        for (double left = locations; left > 0; left -= 1) jobs.push_back(std::min(left, 1.0) * cc.job.wall);
+      }
+      t.core_hours = t.slot_seconds * double(std::max(threads, 1)) / 3600;
+      t.wall = schedule_wall(jobs, workers);
+      return t;
+    };
+    b.lowest = totals(double(std::min(b.fewest_bounce, b.fewest_no_bounce)));
+    if (b.expected_locations > 0) b.expected = totals(b.expected_locations);
     p.adaptive = b;
   }
   return p;
+}
+
+
+bool expected_locations_priced(const json& normalized) {
+  if (!normalized.contains("locations") || !normalized.contains("criteria")) return false;
+  const json& l = normalized["locations"];
+  return l.value("adaptive", false) && (!l.contains("mean_tolerance") || l["mean_tolerance"].is_null());
+}
+
+std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<JobRow>& jobs) {
+  std::map<int, double> claims;
+  if (!expected_locations_priced(c.normalized) || c.locations < 1) return claims;
+  const double alpha_cri = c.normalized["criteria"]["alpha_cri"].get<double>();
+  const common::AdaptiveStop& rule = stop_rule(int(c.locations), c.normalized["criteria"]["p_cri"].get<double>());
+  struct State {
+    int done = 0, bounced = 0, running = 0, queued = 0;
+  };
+  std::map<int, State> states;
+  for (const JobRow& j : jobs) {
+    State& s = states[j.case_index];
+    if (j.state == JobState::done) {
+      if (j.metrics.is_null()) return {};  // read without metrics: every queued job counts
+      ++s.done;
+      s.bounced += common::local_bounce(j.metrics, alpha_cri);
+    }
+    s.running += j.state == JobState::running;
+    s.queued += j.state == JobState::queued;
+  }
+  std::map<std::pair<int, int>, double> walked;  // (done, bounced) -> expected locations: cases share states
+  for (const auto& [index, s] : states) {
+    if (s.queued == 0 || s.done > rule.locations()) continue;
+    const auto [at, fresh] = walked.try_emplace({s.done, s.bounced}, 0.0);
+    if (fresh) at->second = common::expected_locations(rule, s.done, s.bounced);
+    const double expected = at->second;
+    claims[index] = std::max(0.0, expected - double(s.done + s.running));
+  }
+  return claims;
 }
 
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
@@ -439,6 +503,8 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const std::v
         depositor.emplace(cs->second->sample, &j);
       }
   }
+  const std::map<int, double> claims = adaptive_claims(c, jobs);
+  std::map<int, double> claimed;  // case -> its queued jobs priced so far
   // The running jobs hold their slots first; the queued ones follow about in claim order
   // (queue.cpp: a location of every case before the next location of any).
   std::vector<const JobRow*> order;
@@ -462,7 +528,18 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const std::v
     const auto d = depositor.find(cs.sample);
     const bool depositing = d != depositor.end() && d->second == j;
     const double wall = wall_of.at(j->case_index) + (depositing ? model.deposition(c.normalized, cs).value : 0.0);
-    if (j->state == JobState::queued) walls.push_back(wall);
+    if (j->state == JobState::queued) {
+      // An adaptive case's queued jobs count for as many as it is expected to claim still, the
+      // last one in part; a sample's depositor is priced whole.
+      const auto expected = claims.find(j->case_index);
+      if (expected == claims.end() || depositing) {
+        walls.push_back(wall);
+      } else {
+        const double share = std::clamp(expected->second - claimed[j->case_index], 0.0, 1.0);
+        claimed[j->case_index] += 1;
+        if (share > 0) walls.push_back(share * wall);
+      }
+    }
     if (j->state == JobState::running) {
       const double ran = std::isfinite(j->started_at) ? std::max(0.0, now - j->started_at) : 0.0;
       const auto seen = done_times.find(j->case_index);

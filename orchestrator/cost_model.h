@@ -208,7 +208,15 @@ struct DepositionCost {
 // smaller of the two. The plan's totals are its worst: every location run.
 struct AdaptiveBound {
   int fewest_bounce = 0, fewest_no_bounce = 0;  // locations per case
-  double particle_steps = 0, slot_seconds = 0, core_hours = 0, wall = 0;
+  struct Totals {
+    double particle_steps = 0, slot_seconds = 0, core_hours = 0, wall = 0;
+  };
+  Totals lowest;  // every case decided at the fewer of its fewest locations
+  // Every case at the locations it is expected to run before any result (common::
+  // expected_locations from no location done: its prior), as the ETA prices it at the start; not
+  // with locations.mean_tolerance (then 0 and expected_locations 0).
+  double expected_locations = 0;
+  Totals expected;
 };
 struct PlanCost {
   std::vector<CaseCost> cases;
@@ -228,8 +236,22 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
 // less that time, at least 0), scheduled by schedule_wall; the first unfinished job (a running
 // one first) on a sample no done job has run on also carries its deposition. `jobs` are the
 // campaign's (Reads::jobs).
+//
+// An adaptive campaign (locations.adaptive without mean_tolerance, whose stop also waits on the
+// forces; `jobs` read with their metrics) prices each case's queued jobs by adaptive_claims: as
+// many as it is expected to claim still, not all of them.
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now);
+
+// Whether a campaign's ETA prices its cases' queued jobs by their expected locations: adaptive
+// without mean_tolerance.
+bool expected_locations_priced(const nlohmann::json& normalized);
+// Per case with queued jobs of such a campaign: the queued jobs it is expected to claim still,
+// common::expected_locations (the exact walk of its stop, its bouncing count's posterior from its
+// done locations' verdicts at the campaign's alpha_cri, a Jeffreys prior) less its done and
+// running ones, at least 0. Empty for another campaign, or when a done job of `jobs` was read
+// without its metrics.
+std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<JobRow>& jobs);
 
 // [s] a job still has after running `ran`, if it takes one of `times` (the mean residual time:
 // the mean of t - ran over the times t longer than ran); `predicted` - ran (at least 0) when

@@ -128,7 +128,7 @@ components:
       description: "POST /v1/campaigns?dry_run=true: the predicted cost of a spec on talusd's workers, nothing stored (orchestrator/cost_model.h). A job's particle-steps = grains x fraction x run.duration / dt, its wall = particle-steps / throughput (one worker slot)."
       properties:
         dry_run: { type: boolean, enum: [true] }
-        adaptive: { description: "Adaptive campaigns (else null): fewest_locations_bounce, fewest_locations_no_bounce (the fewest done locations at which a case's verdict can be significant), lowest {particle_steps, core_hours, wall_seconds, slot_seconds} (every case stopped at the smaller), note. `total` is every location run." }
+        adaptive: { description: "Adaptive campaigns (else null): fewest_locations_bounce, fewest_locations_no_bounce (the fewest done locations at which a case's verdict can be significant), lowest {particle_steps, core_hours, wall_seconds, slot_seconds} (every case stopped at the smaller), expected_locations and expected {the same four} (every case at the locations it is expected to run before any result: the exact walk of the stop averaged over a Jeffreys prior on its bounce probability, as the ETA starts; null with locations.mean_tolerance), note. `total` is every location run." }
         fidelity: { description: "Fidelity mode auto only: tuned and pinned knobs, the pilot (cases, runs) and what the prediction is at (the pilot's reference, an upper bound)." }
         name: { type: string }
         hash: { type: string }

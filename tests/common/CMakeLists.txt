@@ -9,6 +9,7 @@ add_executable(common_tests
   test_protocol_codes.cpp
   test_study.cpp
   test_verdict_confidence.cpp
+  test_adaptive_walk.cpp
 )
 target_link_libraries(common_tests PRIVATE talus_common GTest::gtest_main)
 talus_precompile(common_tests <gtest/gtest.h> <nlohmann/json.hpp>)

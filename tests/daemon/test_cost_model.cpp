@@ -254,6 +254,18 @@ TEST(CostModel, AdaptiveDryRunGivesTheFewestLocationsBound) {
   EXPECT_EQ(dry["adaptive"]["fewest_locations_no_bounce"], 9);
   EXPECT_NEAR(dry["adaptive"]["lowest"]["particle_steps"].get<double>(),
               dry["total"]["particle_steps"].get<double>() * 9 / 49, 1e-9 * dry["total"]["particle_steps"].get<double>());
+  // And what it is expected to cost before any result: between the two, at the expected locations
+  // (common::expected_locations from none done; AdaptiveWalk tests check it by simulation).
+  const double expected = dry["adaptive"]["expected_locations"].get<double>();
+  EXPECT_GT(expected, 15);
+  EXPECT_LT(expected, 49);
+  EXPECT_NEAR(dry["adaptive"]["expected"]["particle_steps"].get<double>(),
+              dry["total"]["particle_steps"].get<double>() * expected / 49,
+              1e-9 * dry["total"]["particle_steps"].get<double>());
+  // With a mean_tolerance the stop also waits on the forces: no expectation.
+  json tolerant = spec;
+  tolerant["locations"]["mean_tolerance"] = 0.05;
+  EXPECT_TRUE(d.post("/v1/campaigns?dry_run=true", tolerant.dump()).doc()["adaptive"]["expected"].is_null());
   spec["locations"]["adaptive"] = false;
   EXPECT_TRUE(d.post("/v1/campaigns?dry_run=true", spec.dump()).doc()["adaptive"].is_null());
 }

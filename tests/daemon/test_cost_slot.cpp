@@ -212,6 +212,50 @@ TEST(CostSlot, ARunningJobPastItsPredictionHasTheLongerRunsResidualLeft) {
   EXPECT_DOUBLE_EQ(residual_time({}, 1, 3), 2);
 }
 
+// An adaptive case of 49 locations whose 14 done ones all bounced stops at its 15th if that one
+// bounces too (README "Adaptive locations": 15 bouncing make the verdict significant), which the
+// 14 make very likely: about 1-2 of its 35 queued jobs are still to run, not 35. The same with 8
+// done that did not bounce (9 make a no-bounce verdict significant). Without adaptive, with a
+// mean_tolerance (its stop waits on the forces too) or with jobs read without their metrics,
+// every queued job counts.
+TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
+  json sp = spec();
+  sp["locations"] = {{"area", 1.0}, {"per_side", 7}, {"adaptive", true}};
+  const Plan plan = plan_campaign(sp, {});
+  const CaseSpec& small = plan.cases[0];
+  const CostModel model({run_of(plan, small, 0, 0.1, true), run_of(plan, small, 1, 0.1, false)});
+  CampaignRow c;
+  c.id = "c1";
+  c.normalized = plan.normalized;
+  c.locations = 49;
+  const double wall = model.job(plan.normalized, small, "c1").wall;
+  auto jobs_of = [&](int done, bool bounced, bool with_metrics) {
+    std::vector<JobRow> jobs(49);
+    for (int i = 0; i < 49; ++i) {
+      jobs[i].case_index = small.index;
+      jobs[i].location = i;
+      jobs[i].state = i < done ? JobState::done : JobState::queued;
+      jobs[i].wall = i < done ? wall : 0;
+      if (i < done && with_metrics)
+        jobs[i].metrics = {{"t_prime", 0.02}, {"window_forces", {5.0, bounced ? 1.0 : 3.0}}, {"weight", 10.0}};
+    }
+    return jobs;
+  };
+  const double bouncing = remaining_wall(model, c, plan.cases, jobs_of(14, true, true), 1, 0);
+  EXPECT_GE(bouncing, wall * 0.999);
+  EXPECT_LE(bouncing, 3 * wall);
+  const double sinking = remaining_wall(model, c, plan.cases, jobs_of(8, false, true), 1, 0);
+  EXPECT_GE(sinking, wall * 0.999);
+  EXPECT_LE(sinking, 3 * wall);
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs_of(14, true, false), 1, 0), 35 * wall, 1e-6);
+  CampaignRow with_tolerance = c;
+  with_tolerance.normalized["locations"]["mean_tolerance"] = 0.05;
+  EXPECT_NEAR(remaining_wall(model, with_tolerance, plan.cases, jobs_of(14, true, true), 1, 0), 35 * wall, 1e-6);
+  CampaignRow fixed = c;
+  fixed.normalized["locations"]["adaptive"] = false;
+  EXPECT_NEAR(remaining_wall(model, fixed, plan.cases, jobs_of(14, true, true), 1, 0), 35 * wall, 1e-6);
+}
+
 TEST(CostSlot, ListSchedulingNeverPromisesLessThanAnyScheduleCan) {
   // 3, 3 and 2 s on two slots: whatever the assignment, one slot runs two of them (>= 5 s).
   // Shared out evenly that is 4 s, which no schedule reaches.

@@ -1,0 +1,33 @@
+// How many locations an adaptive case runs (SERVICE.md campaign `locations.adaptive`; the stop
+// orchestrator/queue.cpp applies): its locations taken one by one in a random order, without
+// replacement, until its verdict is significant (verdict_confidence.h) or settled (bouncing.h),
+// or every location is done. The daemon's ETA prices an adaptive case's queued locations by it.
+#pragma once
+#include <vector>
+
+namespace talus::common {
+
+// Where an adaptive case of `locations` stops: stop(done, bounced) for 0 <= bounced <= done <=
+// locations, at p_cri and the verdicts' confidence (verdict_confidence.h).
+class AdaptiveStop {
+ public:
+  AdaptiveStop(int locations, double p_cri);
+  int locations() const { return n_; }
+  bool stop(int done, int bounced) const { return stop_[std::size_t(done) * std::size_t(n_ + 1) + std::size_t(bounced)]; }
+
+ private:
+  int n_;
+  std::vector<bool> stop_;
+};
+
+// The expected number of done locations when a case whose locations hold `bouncing` bouncing
+// ones in all stops, from a state of `done` with `bounced` bouncing (done when already stopped).
+double expected_locations(const AdaptiveStop& rule, int bouncing, int done, int bounced);
+
+// The same when how many of its locations bounce is unknown: averaged over the count's posterior
+// given `bounced` of `done`, from a Jeffreys prior on the bounce probability (Beta(1/2, 1/2), the
+// bouncing count beta-binomial: it weighs the cells that all bounce or none, as most of a
+// diagram's are, more than a flat prior does).
+double expected_locations(const AdaptiveStop& rule, int done, int bounced);
+
+}  // namespace talus::common

@@ -1,0 +1,79 @@
+// How many locations an adaptive case runs (common/adaptive_walk.h) against facts found without
+// the code under test: the table deploy/bench/adaptive_locations.py computes by its own exact walk
+// (intervals by bisection on binomial tail sums, README "Adaptive locations"), the stops' closed
+// counts, and a simulation of the prior the unknown-count version averages over.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "common/adaptive_walk.h"
+
+using namespace talus::common;
+
+// adaptive_locations.py, 49 locations at p_cri 0.6: the expected locations run by the bouncing
+// count m of 49, printed to one decimal; and 7 locations (2D).
+TEST(AdaptiveWalk, ExpectedLocationsMatchTheIndependentWalk) {
+  const AdaptiveStop rule(49, 0.6);
+  const std::vector<std::pair<int, double>> table = {{0, 9.0},   {5, 12.4},  {10, 18.2}, {15, 26.0},
+                                                     {20, 32.9}, {25, 40.0}, {30, 48.4}, {35, 41.6},
+                                                     {40, 35.2}, {45, 23.5}, {49, 15.0}};
+  for (const auto& [m, expected] : table) EXPECT_NEAR(expected_locations(rule, m, 0, 0), expected, 0.05) << "m " << m;
+  const AdaptiveStop seven(7, 0.6);
+  const std::vector<std::pair<int, double>> table7 = {{0, 3.0}, {3, 4.8}, {5, 6.7}, {7, 5.0}};
+  for (const auto& [m, expected] : table7) EXPECT_NEAR(expected_locations(seven, m, 0, 0), expected, 0.05) << "m " << m;
+}
+
+// Where the walk starts matters: a case already stopped runs no more; all 49 alike stop at 15 (a
+// bounce significant) or 9 (none), the README's closed-form counts, from any earlier state.
+TEST(AdaptiveWalk, FromAStateOnTheWay) {
+  const AdaptiveStop rule(49, 0.6);
+  EXPECT_TRUE(rule.stop(15, 15));
+  EXPECT_FALSE(rule.stop(14, 14));
+  EXPECT_TRUE(rule.stop(9, 0));
+  EXPECT_FALSE(rule.stop(8, 0));
+  EXPECT_TRUE(rule.stop(40, 30));  // settled: 30 of 49 bounce whatever the rest give
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 49, 15, 15), 15);
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 49, 7, 7), 15);
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 0, 3, 0), 9);
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 20, 49, 20), 49);
+  EXPECT_THROW(expected_locations(rule, 10, 5, 6), std::invalid_argument);   // more bounced than done
+  EXPECT_THROW(expected_locations(rule, 3, 10, 5), std::invalid_argument);   // fewer bouncing than bounced
+  EXPECT_THROW(expected_locations(rule, 45, 10, 0), std::invalid_argument);  // 45 cannot be left in 39
+}
+
+// Unknown count: cases drawn as the prior says (bounce probability from Beta(1/2, 1/2), each of 49
+// locations bouncing with it, taken in a random order and stopped by the rule) run on average
+// what the posterior average says, from the start and after a first bouncing location.
+TEST(AdaptiveWalk, TheUnknownCountAveragesOverItsPrior) {
+  const AdaptiveStop rule(49, 0.6);
+  std::mt19937_64 rng(11);
+  std::gamma_distribution<double> half(0.5, 1.0);
+  auto simulate = [&](bool first_bounces) {
+    double sum = 0, sum2 = 0;
+    int cases = 0;
+    while (cases < 40000) {
+      const double x = half(rng), y = half(rng), p = x / (x + y);
+      std::bernoulli_distribution b(p);
+      std::vector<int> outcomes(49);
+      for (int& o : outcomes) o = b(rng);
+      std::shuffle(outcomes.begin(), outcomes.end(), rng);
+      if (first_bounces && outcomes[0] != 1) continue;  // condition on the first result
+      int done = 0, bounced = 0;
+      while (!rule.stop(done, bounced)) bounced += outcomes[std::size_t(done++)];
+      sum += done;
+      sum2 += double(done) * done;
+      ++cases;
+    }
+    const double mean = sum / cases, se = std::sqrt((sum2 / cases - mean * mean) / cases);
+    return std::pair(mean, se);
+  };
+  const auto [start, se0] = simulate(false);
+  EXPECT_NEAR(expected_locations(rule, 0, 0), start, 4 * se0) << start << " +- " << se0;
+  const auto [after, se1] = simulate(true);
+  EXPECT_NEAR(expected_locations(rule, 1, 1), after, 4 * se1) << after << " +- " << se1;
+}
