@@ -11,11 +11,11 @@
 #include <queue>
 
 #include "calibration.h"
+#include "common/adaptive_walk.h"
+#include "common/bouncing.h"
 #include "common/domain_guess.h"
 #include "common/grain_count.h"
 #include "common/triaxial.h"
-#include "common/adaptive_walk.h"
-#include "common/bouncing.h"
 #include "common/verdict_confidence.h"
 
 namespace talus::orch {
@@ -448,7 +448,6 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
   return p;
 }
 
-
 bool expected_locations_priced(const json& normalized) {
   if (!normalized.contains("locations") || !normalized.contains("criteria")) return false;
   const json& l = normalized["locations"];
@@ -530,12 +529,12 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const std::v
     const double wall = wall_of.at(j->case_index) + (depositing ? model.deposition(c.normalized, cs).value : 0.0);
     if (j->state == JobState::queued) {
       // An adaptive case's queued jobs count for as many as it is expected to claim still, the
-      // last one in part; a sample's depositor is priced whole.
+      // last one in part; a sample's depositor is priced whole, and counts as one of them.
       const auto expected = claims.find(j->case_index);
-      if (expected == claims.end() || depositing) {
+      if (expected == claims.end()) {
         walls.push_back(wall);
       } else {
-        const double share = std::clamp(expected->second - claimed[j->case_index], 0.0, 1.0);
+        const double share = depositing ? 1.0 : std::clamp(expected->second - claimed[j->case_index], 0.0, 1.0);
         claimed[j->case_index] += 1;
         if (share > 0) walls.push_back(share * wall);
       }
