@@ -9,14 +9,19 @@
 
 namespace talus::common {
 
+AdaptiveVerdict adaptive_verdict(int bounced, int done, int to_come, int locations, double p_cri) {
+  if (verdict_confidence(bounced, done, locations, p_cri).significant.value_or(false)) return AdaptiveVerdict::significant;
+  if (done > 0 && to_come > 0 && verdict_settled(bounced, done, to_come, p_cri)) return AdaptiveVerdict::settled;
+  return AdaptiveVerdict::open;
+}
+
 AdaptiveStop::AdaptiveStop(int locations, double p_cri) : n_(locations) {
   if (locations < 1) throw std::invalid_argument("AdaptiveStop: at least one location");
   stop_.assign(std::size_t(n_ + 1) * std::size_t(n_ + 1), false);
   for (int d = 0; d <= n_; ++d)
     for (int b = 0; b <= d; ++b)
       stop_[std::size_t(d) * std::size_t(n_ + 1) + std::size_t(b)] =
-          d == n_ || verdict_confidence(b, d, n_, p_cri).significant.value_or(false) ||
-          (d > 0 && verdict_settled(b, d, n_ - d, p_cri));
+          d == n_ || adaptive_verdict(b, d, n_ - d, n_, p_cri) != AdaptiveVerdict::open;
 }
 
 double expected_locations(const AdaptiveStop& rule, int bouncing, int done, int bounced) {

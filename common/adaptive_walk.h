@@ -1,11 +1,20 @@
-// How many locations an adaptive case runs (SERVICE.md campaign `locations.adaptive`; the stop
-// orchestrator/queue.cpp applies): its locations taken one by one in a random order, without
-// replacement, until its verdict is significant (verdict_confidence.h) or settled (bouncing.h),
-// or every location is done. The daemon's ETA prices an adaptive case's queued locations by it.
+// When an adaptive case stops adding locations (SERVICE.md campaign `locations.adaptive`), the
+// rule orchestrator/queue.cpp applies after each result, and how many locations the case runs
+// by it: its locations taken one by one in a random order, without replacement, until its
+// verdict is significant (verdict_confidence.h) or settled (bouncing.h), or every location is
+// done. The daemon's ETA prices an adaptive case's queued locations by the walk.
 #pragma once
 #include <vector>
 
 namespace talus::common {
+
+// Why a case with `bounced` of `done` locations bouncing and `to_come` more still to give
+// (queued or running) of `locations` in all stops: significant when the verdict's exact
+// interval, corrected for one look per done location, lies wholly on one side of p_cri
+// (verdict_confidence); settled when whatever the locations to come give cannot change it
+// (verdict_settled; none when nothing is to come); open otherwise.
+enum class AdaptiveVerdict { open, significant, settled };
+AdaptiveVerdict adaptive_verdict(int bounced, int done, int to_come, int locations, double p_cri);
 
 // Where an adaptive case of `locations` stops: stop(done, bounced) for 0 <= bounced <= done <=
 // locations, at p_cri and the verdicts' confidence (verdict_confidence.h).

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/adaptive_walk.h"
 #include "common/bouncing.h"
 #include "common/protocol.h"
 #include "common/scene_hash.h"
@@ -60,12 +61,12 @@ void log_attempt(sql::Connection& db, const std::string& job, int attempt, doubl
 }
 
 // Adaptive locations (campaign spec locations.adaptive): the case of `job` stops adding
-// locations once its verdict at the campaign's own criteria is known, its queued locations ending
-// cancelled: with kNotNeeded when the verdict is significant (common/verdict_confidence.h: the
-// exact interval, corrected for one look per done location, wholly on one side of p_cri), with
-// kSettled when the locations still to come (queued and running) cannot change the verdict of
-// all the case's locations whatever they give (common::verdict_settled). The second is exact: the
-// verdict shown is the one every location would give; running ones finish and keep it.
+// locations once its verdict at the campaign's own criteria is known (common::adaptive_verdict,
+// the rule the ETA's walk plays too), its queued locations ending cancelled: with kNotNeeded when
+// the verdict is significant, with kSettled when the locations still to come (queued and
+// running) cannot change the verdict of all the case's locations whatever they give. The second
+// is exact: the verdict shown is the one every location would give; running ones finish and
+// keep it.
 void stop_when_decided(sql::Connection& db, const std::string& campaign, const std::string& job, double now) {
   json normalized;
   std::int64_t locations = 0;
@@ -106,24 +107,24 @@ void stop_when_decided(sql::Connection& db, const std::string& campaign, const s
     q.step();
     pending = int(q.integer(0));
   }
+  const common::AdaptiveVerdict verdict = common::adaptive_verdict(bounced, done, pending, int(locations), p_cri);
+  if (verdict == common::AdaptiveVerdict::open || pending == 0) return;
   const bool bounce = common::global_bounce(bounced, done, p_cri);
-  const common::VerdictConfidence v = common::verdict_confidence(bounced, done, int(locations), p_cri);
   std::ostringstream why;
   why << "not run: the case's verdict (" << (bounce ? "bounce" : "no bounce") << ", " << bounced << " of " << done
       << " locations) ";
   const char* code = nullptr;
-  if (v.significant.value_or(false)) {
+  if (verdict == common::AdaptiveVerdict::significant) {
+    const common::VerdictConfidence v = common::verdict_confidence(bounced, done, int(locations), p_cri);
     code = kNotNeeded;
     why << "was significant after " << done << " of " << locations << " locations (interval [" << v.interval.low
         << ", " << v.interval.high << "] of the bounce probability at " << v.look_level << " per look, " << v.level
         << " over all, against p_cri " << p_cri << ")";
-  } else if (pending > 0 && common::verdict_settled(bounced, done, pending, p_cri)) {
+  } else {
     code = kSettled;
     why << "was settled after " << done << " of " << locations << " locations: whatever the " << pending
         << " still to come give, " << (bounce ? "at least " : "at most ") << (bounce ? bounced : bounced + pending)
         << " of " << done + pending << " bounce, " << (bounce ? "at or above" : "below") << " p_cri " << p_cri;
-  } else {
-    return;
   }
   // With locations.mean_tolerance the cell's mean max F_boul must be known too: against the mean
   // over every location the case can still have (those done and those to come).

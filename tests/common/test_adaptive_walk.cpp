@@ -46,6 +46,21 @@ TEST(AdaptiveWalk, FromAStateOnTheWay) {
   EXPECT_THROW(expected_locations(rule, 45, 10, 0), std::invalid_argument);  // 45 cannot be left in 39
 }
 
+// The queue's question after failed locations, fewer to come than the case's locations left:
+// settled counts only those to come. 30 bounced of 40 with 9 to come: at least 30 of 49 (0.61)
+// bounce, settled; with 5 to come (4 failed) at least 30 of 45 still (0.67); 29 of 40 with 9 to
+// come can end at 29 of 49 (0.59) or 38 of 49 (0.78): open, and so with nothing to come, when
+// no location is left to cancel. 0 of 9 and 15 of 15 are significant (the counts above).
+TEST(AdaptiveWalk, TheQueuesVerdictCountsTheLocationsStillToCome) {
+  EXPECT_EQ(adaptive_verdict(30, 40, 9, 49, 0.6), AdaptiveVerdict::settled);
+  EXPECT_EQ(adaptive_verdict(30, 40, 5, 49, 0.6), AdaptiveVerdict::settled);
+  EXPECT_EQ(adaptive_verdict(29, 40, 9, 49, 0.6), AdaptiveVerdict::open);
+  EXPECT_EQ(adaptive_verdict(30, 40, 0, 49, 0.6), AdaptiveVerdict::open);
+  EXPECT_EQ(adaptive_verdict(0, 9, 40, 49, 0.6), AdaptiveVerdict::significant);
+  EXPECT_EQ(adaptive_verdict(15, 15, 34, 49, 0.6), AdaptiveVerdict::significant);
+  EXPECT_EQ(adaptive_verdict(14, 14, 35, 49, 0.6), AdaptiveVerdict::open);
+}
+
 // Unknown count: cases drawn as the prior says (bounce probability from Beta(1/2, 1/2), each of 49
 // locations bouncing with it, taken in a random order and stopped by the rule) run on average
 // what the posterior average says, from the start and after a first bouncing location.
