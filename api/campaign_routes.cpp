@@ -63,7 +63,7 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
         for (const orch::JobState k : orch::kJobStates) (*pilot)[k] += s->counts[k];
   }
   CampaignActivity a =
-      campaign_activity(c, backend_, model ? model->throughput(c.id, c.normalized) : kNoEstimate, pilot);
+      campaign_activity(c, backend_, model ? model->throughput(c.id, orch::jobs_spec(c)) : kNoEstimate, pilot);
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
   if (model && c.counts.pending() > 0) {
     a.model_jobs = model->done_jobs();

@@ -11,6 +11,7 @@
 #include <queue>
 
 #include "calibration.h"
+#include "pilot.h"
 #include "common/adaptive_walk.h"
 #include "common/bouncing.h"
 #include "common/domain_guess.h"
@@ -486,10 +487,11 @@ std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<Jo
 
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now) {
+  const json spec = jobs_spec(c);  // at the pilot's choice once made
   std::map<int, double> wall_of;  // case -> the wall of one of its jobs
   std::map<int, const CaseSpec*> case_of;
   for (const CaseSpec& cs : cases) {
-    wall_of[cs.index] = model.job(c.normalized, cs, c.id).wall;
+    wall_of[cs.index] = model.job(spec, cs, c.id).wall;
     case_of[cs.index] = &cs;
   }
   // The samples still to deposit, each by one job: a running one if any, else the first queued.
@@ -526,7 +528,7 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const std::v
     const CaseSpec& cs = *case_of.at(j->case_index);
     const auto d = depositor.find(cs.sample);
     const bool depositing = d != depositor.end() && d->second == j;
-    const double wall = wall_of.at(j->case_index) + (depositing ? model.deposition(c.normalized, cs).value : 0.0);
+    const double wall = wall_of.at(j->case_index) + (depositing ? model.deposition(spec, cs).value : 0.0);
     if (j->state == JobState::queued) {
       // An adaptive case's queued jobs count for as many as it is expected to claim still, the
       // last one in part; a sample's depositor is priced whole, and counts as one of them.

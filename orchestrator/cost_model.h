@@ -230,7 +230,8 @@ struct PlanCost {
 };
 PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads);
 
-// [s] until a stored campaign's unfinished jobs are done on `workers` slots: each queued job its
+// [s] until a stored campaign's unfinished jobs are done on `workers` slots, priced at the spec
+// its jobs run at (pilot.h jobs_spec: the pilot's choice, in mode auto): each queued job its
 // predicted wall; each running one what remains of it given the time it has run since its claim
 // (residual_time over its case's done jobs; with none, or while it deposits, its predicted wall
 // less that time, at least 0), scheduled by schedule_wall; the first unfinished job (a running

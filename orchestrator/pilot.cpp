@@ -363,4 +363,9 @@ json chosen_spec(const json& normalized, const json& settings) {
   return n;
 }
 
+json jobs_spec(const CampaignRow& c) {
+  if (!auto_fidelity(c.normalized) || !c.fidelity.is_object() || !c.fidelity.contains("settings")) return c.normalized;
+  return chosen_spec(c.normalized, c.fidelity["settings"]);
+}
+
 }  // namespace talus::orch

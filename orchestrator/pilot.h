@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "campaign.h"
+#include "records.h"
 #include "common/study.h"
 #include "common/study_errors.h"
 
@@ -80,5 +81,9 @@ json reference_settings(const json& normalized, const Pilot& pilot);
 // The normalized spec at fixed fidelity with the chosen settings in its knobs: the spec the jobs
 // are expanded from (the campaign keeps the spec it was submitted with).
 json chosen_spec(const json& normalized, const json& settings);
+
+// The spec a campaign's jobs run at: chosen_spec of its choice once made (mode auto), else its
+// normalized spec. What the cost model prices the campaign's remaining jobs at (their time step).
+json jobs_spec(const CampaignRow& c);
 
 }  // namespace talus::orch

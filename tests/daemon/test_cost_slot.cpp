@@ -8,6 +8,7 @@
 #include "campaign.h"
 #include "common/grain_count.h"
 #include "cost_model.h"
+#include "pilot.h"
 
 using nlohmann::json;
 using namespace talus::orch;
@@ -210,6 +211,41 @@ TEST(CostSlot, ARunningJobPastItsPredictionHasTheLongerRunsResidualLeft) {
   const double predicted = model.job(plan.normalized, small, "c1").wall;
   EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs, 1, 106), std::max(0.0, predicted - 6), 1e-9);
   EXPECT_DOUBLE_EQ(residual_time({}, 1, 3), 2);
+}
+
+// A campaign in fidelity mode auto keeps the spec it was submitted with; once its pilot chose
+// time_step_factor 0.4 its jobs run at that step, twice the fixed default 0.2 (MODEL.md 3: dt
+// = f x the smallest sqrt(m / k)), so half the steps: their remaining engine time is half the
+// default's, as a campaign submitted at fixed 0.4 (priors alone: the step is the only change).
+TEST(CostSlot, AStartedAutoCampaignIsPricedAtItsPilotsChoice) {
+  json automatic = spec();
+  automatic["fidelity"] = {{"mode", "auto"}, {"auto", {{"time_step_factor", {0.2, 0.4}}, {"domain", {"fixed"}}}}};
+  const Plan plan = plan_campaign(automatic, {});
+  const CostModel model(std::vector<DoneRun>{});
+  const double o = model.overhead("c1").value;
+  std::vector<JobRow> jobs(3);
+  for (int i = 0; i < 3; ++i) {
+    jobs[i].case_index = 1;
+    jobs[i].location = i;
+    jobs[i].state = JobState::queued;
+  }
+  auto engine_time = [&](const CampaignRow& c) {
+    const CaseSpec& cs = plan.cases[1];
+    return remaining_wall(model, c, plan.cases, jobs, 1, 0) - 3 * o - model.deposition(plan.normalized, cs).value;
+  };
+  CampaignRow chosen;
+  chosen.id = "c1";
+  chosen.normalized = plan.normalized;
+  chosen.fidelity = {{"mode", "auto"}, {"settings", {{"time_step_factor", 0.4}, {"domain", "fixed"}}}};
+  json at_default = spec(), at_04 = spec();
+  at_04["fidelity"] = {{"time_step_factor", 0.4}};
+  CampaignRow fixed = chosen, fixed04 = chosen;
+  fixed.fidelity = nullptr;
+  fixed.normalized = plan_campaign(at_default, {}).normalized;
+  fixed04.fidelity = nullptr;
+  fixed04.normalized = plan_campaign(at_04, {}).normalized;
+  EXPECT_NEAR(engine_time(chosen), 0.5 * engine_time(fixed), 1e-9 * engine_time(fixed));
+  EXPECT_NEAR(engine_time(chosen), engine_time(fixed04), 1e-9 * engine_time(fixed));
 }
 
 // An adaptive case of 49 locations whose 14 done ones all bounced stops at its 15th if that one
