@@ -7,13 +7,14 @@
 // Repeated looks. The diagram is polled while locations come in, and a caller may stop adding
 // locations once a case is significant: the case is then judged once per done count, at most at
 // every n from first_look to N_max (the locations planned), K = N_max - first_look + 1 looks.
-// Each look uses the interval at level 1 - alpha / K (Bonferroni, alpha = 1 - confidence), so the
-// probability that any look's interval misses p is at most K (alpha / K) = alpha, whatever the
-// stopping rule: over all its looks a case shows a wrong significant verdict with probability
-// <= alpha (<= alpha / 2 in fact, as only the tail on the wrong side of P_cri can mislead).
-// Bonferroni ignores how much consecutive looks share, so the true error is far below alpha;
-// it is the price of a bound that needs no simulation. Each (alpha_cri, P_cri) asked is its own
-// question: sweeping the criteria is not corrected for.
+// Each look uses the interval at one level L, the narrowest at which the chance that any of the
+// looks shows a significant verdict on the wrong side of P_cri is at most alpha = 1 - confidence
+// whatever p, computed exactly: the locations as a binomial walk at p = P_cri, where both of its
+// one-sided errors peak (they rise as p nears P_cri from either side), each path counted at its
+// first wrong look. Exact, it spends alpha where Bonferroni's 1 - alpha / K (the bracket the
+// search starts from) leaves most of it: 49 looks at P_cri 0.6 err at most 0.0023 under
+// Bonferroni, 0.048 at the exact level, so a case decides at fewer locations. Each (alpha_cri,
+// P_cri) asked is its own question: sweeping the criteria is not corrected for.
 #pragma once
 #include <optional>
 
@@ -37,14 +38,21 @@ ProportionInterval clopper_pearson(int successes, int trials, double confidence)
 // The looks at a case of at most `max_trials` locations judged after each from `first_look` on:
 // max(1, max_trials - first_look + 1).
 int look_count(int max_trials, int first_look = kFirstLook);
-// The level of one look so that `looks` of them keep `confidence` together (Bonferroni):
-// 1 - (1 - confidence) / looks.
-double look_confidence(double confidence, int looks);
+// Bonferroni's level of one look of `looks` that keep `confidence` together: 1 - (1 - confidence)
+// / looks (a bound: the exact level below is never above it).
+double bonferroni_confidence(double confidence, int looks);
+// The largest chance, over the bounce probability p, that a case judged at every done count from
+// `first_look` to `max_trials` with intervals at `look_level` shows a significant verdict on the
+// wrong side of p_cri at some look (the header's walk at p = p_cri).
+double family_error(int max_trials, int first_look, double p_cri, double look_level);
+// The exact level of each look: the narrowest whose family_error is at most 1 - confidence,
+// between one look's 2 confidence - 1 and Bonferroni's (bisection; cached per argument set).
+double look_confidence(int max_trials, int first_look, double p_cri, double confidence);
 
 struct VerdictConfidence {
   double level = kVerdictConfidence;       // family-wise, over all looks
   int looks = 1;                           // K
-  double look_level = kVerdictConfidence;  // the level of `interval`: 1 - (1 - level) / K
+  double look_level = kVerdictConfidence;  // the level of `interval`: look_confidence over the K looks
   ProportionInterval interval;             // of the bounce probability, at look_level
   std::optional<bool> significant;         // empty when no location is done; false before first_look
 };

@@ -5,12 +5,14 @@ A case of N planned locations of which m bounce runs them in an order taken here
 campaign's space-filling order is fixed, not random: this is the model of a case whose bouncing
 locations are not laid out along that order). After each done location the case is judged as
 common/verdict_confidence.h says: the exact (Clopper-Pearson) interval of the bounce fraction at
-the level 1 - (1 - C) / N (Bonferroni over the N looks) wholly at or above P_cri (bounces) or
-below it (does not) stops the case. The walk over (done, bounced) is exact for a random order
+one level per look wholly at or above P_cri (bounces) or below it (does not) stops the case. The
+level is the narrowest at which any look of the N shows a wrong significant verdict with chance
+at most 1 - C whatever the bounce probability, found here by bisection on an exact walk at
+p = P_cri over tail sums (`look_level`; --design bonferroni: 1 - (1 - C) / N, the former bound). The walk over (done, bounced) is exact for a random order
 without replacement (hypergeometric steps), so the table is the case's law, not a simulation.
 The interval's ends are found here by bisection on exact binomial tail sums (Python's integers),
-not by the daemon's Boost.Math code: the script is also a check of the fewest counts the dry run
-prints (9 and 15 for 49 at P_cri 0.6).
+not by the daemon's Boost.Math code: the script is also a check of the level and of the fewest
+counts the dry run prints (9 bouncing and 5 not for 49 at P_cri 0.6; 15 and 9 under Bonferroni).
 
 Prints per m: the bounce fraction m/N, the expected locations run, the chance of running all N
 undecided, and the chance of stopping on the wrong verdict (the verdict of m/N against P_cri).
@@ -64,8 +66,56 @@ def decided(k, n, looks_level, p_cri, N=None):
     return None
 
 
-def law(N, m, p_cri, confidence, curtail):
-    level = 1 - (1 - confidence) / N
+def family_error(N, p_cri, level):
+    """The largest chance, over every bounce probability p, that a case judged after each of its N
+    locations at the interval level `level` ever shows a significant verdict on the wrong side of
+    p_cri (paths ending at their first wrong look): the worse of its two one-sided errors at p =
+    p_cri, where they peak. A look's interval clears p_cri exactly when a binomial tail at p_cri is
+    at most (1 - level) / 2 (low >= p_cri: x or more of n have at most that chance; high < p_cri: x
+    or fewer have less), so the looks are read off tail sums at p_cri, not off intervals."""
+    tail = (1 - level) / 2
+    errors = []
+    for side in (1, -1):  # wrongly bounces (p just below p_cri), wrongly does not (p = p_cri)
+        alive, wrong = {0: 1.0}, 0.0
+        for n in range(1, N + 1):
+            nxt = {}
+            for x, q in alive.items():
+                nxt[x + 1] = nxt.get(x + 1, 0.0) + q * p_cri
+                nxt[x] = nxt.get(x, 0.0) + q * (1 - p_cri)
+            for x in list(nxt):
+                if side > 0:
+                    hit = sum(comb(n, j) * p_cri**j * (1 - p_cri) ** (n - j) for j in range(x, n + 1)) <= tail
+                else:
+                    hit = sum(comb(n, j) * p_cri**j * (1 - p_cri) ** (n - j) for j in range(0, x + 1)) < tail
+                if hit:
+                    wrong += nxt.pop(x)
+            alive = nxt
+        errors.append(wrong)
+    return max(errors)
+
+
+@functools.lru_cache(maxsize=None)
+def look_level(N, p_cri, confidence, design="exact"):
+    """The level of each look. bonferroni: 1 - (1 - confidence) / N. exact: the narrowest level
+    whose family error (above) is at most 1 - confidence, by bisection between one look's
+    2 confidence - 1 and Bonferroni's (which never exceeds it)."""
+    bonferroni = 1 - (1 - confidence) / N
+    if design == "bonferroni":
+        return bonferroni
+    lo, hi = 2 * confidence - 1, bonferroni
+    if family_error(N, p_cri, lo) <= 1 - confidence:
+        return lo
+    for _ in range(50):
+        mid = (lo + hi) / 2
+        if family_error(N, p_cri, mid) <= 1 - confidence:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def law(N, m, p_cri, confidence, curtail, design="exact"):
+    level = look_level(N, p_cri, confidence, design)
     states = {0: 1.0}  # bounced so far -> probability, among the open cases at n done
     expected, wrong, undecided = 0.0, 0.0, 0.0
     truth = m / N >= p_cri
@@ -97,11 +147,15 @@ def main():
     ap.add_argument("--fractions", help="the cells' bounce fractions, comma-separated")
     ap.add_argument("--no-curtail", action="store_true",
                     help="the interval alone: no stop when the remaining locations cannot change the verdict")
+    ap.add_argument("--design", choices=["exact", "bonferroni"], default="exact",
+                    help="the level of each look: exact (the daemon's) or Bonferroni's bound")
     a = ap.parse_args()
     N = a.locations
-    rows = [law(N, m, a.p_cri, a.confidence, not a.no_curtail) for m in range(N + 1)]
-    plain = rows if a.no_curtail else [law(N, m, a.p_cri, a.confidence, False) for m in range(N + 1)]
-    print(f"{N} locations, P_cri {a.p_cri}, confidence {a.confidence} over {N} looks (Bonferroni)"
+    rows = [law(N, m, a.p_cri, a.confidence, not a.no_curtail, a.design) for m in range(N + 1)]
+    plain = rows if a.no_curtail else [law(N, m, a.p_cri, a.confidence, False, a.design) for m in range(N + 1)]
+    level = look_level(N, a.p_cri, a.confidence, a.design)
+    print(f"{N} locations, P_cri {a.p_cri}, confidence {a.confidence} over {N} looks ({a.design}: each look at"
+          f" {level:.10f}, a wrong significant verdict at most {family_error(N, a.p_cri, level):.4f})"
           + ("" if a.no_curtail else ", and curtailed: a case also stops once its remaining"
              " locations cannot change its verdict over all of them"))
     print(" m  fraction  expected run  (interval alone)  all run undecided  wrong verdict")

@@ -52,7 +52,7 @@ import random
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from adaptive_locations import decided, law  # noqa: E402
+from adaptive_locations import decided, law, look_level  # noqa: E402
 from campaign_sequence import merged  # noqa: E402
 from eta_accuracy import ROOT, call, start_talusd, stop_talusd  # noqa: E402
 
@@ -344,7 +344,7 @@ def main():
             if per_grain is None:
                 sys.exit("the dry run deposits no bed: its seconds per grain are unknown (--pilot-beds)")
             deposition[bed] = per_grain * grains
-    level = 1 - (1 - a.confidence) / N
+    level = look_level(N, p_cri, a.confidence)
     # The spread of max F_boul over a case's locations, by radius: the play draws each case's
     # forces from it, to see how far the mean over the locations run falls from the mean over all N.
     by_radius = {}

@@ -16,30 +16,31 @@
 using namespace talus::common;
 
 // adaptive_locations.py, 49 locations at p_cri 0.6: the expected locations run by the bouncing
-// count m of 49, printed to one decimal; and 7 locations (2D).
+// count m of 49, printed to two decimals; and 7 locations (2D).
 TEST(AdaptiveWalk, ExpectedLocationsMatchTheIndependentWalk) {
   const AdaptiveStop rule(49, 0.6);
-  const std::vector<std::pair<int, double>> table = {{0, 9.0},   {5, 12.4},  {10, 18.2}, {15, 26.0},
-                                                     {20, 32.9}, {25, 40.0}, {30, 48.4}, {35, 41.6},
-                                                     {40, 35.2}, {45, 23.5}, {49, 15.0}};
-  for (const auto& [m, expected] : table) EXPECT_NEAR(expected_locations(rule, m, 0, 0), expected, 0.05) << "m " << m;
+  const std::vector<std::pair<int, double>> table = {{0, 5.00},   {5, 6.92},   {10, 10.03}, {15, 15.71},
+                                                     {20, 26.14}, {25, 37.79}, {30, 47.52}, {35, 38.68},
+                                                     {40, 24.23}, {45, 13.44}, {49, 9.00}};
+  for (const auto& [m, expected] : table) EXPECT_NEAR(expected_locations(rule, m, 0, 0), expected, 0.005) << "m " << m;
   const AdaptiveStop seven(7, 0.6);
-  const std::vector<std::pair<int, double>> table7 = {{0, 3.0}, {3, 4.8}, {5, 6.7}, {7, 5.0}};
-  for (const auto& [m, expected] : table7) EXPECT_NEAR(expected_locations(seven, m, 0, 0), expected, 0.05) << "m " << m;
+  const std::vector<std::pair<int, double>> table7 = {{0, 3.00}, {3, 4.80}, {5, 6.67}, {7, 5.00}};
+  for (const auto& [m, expected] : table7) EXPECT_NEAR(expected_locations(seven, m, 0, 0), expected, 0.005) << "m " << m;
 }
 
-// Where the walk starts matters: a case already stopped runs no more; all 49 alike stop at 15 (a
-// bounce significant) or 9 (none), the README's closed-form counts, from any earlier state.
+// Where the walk starts matters: a case already stopped runs no more; all 49 alike stop at 9 (a
+// bounce significant) or 5 (none), the closed-form counts (test_verdict_confidence.cpp), from any
+// earlier state.
 TEST(AdaptiveWalk, FromAStateOnTheWay) {
   const AdaptiveStop rule(49, 0.6);
-  EXPECT_TRUE(rule.stop(15, 15));
-  EXPECT_FALSE(rule.stop(14, 14));
-  EXPECT_TRUE(rule.stop(9, 0));
-  EXPECT_FALSE(rule.stop(8, 0));
+  EXPECT_TRUE(rule.stop(9, 9));
+  EXPECT_FALSE(rule.stop(8, 8));
+  EXPECT_TRUE(rule.stop(5, 0));
+  EXPECT_FALSE(rule.stop(4, 0));
   EXPECT_TRUE(rule.stop(40, 30));  // settled: 30 of 49 bounce whatever the rest give
-  EXPECT_DOUBLE_EQ(expected_locations(rule, 49, 15, 15), 15);
-  EXPECT_DOUBLE_EQ(expected_locations(rule, 49, 7, 7), 15);
-  EXPECT_DOUBLE_EQ(expected_locations(rule, 0, 3, 0), 9);
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 49, 9, 9), 9);
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 49, 7, 7), 9);
+  EXPECT_DOUBLE_EQ(expected_locations(rule, 0, 3, 0), 5);
   EXPECT_DOUBLE_EQ(expected_locations(rule, 20, 49, 20), 49);
   EXPECT_THROW(expected_locations(rule, 10, 5, 6), std::invalid_argument);   // more bounced than done
   EXPECT_THROW(expected_locations(rule, 3, 10, 5), std::invalid_argument);   // fewer bouncing than bounced
@@ -50,15 +51,17 @@ TEST(AdaptiveWalk, FromAStateOnTheWay) {
 // settled counts only those to come. 30 bounced of 40 with 9 to come: at least 30 of 49 (0.61)
 // bounce, settled; with 5 to come (4 failed) at least 30 of 45 still (0.67); 29 of 40 with 9 to
 // come can end at 29 of 49 (0.59) or 38 of 49 (0.78): open, and so with nothing to come, when
-// no location is left to cancel. 0 of 9 and 15 of 15 are significant (the counts above).
+// no location is left to cancel. 0 of 5 and 9 of 9 are significant, 0 of 4 and 8 of 8 not
+// (the counts above).
 TEST(AdaptiveWalk, TheQueuesVerdictCountsTheLocationsStillToCome) {
   EXPECT_EQ(adaptive_verdict(30, 40, 9, 49, 0.6), AdaptiveVerdict::settled);
   EXPECT_EQ(adaptive_verdict(30, 40, 5, 49, 0.6), AdaptiveVerdict::settled);
   EXPECT_EQ(adaptive_verdict(29, 40, 9, 49, 0.6), AdaptiveVerdict::open);
   EXPECT_EQ(adaptive_verdict(30, 40, 0, 49, 0.6), AdaptiveVerdict::open);
-  EXPECT_EQ(adaptive_verdict(0, 9, 40, 49, 0.6), AdaptiveVerdict::significant);
-  EXPECT_EQ(adaptive_verdict(15, 15, 34, 49, 0.6), AdaptiveVerdict::significant);
-  EXPECT_EQ(adaptive_verdict(14, 14, 35, 49, 0.6), AdaptiveVerdict::open);
+  EXPECT_EQ(adaptive_verdict(0, 5, 44, 49, 0.6), AdaptiveVerdict::significant);
+  EXPECT_EQ(adaptive_verdict(9, 9, 40, 49, 0.6), AdaptiveVerdict::significant);
+  EXPECT_EQ(adaptive_verdict(0, 4, 45, 49, 0.6), AdaptiveVerdict::open);
+  EXPECT_EQ(adaptive_verdict(8, 8, 41, 49, 0.6), AdaptiveVerdict::open);
 }
 
 // Unknown count: cases drawn as the prior says (bounce probability from Beta(1/2, 1/2), each of 49

@@ -4,6 +4,7 @@
 // computed exactly over every path of outcomes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
@@ -166,24 +167,52 @@ TEST(ClopperPearson, RefusesImpossibleInputs) {
   EXPECT_THROW(clopper_pearson(1, 2, 0.0), std::invalid_argument);
 }
 
-// The stated correction: K = N - first_look + 1 looks, each at 1 - alpha / K.
-TEST(VerdictConfidence, BonferroniLevelIsTheStatedOne) {
+// The looks' level against deploy/bench/adaptive_locations.py, which finds it by its own
+// bisection on binomial tail sums in Python (`look_level`): 0.97541089 for 49 looks at p_cri 0.6,
+// 0.91808 for 7 (where the level sits on a step: 1 - 2 P(X <= 1 | 6, 0.6)), 0.95861053 for 20 at
+// 0.5, 0.97593271 for 49 at 0.8; one look, never significant at 0.6, takes the lower bracket
+// 2 x 0.95 - 1. Exact, not a bound: a hair narrower errs more than 5 %, by this file's own walk.
+TEST(VerdictConfidence, TheLookLevelIsTheExactOne) {
   EXPECT_EQ(look_count(49), 49);
   EXPECT_EQ(look_count(49, 10), 40);
   EXPECT_EQ(look_count(3, 10), 1);
-  EXPECT_DOUBLE_EQ(look_confidence(0.95, 49), 1 - 0.05 / 49);
-  EXPECT_DOUBLE_EQ(look_confidence(0.95, 1), 0.95);
+  EXPECT_DOUBLE_EQ(bonferroni_confidence(0.95, 49), 1 - 0.05 / 49);
+  struct Row {
+    int n;
+    double p_cri, level;
+  };
+  for (const Row& r : {Row{49, 0.6, 0.9754108928}, Row{7, 0.6, 0.91808}, Row{20, 0.5, 0.9586105347},
+                       Row{49, 0.8, 0.9759327065}, Row{1, 0.6, 0.9}}) {
+    const double level = look_confidence(r.n, 1, r.p_cri, 0.95);
+    EXPECT_NEAR(level, r.level, 2e-9) << r.n << " " << r.p_cri;
+    if (r.n == 1) continue;
+    const auto judged_at = [&](double l) {
+      return [&, l](int x, int n) {
+        const ProportionInterval i = clopper_pearson(x, n, l);
+        return i.low >= r.p_cri ? 1 : (i.high < r.p_cri ? -1 : 0);
+      };
+    };
+    const double at = std::max(family_error(r.n, r.p_cri, r.p_cri, judged_at(level)),
+                               family_error(r.n, r.p_cri - 1e-9, r.p_cri, judged_at(level)));
+    EXPECT_LE(at, 0.05) << r.n << " " << r.p_cri;
+    EXPECT_GT(at, 0.03) << r.n << " " << r.p_cri;  // spent, not left: Bonferroni's errs at most 0.0023 on 49
+    const double narrower = std::max(family_error(r.n, r.p_cri, r.p_cri, judged_at(level - 1e-6)),
+                                     family_error(r.n, r.p_cri - 1e-9, r.p_cri, judged_at(level - 1e-6)));
+    EXPECT_GT(narrower, 0.05) << r.n << " " << r.p_cri;
+    // The code's own error of its level agrees with this file's walk.
+    EXPECT_NEAR(talus::common::family_error(r.n, 1, r.p_cri, level), at, 1e-9) << r.n << " " << r.p_cri;
+  }
   const VerdictConfidence v = verdict_confidence(30, 40, 49, 0.6);
   EXPECT_EQ(v.level, kVerdictConfidence);
   EXPECT_EQ(v.looks, 49);
-  EXPECT_NEAR(double(v.looks) * (1 - v.look_level), 1 - v.level, 1e-15);  // alpha spent in full
-  const ProportionInterval i = clopper_pearson(30, 40, 1 - 0.05 / 49);
+  EXPECT_EQ(v.look_level, look_confidence(49, 1, 0.6, 0.95));
+  const ProportionInterval i = clopper_pearson(30, 40, v.look_level);
   EXPECT_EQ(v.interval.low, i.low);
   EXPECT_EQ(v.interval.high, i.high);
 }
 
-// Over every path of outcomes, the corrected looks show a wrong significant verdict with
-// probability <= alpha, whatever p; looking as often at the uncorrected level does not.
+// Over every path of outcomes, the looks show a wrong significant verdict with probability <=
+// alpha, whatever p; looking as often at the uncorrected level does not.
 TEST(VerdictConfidence, FamilyWiseErrorOverAllLooksIsAtMostAlpha) {
   for (int max_n : {7, 20, 49})
     for (double p_cri : {0.5, 0.6, 0.8}) {
@@ -201,21 +230,21 @@ TEST(VerdictConfidence, FamilyWiseErrorOverAllLooksIsAtMostAlpha) {
 }
 
 TEST(VerdictConfidence, SignificantOnlyWhenTheIntervalClearsPcri) {
-  // 7 locations (2D), p_cri 0.6, 7 looks at 1 - 0.05/7: the interval of 0/7 ends at
-  // 1 - (0.05/14)^(1/7) = 0.553 < 0.6, that of 7/7 starts at (0.05/14)^(1/7) = 0.447 < 0.6
-  // (even one look at 95 % starts it at 0.025^(1/7) = 0.590): 7 locations can rule a bounce
-  // out, never in.
-  const double root = std::pow(0.05 / 14, 1.0 / 7);
+  // 7 locations (2D), p_cri 0.6, each look at L = 0.91808 (above): with r = ((1 - L)/2)^(1/7) =
+  // 0.634 the interval of 7 of 7 starts at r >= 0.6 (significant), that of 0 of 7 ends at 1 - r
+  // = 0.366 < 0.6 (significant); 4 of 7 (0.571) is not.
+  const double half7 = (1 - look_confidence(7, 1, 0.6, 0.95)) / 2, root = std::pow(half7, 1.0 / 7);
+  EXPECT_NEAR(root, 0.634, 5e-4);
   const VerdictConfidence none = verdict_confidence(0, 7, 7, 0.6);
   EXPECT_NEAR(none.interval.high, 1 - root, 1e-12);
   EXPECT_EQ(none.significant, true);
   const VerdictConfidence all = verdict_confidence(7, 7, 7, 0.6);
   EXPECT_NEAR(all.interval.low, root, 1e-12);
-  EXPECT_EQ(all.significant, false);
+  EXPECT_EQ(all.significant, true);
   EXPECT_EQ(verdict_confidence(4, 7, 7, 0.6).significant, false);
-  // 49 locations (3D), 49 of 49: the interval starts at (0.05/98)^(1/49) = 0.857 >= 0.6.
+  // 49 locations (3D), 49 of 49: the interval starts at ((1 - L)/2)^(1/49) = 0.914 >= 0.6.
   const VerdictConfidence many = verdict_confidence(49, 49, 49, 0.6);
-  EXPECT_NEAR(many.interval.low, std::pow(0.05 / 98, 1.0 / 49), 1e-12);
+  EXPECT_NEAR(many.interval.low, std::pow((1 - 0.9754108928) / 2, 1.0 / 49), 1e-9);
   EXPECT_EQ(many.significant, true);
   // No location done: no verdict to judge, the whole [0, 1].
   const VerdictConfidence empty = verdict_confidence(0, 0, 49, 0.6);
@@ -227,7 +256,6 @@ TEST(VerdictConfidence, SignificantOnlyWhenTheIntervalClearsPcri) {
   EXPECT_EQ(verdict_confidence(0, 10, 49, 0.6, 0.95, 10).significant, true);
 }
 
-// A significant verdict is the verdict shown (n/N >= p_cri), never its opposite.
 TEST(VerdictConfidence, SignificantAgreesWithTheFraction) {
   for (int n = 1; n <= 49; ++n)
     for (int x = 0; x <= n; ++x)
@@ -240,18 +268,24 @@ TEST(VerdictConfidence, SignificantAgreesWithTheFraction) {
 
 // The fewest locations an adaptive case of 49 can stop at, at p_cri 0.6: the closed forms of the
 // exact interval at n of n, (a/2)^(1/n) >= 0.6, and at 0 of n, 1 - (a/2)^(1/n) < 0.6, with the
-// per-look a = 0.05 / 49 (15 and 9); of 7 (2D), neither can be before the 7th.
+// per-look a = 1 - 0.9754108928 (adaptive_locations.py): 9 and 5 (15 and 9 under Bonferroni's
+// 0.05 / 49); of 7 (2D, a = 0.08192): a bounce at the 7th, none from the 4th.
 TEST(VerdictConfidence, FewestDecisiveLocationsAreTheClosedForms) {
-  const double half = 0.05 / 49 / 2;
-  int bounce = 1, none = 1;
-  while (std::pow(half, 1.0 / bounce) < 0.6) ++bounce;
-  while (!(1 - std::pow(half, 1.0 / none) < 0.6)) ++none;
-  EXPECT_EQ(bounce, 15);
-  EXPECT_EQ(none, 9);
-  EXPECT_EQ(fewest_decisive(49, 0.6, true), bounce);
-  EXPECT_EQ(fewest_decisive(49, 0.6, false), none);
+  auto fewest = [](double a, bool bounce) {
+    int n = 1;
+    while (bounce ? std::pow(a / 2, 1.0 / n) < 0.6 : !(1 - std::pow(a / 2, 1.0 / n) < 0.6)) ++n;
+    return n;
+  };
+  EXPECT_EQ(fewest(1 - 0.9754108928, true), 9);
+  EXPECT_EQ(fewest(1 - 0.9754108928, false), 5);
+  EXPECT_EQ(fewest(0.05 / 49, true), 15);
+  EXPECT_EQ(fewest(0.05 / 49, false), 9);
+  EXPECT_EQ(fewest_decisive(49, 0.6, true), 9);
+  EXPECT_EQ(fewest_decisive(49, 0.6, false), 5);
+  EXPECT_EQ(fewest(0.08192, true), 7);
+  EXPECT_EQ(fewest(0.08192, false), 4);
   EXPECT_EQ(fewest_decisive(7, 0.6, true), 7);
-  EXPECT_EQ(fewest_decisive(7, 0.6, false), 7);
+  EXPECT_EQ(fewest_decisive(7, 0.6, false), 4);
   // One location planned: no earlier count exists.
   EXPECT_EQ(fewest_decisive(1, 0.6, false), 1);
 }

@@ -57,9 +57,10 @@ int run_case(const std::string& name, const std::vector<double>& forces, const j
 
 // 40 cases whose max F_boul spread as a normal law with s / mean 0.2 (the small boulders' spread
 // over the 3D bed's locations, README "Adaptive locations"). Without the rule every case stops at
-// 15, where its verdict is significant, and a quarter of them show a mean more than 5 % off the
-// mean over all 49; with mean_tolerance 0.05 they run on (never fewer than 15) and about one in
-// twenty is that far off (the interval's 0.95).
+// 9, where its verdict is significant (all bouncing: test_verdict_confidence.cpp's closed form),
+// and a good share of them show a mean more than 5 % off the mean over all 49; with
+// mean_tolerance 0.05 they run on (never fewer than 9) and about one in twenty is that far off
+// (the interval's 0.95).
 TEST(AdaptiveMean, ACaseRunsUntilItsMeanIsWithinTheToleranceOfTheMeanOverAllItsLocations) {
   std::mt19937 rng(11);
   std::normal_distribution<double> law(1.0e6, 0.2e6);
@@ -70,11 +71,11 @@ TEST(AdaptiveMean, ACaseRunsUntilItsMeanIsWithinTheToleranceOfTheMeanOverAllItsL
     const double all = mean(forces, 49);
     const int with = run_case("with" + std::to_string(k), forces, 0.05);
     const int without = run_case("without" + std::to_string(k), forces, nullptr);
-    EXPECT_EQ(without, 15);
-    EXPECT_GE(with, 15);
-    longer += with > 15;
+    EXPECT_EQ(without, 9);
+    EXPECT_GE(with, 9);
+    longer += with > 9;
     off_with += std::abs(mean(forces, std::size_t(with)) - all) > 0.05 * all;
-    off_without += std::abs(mean(forces, 15) - all) > 0.05 * all;
+    off_without += std::abs(mean(forces, 9) - all) > 0.05 * all;
   }
   EXPECT_GE(longer, 35);
   EXPECT_LE(off_with, 5);
@@ -86,8 +87,8 @@ TEST(AdaptiveMean, ACaseRunsUntilItsMeanIsWithinTheToleranceOfTheMeanOverAllItsL
 // (only the mean over all of them is exact).
 TEST(AdaptiveMean, AgreeingLocationsStopWithTheVerdictAndAnUnreachableToleranceRunsThemAll) {
   std::string why;
-  EXPECT_EQ(run_case("same", std::vector<double>(49, 2.0e6), 0.05, &why), 15);
-  EXPECT_NE(why.find("significant after 15 of 49"), std::string::npos) << why;
+  EXPECT_EQ(run_case("same", std::vector<double>(49, 2.0e6), 0.05, &why), 9);
+  EXPECT_NE(why.find("significant after 9 of 49"), std::string::npos) << why;
   EXPECT_NE(why.find("mean max F_boul over them within 0 %"), std::string::npos) << why;
   std::vector<double> spread(49);
   for (std::size_t i = 0; i < spread.size(); ++i) spread[i] = i % 2 ? 1.0e6 : 1.5e6;

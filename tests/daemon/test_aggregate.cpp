@@ -121,12 +121,12 @@ TEST(Bouncing, DiagramVerdictsBoundaryAndIncompleteCases) {
 }
 
 // How sure each verdict is (common/verdict_confidence.h), 7 locations a case (2D), p_cri 0.6:
-// Bonferroni over 7 looks puts each interval at 1 - 0.05/7, and with r = (0.05/14)^(1/7) =
-// 0.447 the interval of 7 of 7 is [r, 1] (not significant: 7 locations cannot establish a
-// bounce, even one look at 95 % starts at 0.025^(1/7) = 0.590), of 0 of 7 [0, 1 - r = 0.553]
+// the exact level of 7 looks is 0.91808 (deploy/bench/adaptive_locations.py), and with r =
+// (0.08192 / 2)^(1/7) = 0.634 the interval of 7 of 7 is [r, 1] (significant: all 7 establish a
+// bounce, which Bonferroni's 1 - 0.05/7 could not, its r 0.447), of 0 of 7 [0, 1 - r = 0.366]
 // (significant). 4 of 7 (0.571, just below p_cri) is not; a case with nothing done has no
 // significance at all.
-TEST(Confidence, SevenLocationsRuleABounceOutNeverIn) {
+TEST(Confidence, SevenLocationsRuleABounceInOrOutOnlyWhenTheyAgree) {
   std::vector<CaseSpec> cases = {{0, 1, 10, "s"}, {1, 2, 10, "s"}, {2, 3, 10, "s"}, {3, 4, 10, "s"}};
   std::vector<JobRow> jobs;
   const int bounces[] = {7, 4, 0};
@@ -135,9 +135,9 @@ TEST(Confidence, SevenLocationsRuleABounceOutNeverIn) {
       jobs.push_back(job(c, l, JobState::done, l < bounces[c] ? metrics(0.01, {10}) : metrics(0.01, {90})));
   for (int l = 0; l < 7; ++l) jobs.push_back(job(3, l, JobState::queued));
   const Diagram d = diagram(cases, 7, jobs, {0.2, 0.6});
-  const double r = std::pow(0.05 / 14, 1.0 / 7);
+  const double r = std::pow(0.08192 / 2, 1.0 / 7);
   EXPECT_TRUE(*d.cases[0].bounce);
-  EXPECT_EQ(d.cases[0].confidence.significant, false);
+  EXPECT_EQ(d.cases[0].confidence.significant, true);
   EXPECT_FALSE(*d.cases[1].bounce);
   EXPECT_EQ(d.cases[1].confidence.significant, false);
   EXPECT_FALSE(*d.cases[2].bounce);
@@ -148,41 +148,42 @@ TEST(Confidence, SevenLocationsRuleABounceOutNeverIn) {
   const json& all = j["cases"][0]["confidence"];
   EXPECT_EQ(all["level"], 0.95);
   EXPECT_EQ(all["looks"], 7);
-  EXPECT_NEAR(all["look_level"].get<double>(), 1 - 0.05 / 7, 1e-15);
-  EXPECT_NEAR(all["low"].get<double>(), r, 1e-12);
+  EXPECT_NEAR(all["look_level"].get<double>(), 0.91808, 2e-9);
+  EXPECT_NEAR(all["low"].get<double>(), r, 1e-8);
   EXPECT_EQ(all["high"], 1.0);
-  EXPECT_EQ(all["significant"], false);
-  EXPECT_NEAR(j["cases"][2]["confidence"]["high"].get<double>(), 1 - r, 1e-12);
+  EXPECT_EQ(all["significant"], true);
+  EXPECT_NEAR(j["cases"][2]["confidence"]["high"].get<double>(), 1 - r, 1e-8);
   EXPECT_EQ(j["cases"][2]["confidence"]["significant"], true);
   EXPECT_TRUE(j["cases"][3]["confidence"]["significant"].is_null());
   EXPECT_EQ(case_json(d.cases[2])["confidence"], j["cases"][2]["confidence"]);  // the cases view alike
 
   const std::string csv = talus::api::diagram_csv(d);
-  EXPECT_NE(csv.find("\n0,1,10,7,7,7,1,bounce,true,true,0.95,7,0.9928571429,0.4471013647,1,false,0,0,"),
+  EXPECT_NE(csv.find("\n0,1,10,7,7,7,1,bounce,true,true,0.95,7,0.918080001,0.6335278424,1,true,0,0,"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find(",no_bounce,true,true,0.95,7,0.9928571429,0,0.5528986353,true,0,0,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find(",false,false,0.95,7,0.9928571429,0,1,,0,7,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",no_bounce,true,true,0.95,7,0.918080001,0,0.3664721576,true,0,0,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",false,false,0.95,7,0.918080001,0,1,,0,7,"), std::string::npos) << csv;
 
-  // The SVG hatches cases 0 and 1 with a "?", draws case 2 as a plain no-bounce square, says why.
+  // The SVG hatches case 1 with a "?", draws cases 0 and 2 plain (bounce, no bounce), says why.
   const std::string svg = talus::api::diagram_svg(d, "c1", "confidence");
-  EXPECT_EQ(count(svg, "class=\"unsure\""), 2u);
+  EXPECT_EQ(count(svg, "class=\"unsure\""), 1u);
   EXPECT_EQ(count(svg, "class=\"legend-unsure\""), 1u);
   EXPECT_EQ(count(svg, "stroke=\"#2166ac\" stroke-width=\"2.5\"/>"), 1u + 1u);
-  EXPECT_NE(svg.find("the 95 % interval of the bounce fraction [0.447, 1] (each of 7 looks at 99.29 %): not "
+  EXPECT_NE(svg.find("the 95 % interval of the bounce fraction [0.634, 1] (each of 7 looks at 91.81 %): "
                      "significant against p_cri = 0.6"),
             std::string::npos)
       << svg;
-  EXPECT_NE(svg.find("[0, 0.553] (each of 7 looks at 99.29 %): significant"), std::string::npos);
+  EXPECT_NE(svg.find("[0, 0.366] (each of 7 looks at 91.81 %): significant"), std::string::npos);
   EXPECT_NE(svg.find(">not significant</text>"), std::string::npos);
   EXPECT_EQ(count(svg, "<text"), count(svg, "</text>"));
 
-  // 49 locations (3D), all bouncing: [(0.05/98)^(1/49) = 0.857, 1] clears 0.6, a plain circle.
+  // 49 locations (3D), all bouncing: [((1 - 0.9754108928) / 2)^(1/49) = 0.914, 1] clears 0.6, a
+  // plain circle.
   std::vector<JobRow> many;
   for (int l = 0; l < 49; ++l) many.push_back(job(0, l, JobState::done, metrics(0.01, {10})));
   const Diagram big = diagram({cases[0]}, 49, many, {0.2, 0.6});
   EXPECT_EQ(big.cases[0].confidence.significant, true);
-  EXPECT_NEAR(big.cases[0].confidence.interval.low, std::pow(0.05 / 98, 1.0 / 49), 1e-12);
+  EXPECT_NEAR(big.cases[0].confidence.interval.low, std::pow((1 - 0.9754108928) / 2, 1.0 / 49), 1e-8);
   const std::string solid = talus::api::diagram_svg(big, "c2", "49");
   EXPECT_EQ(count(solid, "class=\"unsure\""), 0u);
   EXPECT_EQ(count(solid, "fill=\"#d7301f\"/>"), 1u + 1u);

@@ -240,8 +240,8 @@ TEST(CostModel, PredictsTheParticleStepsOfAHeldOutCampaign) {
 }
 
 // An adaptive campaign's dry run also says what it costs at best: every case stopped at the
-// fewest locations its verdict can be significant at (49 planned, p_cri 0.6: 15 all bouncing, 9
-// none; common/verdict_confidence.h), so the lowest particle-steps are 9/49 of the total, each
+// fewest locations its verdict can be significant at (49 planned, p_cri 0.6: 9 all bouncing, 5
+// none; test_verdict_confidence.cpp's closed forms), so the lowest particle-steps are 5/49 of the total, each
 // case's jobs costing alike in the model.
 TEST(CostModel, AdaptiveDryRunGivesTheFewestLocationsBound) {
   Daemon d(fresh("cost-adaptive"));
@@ -250,14 +250,14 @@ TEST(CostModel, AdaptiveDryRunGivesTheFewestLocationsBound) {
   const Reply r = d.post("/v1/campaigns?dry_run=true", spec.dump());
   ASSERT_EQ(r.status, 200) << r.body;
   const json dry = r.doc();
-  EXPECT_EQ(dry["adaptive"]["fewest_locations_bounce"], 15);
-  EXPECT_EQ(dry["adaptive"]["fewest_locations_no_bounce"], 9);
+  EXPECT_EQ(dry["adaptive"]["fewest_locations_bounce"], 9);
+  EXPECT_EQ(dry["adaptive"]["fewest_locations_no_bounce"], 5);
   EXPECT_NEAR(dry["adaptive"]["lowest"]["particle_steps"].get<double>(),
-              dry["total"]["particle_steps"].get<double>() * 9 / 49, 1e-9 * dry["total"]["particle_steps"].get<double>());
+              dry["total"]["particle_steps"].get<double>() * 5 / 49, 1e-9 * dry["total"]["particle_steps"].get<double>());
   // And what it is expected to cost before any result: between the two, at the expected locations
   // (common::expected_locations from none done; AdaptiveWalk tests check it by simulation).
   const double expected = dry["adaptive"]["expected_locations"].get<double>();
-  EXPECT_GT(expected, 15);
+  EXPECT_GT(expected, 9);
   EXPECT_LT(expected, 49);
   EXPECT_NEAR(dry["adaptive"]["expected"]["particle_steps"].get<double>(),
               dry["total"]["particle_steps"].get<double>() * expected / 49,

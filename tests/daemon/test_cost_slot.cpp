@@ -248,10 +248,10 @@ TEST(CostSlot, AStartedAutoCampaignIsPricedAtItsPilotsChoice) {
   EXPECT_NEAR(engine_time(chosen), engine_time(fixed04), 1e-9 * engine_time(fixed));
 }
 
-// An adaptive case of 49 locations whose 14 done ones all bounced stops at its 15th if that one
-// bounces too (README "Adaptive locations": 15 bouncing make the verdict significant), which the
-// 14 make very likely: about 1-2 of its 35 queued jobs are still to run, not 35. The same with 8
-// done that did not bounce (9 make a no-bounce verdict significant). Without adaptive, with a
+// An adaptive case of 49 locations whose 8 done ones all bounced stops at its 9th if that one
+// bounces too (9 bouncing make the verdict significant: test_verdict_confidence.cpp), which the
+// 8 make very likely: about 1-2 of its 41 queued jobs are still to run, not 41. The same with 4
+// done that did not bounce (5 make a no-bounce verdict significant). Without adaptive, with a
 // mean_tolerance (its stop waits on the forces too) or with jobs read without their metrics,
 // every queued job counts.
 TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
@@ -277,19 +277,19 @@ TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
     }
     return jobs;
   };
-  const double bouncing = remaining_wall(model, c, plan.cases, jobs_of(14, true, true), 1, 0);
+  const double bouncing = remaining_wall(model, c, plan.cases, jobs_of(8, true, true), 1, 0);
   EXPECT_GE(bouncing, wall * 0.999);
   EXPECT_LE(bouncing, 3 * wall);
-  const double sinking = remaining_wall(model, c, plan.cases, jobs_of(8, false, true), 1, 0);
+  const double sinking = remaining_wall(model, c, plan.cases, jobs_of(4, false, true), 1, 0);
   EXPECT_GE(sinking, wall * 0.999);
   EXPECT_LE(sinking, 3 * wall);
-  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs_of(14, true, false), 1, 0), 35 * wall, 1e-6);
+  EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs_of(8, true, false), 1, 0), 41 * wall, 1e-6);
   CampaignRow with_tolerance = c;
   with_tolerance.normalized["locations"]["mean_tolerance"] = 0.05;
-  EXPECT_NEAR(remaining_wall(model, with_tolerance, plan.cases, jobs_of(14, true, true), 1, 0), 35 * wall, 1e-6);
+  EXPECT_NEAR(remaining_wall(model, with_tolerance, plan.cases, jobs_of(8, true, true), 1, 0), 41 * wall, 1e-6);
   CampaignRow fixed = c;
   fixed.normalized["locations"]["adaptive"] = false;
-  EXPECT_NEAR(remaining_wall(model, fixed, plan.cases, jobs_of(14, true, true), 1, 0), 35 * wall, 1e-6);
+  EXPECT_NEAR(remaining_wall(model, fixed, plan.cases, jobs_of(8, true, true), 1, 0), 41 * wall, 1e-6);
 }
 
 TEST(CostSlot, ListSchedulingNeverPromisesLessThanAnyScheduleCan) {

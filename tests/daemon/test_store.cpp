@@ -406,15 +406,16 @@ TEST(Store, TheQueueAndTheReadsAreTheStoresOwn) {
 // Adaptive locations: one case of 49 locations (2D, along the central segment). Claims come in
 // space-filling order (the centre first, then the farthest point: an end), and the case stops
 // adding locations at the first done count whose exact interval, at the per-look level
-// 1 - 0.05/49, lies wholly on one side of p_cri = 0.6. With every location alike that count has a
-// closed form: all bouncing, the lower end (a/2)^(1/n) >= 0.6; none, the upper end
-// 1 - (a/2)^(1/n) < 0.6 (a = 0.05/49): n = 15 and n = 9. A campaign without `adaptive` runs all.
+// 0.9754108928 (49 looks at p_cri 0.6, deploy/bench/adaptive_locations.py), lies wholly on one
+// side of p_cri = 0.6. With every location alike that count has a closed form: all bouncing, the
+// lower end (a/2)^(1/n) >= 0.6; none, the upper end 1 - (a/2)^(1/n) < 0.6 (a = 1 - that level):
+// n = 9 and n = 5. A campaign without `adaptive` runs all.
 TEST(Store, AdaptiveCaseStopsAddingLocationsOnceItsVerdictIsSignificant) {
-  const double a = 0.05 / 49;
+  const double a = 1 - 0.9754108928;
   const int n_bounce = int(std::ceil(std::log(a / 2) / std::log(0.6)));
   const int n_none = int(std::floor(std::log(a / 2) / std::log(0.4))) + 1;
-  ASSERT_EQ(n_bounce, 15);
-  ASSERT_EQ(n_none, 9);
+  ASSERT_EQ(n_bounce, 9);
+  ASSERT_EQ(n_none, 5);
   const json no_bounce = {{"t_prime", 0.02}, {"window_forces", {5.0, 5.0}}, {"weight", 10.0}};
   struct Run {
     bool adaptive;
