@@ -14,6 +14,7 @@
 #include <httplib.h>
 
 #include "server.h"
+#include "temp_store.h"
 #include "store.h"
 
 namespace talus::test {
@@ -21,13 +22,7 @@ namespace talus::test {
 using nlohmann::json;
 
 // An empty directory of its own for each name (and process).
-inline std::string fresh_dir(const std::string& name) {
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-api-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+inline std::string fresh_dir(const std::string& name) { return scratch_dir("talus-api-" + name).string(); }
 
 // A directory removed with its contents when the test is done with it.
 struct RemovedAtEnd {

@@ -21,6 +21,8 @@
 
 #include <httplib.h>
 
+#include "temp_store.h"
+
 namespace talus::test {
 
 using nlohmann::json;
@@ -32,11 +34,6 @@ using namespace std::chrono_literals;
 // completes in seconds), so that only a real hang fails a test, never a slow machine.
 inline constexpr double kStartDeadline = 120;   // [s] for talusd to write its port file
 inline constexpr double kCompleteDeadline = 400;  // [s] for a campaign to complete
-
-inline fs::path test_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("talusd-" + name + "-" + std::to_string(::getpid()));
-  return d;
-}
 
 // Samples are shared by every daemon of these tests, across runs (the engine's cache is
 // versioned, checksummed and written atomically, so sharing it is safe; the samples are tiny).
@@ -222,11 +219,7 @@ inline bool wait_until(const std::function<bool()>& pred, double seconds) {
   return pred();
 }
 
-inline fs::path fresh(const std::string& name) {
-  const fs::path d = test_dir(name);
-  fs::remove_all(d);
-  return d;
-}
+inline fs::path fresh(const std::string& name) { return scratch_dir("talusd-" + name, false); }
 
 // 2 x 2 cases x 4 locations, 0.1 s impacts on a 4 m x 2 m (10 R_m) bed: seconds in all.
 inline json tiny_campaign(const std::string& name = "tiny") {

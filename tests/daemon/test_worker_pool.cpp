@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "common/protocol.h"
+#include "temp_store.h"
 #include "worker_pool.h"
 
 using nlohmann::json;
@@ -21,12 +22,7 @@ namespace {
 
 constexpr double kPatience = 60;  // [s] upper bound of every wait below (they end on a condition)
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("talus-pool-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path fresh_dir(const std::string& name) { return talus::test::scratch_dir("talus-pool-" + name); }
 
 // A fake engine: hello, then a result for each run. The run's job id is its first key (nlohmann
 // sorts keys).
