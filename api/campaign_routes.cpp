@@ -62,14 +62,14 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
       if (const auto s = store_.campaign(id))
         for (const orch::JobState k : orch::kJobStates) (*pilot)[k] += s->counts[k];
   }
-  CampaignActivity a =
-      campaign_activity(c, backend_, model ? model->throughput(c.id, orch::jobs_spec(c)) : kNoEstimate, pilot);
+  const nlohmann::json spec = orch::jobs_spec(c);  // the spec its jobs run at: the pilot's choice once made
+  CampaignActivity a = campaign_activity(c, backend_, model ? model->throughput(c.id, spec) : kNoEstimate, pilot);
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
   if (model && c.counts.pending() > 0) {
     a.model_jobs = model->done_jobs();
     // An adaptive campaign's ETA reads its results' verdicts (orch::adaptive_claims).
     a.expected_locations = orch::expected_locations_priced(c.normalized);
-    a.remaining_wall = orch::remaining_wall(*model, c, store_.cases(c.id),
+    a.remaining_wall = orch::remaining_wall(*model, c, spec, store_.cases(c.id),
                                             store_.jobs(c.id, std::nullopt, a.expected_locations), int(a.workers),
                                             orch::now_seconds());
   }

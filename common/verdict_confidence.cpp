@@ -100,8 +100,9 @@ double look_confidence(int max_trials, int first_look, double p_cri, double conf
   }
   // The error is a step function of the level, and the narrowest level sits on a step's edge,
   // where some look's interval ends on p_cri itself: a hair wider keeps that look undecided in
-  // the intervals Boost computes too, as the walk counted it.
-  const double level = hi + kLevelMargin;
+  // the intervals Boost computes too, as the walk counted it. A level within the margin of 1
+  // stays below it, halfway (an interval at level 1 would be [0, 1]).
+  const double level = std::min(hi + kLevelMargin, (hi + 1) / 2);
   const std::lock_guard lock(mutex);
   if (known.size() > 4096) known.clear();  // a bound on what views asking many criteria can hold
   known.emplace(key, level);

@@ -487,7 +487,11 @@ std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<Jo
 
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now) {
-  const json spec = jobs_spec(c);  // at the pilot's choice once made
+  return remaining_wall(model, c, jobs_spec(c), cases, jobs, workers, now);  // at the pilot's choice once made
+}
+
+double remaining_wall(const CostModel& model, const CampaignRow& c, const json& spec,
+                      const std::vector<CaseSpec>& cases, const std::vector<JobRow>& jobs, int workers, double now) {
   std::map<int, double> wall_of;  // case -> the wall of one of its jobs
   std::map<int, const CaseSpec*> case_of;
   for (const CaseSpec& cs : cases) {

@@ -243,6 +243,9 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
 // many as it is expected to claim still, not all of them.
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now);
+// The same with the spec its jobs run at given (jobs_spec(c), when the caller has it already).
+double remaining_wall(const CostModel& model, const CampaignRow& c, const nlohmann::json& spec,
+                      const std::vector<CaseSpec>& cases, const std::vector<JobRow>& jobs, int workers, double now);
 
 // Whether a campaign's ETA prices its cases' queued jobs by their expected locations: adaptive
 // without mean_tolerance.

@@ -211,6 +211,17 @@ TEST(VerdictConfidence, TheLookLevelIsTheExactOne) {
   EXPECT_EQ(v.interval.high, i.high);
 }
 
+// A level is a probability below 1 even when the confidence asked is within the level's margin
+// of 1: an interval at 1 would be [0, 1] and no verdict could ever be significant.
+TEST(VerdictConfidence, TheLookLevelStaysBelowOne) {
+  for (const double c : {1 - 1e-10, 1 - 1e-12}) {
+    const double level = look_confidence(49, 1, 0.6, c);
+    EXPECT_LT(level, 1.0) << c;
+    EXPECT_GE(level, c) << c;
+    EXPECT_TRUE(verdict_confidence(0, 49, 49, 0.6, c).significant.value_or(false)) << c;
+  }
+}
+
 // Over every path of outcomes, the looks show a wrong significant verdict with probability <=
 // alpha, whatever p; looking as often at the uncorrected level does not.
 TEST(VerdictConfidence, FamilyWiseErrorOverAllLooksIsAtMostAlpha) {
