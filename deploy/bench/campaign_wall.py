@@ -47,13 +47,12 @@ def main():
     if not os.path.exists(path):
         sys.exit(f"no store at {path}")
     db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    cid = a.campaign or db.execute("SELECT id FROM campaigns WHERE kind = 'campaign' ORDER BY seq DESC LIMIT 1").fetchone()
-    if isinstance(cid, tuple):
-        cid = cid[0]
-    row = db.execute("SELECT name, created FROM campaigns WHERE id = ?", (cid,)).fetchone()
+    query = "SELECT id, name, created FROM campaigns WHERE "
+    row = (db.execute(query + "id = ?", (a.campaign,)) if a.campaign else
+           db.execute(query + "kind = 'campaign' ORDER BY seq DESC LIMIT 1")).fetchone()
     if not row:
-        sys.exit(f"no campaign {cid!r}")
-    name, created = row
+        sys.exit(f"no campaign {a.campaign!r}" if a.campaign else "no campaign in the store")
+    cid, name, created = row
     pilots = [r[0] for r in db.execute("SELECT study FROM pilots WHERE campaign = ?", (cid,))]
     states = dict(db.execute("SELECT state, count(*) FROM jobs WHERE campaign = ? GROUP BY state", (cid,)).fetchall())
     stopped = db.execute("SELECT count(DISTINCT case_idx) FROM jobs WHERE campaign = ? AND state = 'cancelled'",
