@@ -75,8 +75,12 @@ TEST(Daemon, KilledWorkerJobIsRetried) {
   EXPECT_NE(d.get("/metrics").body.find("talus_worker_events_total{event=\"crashed\"} 1"), std::string::npos);
 }
 
+// A stopped worker is hung: killed, counted, its attempt retried. Under load a retry can itself
+// exceed the (short) test timeout, which is the same rule applied again, so the test checks the
+// rule's accounting (every timeout in the histories is one `hung` event, each followed by a retry)
+// rather than an exact number of attempts.
 TEST(Daemon, HungWorkerIsKilledAndItsJobRetried) {
-  Daemon d(fresh("hang"), {"--progress-timeout", "2"});
+  Daemon d(fresh("hang"), {"--progress-timeout", "5"});
   const std::string id = submit(d, slow_campaign("hang", 1, 20.0));
   const auto [pid, job] = busy_worker(d, kCompleteDeadline);
   ASSERT_GT(pid, 0) << d.log_tail();
@@ -84,9 +88,22 @@ TEST(Daemon, HungWorkerIsKilledAndItsJobRetried) {
   const json c = d.wait_completed(id);
   EXPECT_EQ(c["progress"]["done"], 2) << c.dump() << d.log_tail();
   const json j = d.get("/v1/jobs/" + job).doc();
-  EXPECT_EQ(j["attempts"], 2);
-  EXPECT_EQ(j["history"][0]["code"], "timeout");
-  EXPECT_NE(d.get("/metrics").body.find("talus_worker_events_total{event=\"hung\"} 1"), std::string::npos);
+  EXPECT_EQ(j["state"], "done");
+  ASSERT_GE(j["history"].size(), 2u) << j.dump();
+  EXPECT_EQ(j["history"][0]["code"], "timeout") << j.dump();
+  EXPECT_EQ(j["attempts"].get<int>(), outcomes(j, "retry") + 1) << j.dump();
+  int timeouts = 0;
+  const json rows = d.get("/v1/campaigns/" + id + "/jobs").doc();  // (named: see above)
+  for (const json& row : rows["jobs"]) {
+    const json full = d.get("/v1/jobs/" + row["id"].get<std::string>()).doc();
+    for (const json& h : full["history"]) timeouts += h["code"] == "timeout";
+  }
+  const std::string prom = d.get("/metrics").body;
+  const std::string key = "talus_worker_events_total{event=\"hung\"} ";
+  const auto at = prom.find(key);
+  ASSERT_NE(at, std::string::npos) << prom;
+  EXPECT_EQ(std::stoi(prom.substr(at + key.size())), timeouts) << prom;
+  EXPECT_GE(timeouts, 1);
   ::kill(pid, SIGKILL);  // already killed by talusd; harmless
 }
 
