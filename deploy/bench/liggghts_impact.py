@@ -3,7 +3,7 @@
 
     python3 deploy/bench/liggghts_impact.py DIR [--steps N] [--ranks 1,2] [--work WDIR]
                                                 [--liggghts PATH] [--skin S] [--grain-types K]
-                                                [--rolling epsd3|epsd2]
+                                                [--rolling epsd3|epsd2|off]
 
 DIR holds what `talus-engine bench --export DIR` writes (grains.txt: `x y z r` per line;
 scene.json). The script writes a LIGGGHTS input script and data file into WDIR (default
@@ -54,7 +54,9 @@ Model mapping (MODEL.md section 2 vs LIGGGHTS 3.8):
     compiled model combinations, so LIGGGHTS warns and runs its generic, unoptimised contact
     code ("increasing runtime by up to 20%"); the old epsd2 combination is whitelisted.
     --rolling epsd2 runs that one (25x stiffer rolling, another trajectory) to measure what
-    the generic code costs.
+    the generic code costs. --rolling off: no rolling model (hooke/stiffness tangential
+    history alone, whitelisted): the law without moments that Talus (bench --no-moments) and
+    Yade (--no-moments) run alike, the one this mapping carries exactly (peers.sh --no-moments).
   * cgs units: LIGGGHTS's SI units refuse c < 1 ("rollingStiffness >= 1 required for SI
     units"); in cgs there is no such check, and its unit constants are 1 as in SI, so the run
     is the SI run scaled (lengths x 100, masses x 1000; checked: the same trajectory to the
@@ -257,6 +259,13 @@ def write_inputs(scene, grains, steps, work, skin, grain_types, rolling="epsd3")
         % (", ".join("%d: %.4f" % (c + 1, rep[c]) for c in range(K)), K + 1, K + 2),
         "# rolling: %s; epsd3's stiffness factor c = %.6g (beta alpha / eta^2 = %.6g)"
         % (rolling, c_roll, beta * alpha / eta ** 2),
+    ]
+    roll = [] if rolling == "off" else [
+        matrix("coefficientRollingFriction", RMU),
+        matrix("coefficientRollingViscousDamping", ZERO),
+        "fix rollingStiffness all property/global rollingStiffness scalar %.10g" % c_roll,
+    ]
+    lines += [
         "units cgs",
         "atom_style sphere",
         "atom_modify map array",
@@ -272,11 +281,9 @@ def write_inputs(scene, grains, steps, work, skin, grain_types, rolling="epsd3")
         matrix("gamman", ZERO),
         matrix("gammat", ZERO),
         matrix("coefficientFriction", MU),
-        matrix("coefficientRollingFriction", RMU),
-        matrix("coefficientRollingViscousDamping", ZERO),
-        "fix rollingStiffness all property/global rollingStiffness scalar %.10g" % c_roll,
-        "pair_style gran model hooke/stiffness tangential history rolling_friction %s "
-        "tangential_damping off" % rolling,
+    ] + roll + [
+        "pair_style gran model hooke/stiffness tangential history %s"
+        "tangential_damping off" % ("" if rolling == "off" else "rolling_friction %s " % rolling),
         "pair_coeff * *",
         "timestep %.10g" % dt,
         "fix gravi all gravity %.10g vector 0.0 0.0 -1.0" % (g * CM),
@@ -335,7 +342,7 @@ def parse(out):
     return float(wall_s), int(procs), int(nsteps), int(natoms), thermo, split
 
 
-def run_one(exe, script, ranks, work, ngrains, mpirun):
+def run_one(exe, script, ranks, work, ngrains, mpirun, rolling):
     cmd = [exe, "-in", script, "-log", os.path.join(work, "log.r%d" % ranks), "-nocite"]
     if ranks > 1:
         cmd = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
@@ -370,10 +377,10 @@ def run_one(exe, script, ranks, work, ngrains, mpirun):
     pss = (ngrains + 1) * nsteps / wall_s if wall_s > 0 else float("inf")
     print("peer=liggghts ranks=%d particle_steps_per_s=%.6g wall_s=%.4f grains=%d steps=%d "
           "contacts=%d boulder_contacts=%d atoms_left=%s boulder_z=%.4f boulder_vz=%.4f "
-          "pair_s=%.4f neigh_s=%.4f process_s=%.2f"
+          "pair_s=%.4f neigh_s=%.4f process_s=%.2f rolling=%s"
           % (procs, pss, wall_s, ngrains, nsteps, contacts, int(round(float(bcont))), atoms,
              float(bz), float(bvz), split.get("Pair", float("nan")),
-             split.get("Neigh", float("nan")), total))
+             split.get("Neigh", float("nan")), total, rolling))
     sys.stdout.flush()
     return True
 
@@ -390,10 +397,11 @@ def main():
     ap.add_argument("--grain-types", type=int, default=16,
                     help="grain radius classes, each its own atom type (default 8; see the "
                          "model mapping)")
-    ap.add_argument("--rolling", choices=("epsd3", "epsd2"), default="epsd3",
+    ap.add_argument("--rolling", choices=("epsd3", "epsd2", "off"), default="epsd3",
                     help="rolling model (default epsd3, MODEL.md's rolling stiffness; epsd2 "
                          "is 25x stiffer, a different trajectory, but a whitelisted, "
-                         "optimised combination in the packaged build: for its cost only)")
+                         "optimised combination in the packaged build: for its cost only; off: "
+                         "no rolling model, the law of peers.sh --no-moments)")
     a = ap.parse_args()
 
     scene, grains = load(a.dir)
@@ -409,7 +417,7 @@ def main():
         if ranks > 1 and not mpirun:
             print("peer=liggghts ranks=%d skipped: mpirun not found" % ranks)
             continue
-        ok = run_one(a.liggghts, script, ranks, work, len(grains), mpirun) and ok
+        ok = run_one(a.liggghts, script, ranks, work, len(grains), mpirun, a.rolling) and ok
     return 0 if ok else 1
 
 

@@ -1,17 +1,20 @@
 # -*- coding: utf-8 -*-
 # Peer benchmark: the Talus impact scene run in Yade (Debian package yade 2023.02a).
 #
-#   yade -n -j T -x deploy/bench/yade_impact.py DIR [STEPS] [--no-twisting]
+#   yade -n -j T -x deploy/bench/yade_impact.py DIR [STEPS] [--no-twisting | --no-moments]
 #
 # DIR holds what `talus-engine bench --export DIR` writes: grains.txt (x y z r per line)
 # and scene.json. STEPS overrides scene.json's "steps". T is Yade's OpenMP thread count.
 # Prints one line:
 #   peer=yade threads=T particle_steps_per_s=X wall_s=Y grains=N steps=S contacts=C ...
-#       boulder_z=Z boulder_vz=VZ twisting=on|off
+#       boulder_z=Z boulder_vz=VZ twisting=on|off rolling=on|off
 # where particle_steps_per_s = (grains + 1 boulder) * steps / wall_s of the timed loop, and
 # the boulder state is after 1 untimed + STEPS timed steps, as `talus-engine bench` runs them.
 # --no-twisting sets alphaKtw = 0 (no twisting moment, as LIGGGHTS 3.8 can't have one): a
 # reference for LIGGGHTS's trajectory, not MODEL.md (peers.sh --twist-ref).
+# --no-moments: no rolling or twisting moment either (the grains' material without the moment
+# law, momentRotationLaw=False): the linear spring and Coulomb friction that all three codes
+# run alike (peers.sh --no-moments).
 #
 # Contact law (MODEL.md section 2) mapped onto Yade's CohFrictMat +
 # Ip2_CohFrictMat_CohFrictMat_CohFrictPhys + Law2_ScGeom6D_CohFrictPhys_CohesionMoment:
@@ -67,10 +70,11 @@ def load(directory):
 
 def main():
     args = [a for a in sys.argv[1:] if a]
-    twisting = "--no-twisting" not in args
-    args = [a for a in args if a != "--no-twisting"]
+    moments = "--no-moments" not in args
+    twisting = "--no-twisting" not in args and moments
+    args = [a for a in args if a not in ("--no-twisting", "--no-moments")]
     if not args:
-        fail("usage: yade -n [-j T] -x yade_impact.py DIR [STEPS] [--no-twisting]")
+        fail("usage: yade -n [-j T] -x yade_impact.py DIR [STEPS] [--no-twisting | --no-moments]")
     directory = args[0]
     scene, grains = load(directory)
     steps = int(args[1]) if len(args) > 1 else int(scene["steps"])
@@ -87,7 +91,7 @@ def main():
     common = dict(young=E, poisson=alpha, frictionAngle=phi, density=rho,
                   isCohesive=False, normalCohesion=0.0, shearCohesion=0.0, fragile=True,
                   alphaKr=beta, alphaKtw=beta if twisting else 0.0, etaRoll=eta, etaTwist=eta)
-    grain_mat = O.materials.append(CohFrictMat(momentRotationLaw=True, label="grain", **common))
+    grain_mat = O.materials.append(CohFrictMat(momentRotationLaw=moments, label="grain", **common))
     wall_mat = O.materials.append(CohFrictMat(momentRotationLaw=False, label="wall", **common))
 
     # Box walls: thick slabs whose inner faces are z=0, x=0, x=L, y=0, y=W. The side walls
@@ -148,9 +152,9 @@ def main():
     pss = (n + 1) * steps / wall_s
     print("peer=yade threads=%d particle_steps_per_s=%.6g wall_s=%.4f grains=%d steps=%d "
           "contacts=%d wall_contacts=%d boulder_contacts=%d boulder_z=%.4f boulder_vz=%.4f "
-          "twisting=%s"
+          "twisting=%s rolling=%s"
           % (O.numThreads, pss, wall_s, n, steps, len(real), nwall, nboul, bz, bvz,
-             "on" if twisting else "off"))
+             "on" if twisting else "off", "on" if moments else "off"))
     sys.stdout.flush()
 
 

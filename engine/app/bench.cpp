@@ -38,7 +38,8 @@ World impact_world(const Sample& bed, int threads, const BenchOptions& o) {
   s.skin_lifetime_steps = o.skin_lifetime_steps;
   World w(s);
   Material m = Material::impact();
-  m.twisting = o.twisting;
+  m.twisting = o.twisting && o.moments;
+  if (!o.moments) m.rolling_stiffness = 0;  // k_b = k_tw = 0: no moment (stiffness.cpp)
   w.add_material(m);
   add_sample(w, bed, 0);
   const double cx = bed.medium.length / 2, cy = bed.medium.width / 2;
@@ -180,9 +181,9 @@ int run_bench(const BenchOptions& o) {
                 w.bodies().v.back().z());
     std::printf("bytes per grain: %.0f (bodies and contact lists)\n",
                 double(w.bytes()) / double(w.grain_count()));
-    std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f twisting=%s boulder_z=%.6g "
-                "boulder_vz=%.6g\n",
-                threads, rate, wall, o.twisting ? "on" : "off", w.bodies().x.back().z(), w.bodies().v.back().z());
+    std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f twisting=%s rolling=%s "
+                "boulder_z=%.6g boulder_vz=%.6g\n",
+                threads, rate, wall, o.twisting && o.moments ? "on" : "off", o.moments ? "on" : "off", w.bodies().x.back().z(), w.bodies().v.back().z());
   }
   return 0;
 }

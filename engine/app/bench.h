@@ -16,6 +16,7 @@ struct BenchOptions {
   std::string export_dir;  // write the scene for the peers and stop
   double duration = 0.2;   // bench impact: simulated time
   bool twisting = true;    // false: the contact law without its twisting moment, as LIGGGHTS has it
+  bool moments = true;     // false: no rolling or twisting moment (spring and Coulomb friction only)
   double time_step_factor = Settings{}.time_step_factor;  // f in dt = f t_crit
   double skin_per_radius = 0;  // Verlet skin / largest grain radius; 0: the engine's default
   double skin_lifetime_steps = Settings{}.skin_lifetime_steps;  // fast bodies' margins (0: none)

@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
   b->add_option("--export", bench.export_dir, "write grains.txt and scene.json for the peers, then stop");
   b->add_flag("!--no-twisting", bench.twisting,
               "the contact law without its twisting moment (LIGGGHTS has none): for the peers' trajectory check");
+  b->add_flag("!--no-moments", bench.moments,
+              "the contact law without rolling and twisting moments (spring and Coulomb friction): the law "
+              "every peer runs as Talus does");
   CLI::App* bi = b->add_subcommand("impact", "the full reference impact for its first 0.2 s: wall time, rate, metrics");
   bi->add_option("--duration", bench.duration, "simulated time [s]")->check(CLI::PositiveNumber);
 
