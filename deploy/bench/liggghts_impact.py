@@ -56,7 +56,7 @@ Model mapping (MODEL.md section 2 vs LIGGGHTS 3.8):
     --rolling epsd2 runs that one (25x stiffer rolling, another trajectory) to measure what
     the generic code costs. --rolling off: no rolling model (hooke/stiffness tangential
     history alone, whitelisted): the law without moments that Talus (bench --no-moments) and
-    Yade (--no-moments) run alike, the one this mapping carries exactly (peers.sh --no-moments).
+    Yade (--no-moments) run alike, the one this mapping carries exactly (deploy/bench/README.md).
   * cgs units: LIGGGHTS's SI units refuse c < 1 ("rollingStiffness >= 1 required for SI
     units"); in cgs there is no such check, and its unit constants are 1 as in SI, so the run
     is the SI run scaled (lengths x 100, masses x 1000; checked: the same trajectory to the
@@ -401,7 +401,7 @@ def main():
                     help="rolling model (default epsd3, MODEL.md's rolling stiffness; epsd2 "
                          "is 25x stiffer, a different trajectory, but a whitelisted, "
                          "optimised combination in the packaged build: for its cost only; off: "
-                         "no rolling model, the law of peers.sh --no-moments)")
+                         "no rolling model, the law of bench --no-moments)")
     a = ap.parse_args()
 
     scene, grains = load(a.dir)

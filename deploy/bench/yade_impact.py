@@ -14,7 +14,7 @@
 # reference for LIGGGHTS's trajectory, not MODEL.md (peers.sh --twist-ref).
 # --no-moments: no rolling or twisting moment either (the grains' material without the moment
 # law, momentRotationLaw=False): the linear spring and Coulomb friction that all three codes
-# run alike (peers.sh --no-moments).
+# run alike (deploy/bench/README.md).
 #
 # Contact law (MODEL.md section 2) mapped onto Yade's CohFrictMat +
 # Ip2_CohFrictMat_CohFrictMat_CohFrictPhys + Law2_ScGeom6D_CohFrictPhys_CohesionMoment:
