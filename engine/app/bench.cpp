@@ -29,6 +29,9 @@ double seconds_since(Clock::time_point t0) {
 
 constexpr double kBoulderRadius = 1.17, kBoulderSpeed = 19.23;
 
+// Whether the run's law has its twisting moment (--no-moments drops it with the rolling one).
+bool bench_twisting(const BenchOptions& o) { return o.twisting && o.moments; }
+
 // The reference scene: the settled bed, impact parameters, the boulder touching its centre.
 World impact_world(const Sample& bed, int threads, const BenchOptions& o) {
   Settings s;
@@ -38,7 +41,7 @@ World impact_world(const Sample& bed, int threads, const BenchOptions& o) {
   s.skin_lifetime_steps = o.skin_lifetime_steps;
   World w(s);
   Material m = Material::impact();
-  m.twisting = o.twisting && o.moments;
+  m.twisting = bench_twisting(o);
   if (!o.moments) m.rolling_stiffness = 0;  // k_b = k_tw = 0: no moment (stiffness.cpp)
   w.add_material(m);
   add_sample(w, bed, 0);
@@ -183,7 +186,8 @@ int run_bench(const BenchOptions& o) {
                 double(w.bytes()) / double(w.grain_count()));
     std::printf("result threads=%d particle_steps_per_s=%.6g wall_s=%.4f twisting=%s rolling=%s "
                 "boulder_z=%.6g boulder_vz=%.6g\n",
-                threads, rate, wall, o.twisting && o.moments ? "on" : "off", o.moments ? "on" : "off", w.bodies().x.back().z(), w.bodies().v.back().z());
+                threads, rate, wall, bench_twisting(o) ? "on" : "off", o.moments ? "on" : "off",
+                w.bodies().x.back().z(), w.bodies().v.back().z());
   }
   return 0;
 }
