@@ -7,10 +7,10 @@ Reads DATA_DIR/talus.db read-only (safe beside a running talusd). CAMPAIGN defau
 newest. Prints its jobs by state, the cases a stop of adaptive locations ended (their queued
 locations cancelled; or the campaign cancelled) and the locations each case has done, then the wall: the time with at least
 one of its jobs, or one of its pilot studies' (mode auto), running, found by merging the jobs'
-claim-to-result spans, and the stretches without one longer than --gap seconds (talusd stopped,
-or the pilot choosing), which that wall leaves out. A job that was running when talusd stopped
-was requeued and its span is the attempt that finished; the time the lost attempt ran is in
-neither. No assertion: it prints figures.
+attempts' claim-to-end spans (the store's `attempts`: an attempt that talusd's stop interrupted,
+its job requeued, counts for the time it ran, as one that failed does), and the stretches without
+one longer than --gap seconds (talusd stopped, or the pilot choosing), which that wall leaves
+out. No assertion: it prints figures.
 
 Only the Python standard library.
 """
@@ -65,22 +65,28 @@ def main():
           "cases by locations done: "
           + ", ".join(f"{n}: {c}" for n, c in sorted(done_by_case.items())))
     ids = [cid] + pilots
-    marks = ",".join("?" * len(ids))
-    spans = db.execute(f"SELECT started_at, finished_at FROM jobs WHERE campaign IN ({marks}) AND state IN "
-                       "('done', 'failed') AND started_at IS NOT NULL AND finished_at IS NOT NULL", ids).fetchall()
+    def attempt_spans(campaigns, outcome=None):
+        query = (f"SELECT a.started, a.finished FROM attempts a JOIN jobs j ON j.id = a.job WHERE j.campaign IN "
+                 f"({','.join('?' * len(campaigns))}) AND a.started IS NOT NULL")
+        if outcome:
+            return db.execute(query + " AND a.outcome = ?", [*campaigns, outcome]).fetchall()
+        return db.execute(query, campaigns).fetchall() if campaigns else []
+
+    spans = attempt_spans(ids)
     if not spans:
         print("no job has finished yet")
         return
     busy = merged_spans(spans)
     wall = sum(e - s for s, e in busy)
-    pilot_spans = [] if not pilots else db.execute(
-        f"SELECT started_at, finished_at FROM jobs WHERE campaign IN ({','.join('?' * len(pilots))}) AND state IN "
-        "('done', 'failed') AND started_at IS NOT NULL AND finished_at IS NOT NULL", pilots).fetchall()
-    pilot_wall = sum(e - s for s, e in merged_spans(pilot_spans))
+    pilot_wall = sum(e - s for s, e in merged_spans(attempt_spans(pilots)))
+    lost = attempt_spans(ids, "interrupted")
     job_wall = db.execute("SELECT coalesce(sum(wall), 0) FROM jobs WHERE campaign = ? AND state = 'done'", (cid,)).fetchone()[0]
     print(f"first claim {stamp(busy[0][0])}, last result {stamp(busy[-1][1])} UTC")
     print(f"wall with a job running: {wall / 3600:.2f} h (pilot studies {pilot_wall / 3600:.2f} h); "
           f"sum of the campaign's job walls {job_wall / 3600:.2f} h")
+    if lost:
+        print(f"  of which attempts interrupted by a stop of talusd (their jobs requeued, run again): {len(lost)}, "
+              f"{sum(e - s for s, e in lost) / 60:.1f} min of slot time")
     for (s0, e0), (s1, _) in zip(busy, busy[1:]):
         if s1 - e0 > a.gap:
             print(f"  idle {stamp(e0)} - {stamp(s1)} UTC ({(s1 - e0) / 60:.1f} min), left out")
