@@ -17,7 +17,9 @@ candidate against the reference over the locations done in both (what the fideli
 
 REF and CANDIDATE are campaign ids (c1, c2, ...), both on --url unless the reference is on
 another talusd (--ref-url: e.g. a store kept from an earlier run). Cells are matched by (radius_rm,
-thickness_rm); a cell undecided in either campaign is listed and left out of the agreement.
+thickness_rm), so the reference may be a few cells of the candidate's grid (the whole diagram
+against some of its cells at full fidelity); a cell undecided in either campaign is listed and
+left out of the agreement.
 No assertion: it prints figures. Only the Python standard library.
 """
 import argparse
@@ -54,12 +56,13 @@ def mean_force(rows, locs):
     return sum(v) / len(v) if v else None
 
 
-def location_changes(ref_url, ref_id, url, cand_id, cases):
+def location_changes(ref_url, ref_id, url, cand_id, pairs):
+    """pairs: (reference case, candidate case) of each cell in both (grids may differ)."""
     alpha_max = get(f"{ref_url}/v1/campaigns/{ref_id}")["normalized"]["criteria"].get("alpha_max", 0.2)
     grid = [0.01 * i for i in range(int(round(alpha_max / 0.01)))] + [alpha_max]
     compared = changed = 0
-    for case in cases:
-        a, b = done_locations(ref_url, ref_id, case), done_locations(url, cand_id, case)
+    for ref_case, cand_case in pairs:
+        a, b = done_locations(ref_url, ref_id, ref_case), done_locations(url, cand_id, cand_case)
         for loc in a.keys() & b.keys():
             compared += 1
             changed += any(local_bounce(a[loc], x) != local_bounce(b[loc], x) for x in grid)
@@ -139,7 +142,7 @@ def main():
         print(f"  of which, worst over the cells the candidate ran on fewer locations: {100 * worst_parts[0]:.2f} % from the subset, "
               f"{100 * worst_parts[1]:.2f} % from the fidelity on the same locations")
     n, changed, alpha_max = location_changes(ref_url, a.ref, a.url, a.candidate,
-                                             sorted(ref[k]["case"] for k in ref if k in cand))
+                                             sorted((ref[k]["case"], cand[k]["case"]) for k in ref if k in cand))
     print(f"locations done in both with a local verdict changed at some alpha_cri in [0, {alpha_max:g}]: "
           f"{changed} of {n}")
     wr, wc = job_wall(ref_url, a.ref), job_wall(a.url, a.candidate)
