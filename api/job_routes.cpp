@@ -5,6 +5,7 @@
 #include <httplib.h>
 
 #include "analyses.h"
+#include "common/metrics.h"
 #include "csv.h"
 #include "params.h"
 #include "backend.h"
@@ -55,7 +56,7 @@ void Api::get_job(const httplib::Request& req, httplib::Response& res) {
   const std::string id = job_param(req);
   const orch::JobRow j = require_job(store_, id);
   json body = job_json(j);
-  body["metrics"] = j.metrics;
+  body["metrics"] = common::undefined_as_null(j.metrics);  // a result stored with -1 reads as the engine writes today
   body["validity"] = job_validity_json(j);
   body["run"] = j.run;
   body["scene"] = j.scene;

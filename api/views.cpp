@@ -341,10 +341,9 @@ json location_row(const orch::JobRow& j, double alpha_cri) {
   const bool done = j.state == JobState::done;
   row["bounced"] = done ? json(common::local_bounce(j.metrics, alpha_cri)) : json(nullptr);
   row["min_window_force"] = json_number(done ? common::smallest_window(common::window_forces(j.metrics)) : kNaN);
-  for (const char* name : kLocationMetrics)
-    row[name] = done && j.metrics.contains(name) ? j.metrics[name] : json(nullptr);
-  const auto reasons = done && j.metrics.is_object() ? j.metrics.find(common::kUndefinedReasons) : j.metrics.end();
-  row["undefined"] = done && reasons != j.metrics.end() ? *reasons : json::object();
+  const json m = done ? common::undefined_as_null(j.metrics) : json::object();
+  for (const char* name : kLocationMetrics) row[name] = m.is_object() && m.contains(name) ? m[name] : json(nullptr);
+  row["undefined"] = m.is_object() ? m.value(common::kUndefinedReasons, json::object()) : json::object();
   row["validity"] = job_validity_json(j);
   return row;
 }

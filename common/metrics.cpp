@@ -19,11 +19,32 @@ bool is_metric(const std::string& name) {
   return std::find(n.begin(), n.end(), name) != n.end();
 }
 
-bool may_be_undefined(const std::string& name) {
-  static const char* const names[] = {"t_first_contact", "impact_duration", "wave_arrival", "wave_speed",
-                                      "t_prime"};
-  return std::any_of(std::begin(names), std::end(names), [&](const char* n) { return name == n; });
+namespace {
+
+// What kUndefined means for each metric that may take it: the reason its null carries.
+struct Meaning {
+  const char* name;
+  const char* why;
+};
+constexpr Meaning kMeanings[] = {
+    {"t_first_contact", "the boulder never touched the layer during the run"},
+    {"impact_duration", "F_boul never came back to zero after its peak during the run: the boulder stayed in "
+                        "contact with the layer (no T_imp)"},
+    {"wave_arrival", "no force wave was measured at the bottom during the run (dF_bott never rose, or the boulder "
+                     "never touched the layer)"},
+    {"wave_speed", "no wave arrival at the bottom was measured (wave_speed is H / t_a)"},
+    {"t_prime", "V_boul never became positive during the run: the boulder did not rebound (no t')"},
+};
+
+const char* meaning(const std::string& name) {
+  for (const Meaning& m : kMeanings)
+    if (name == m.name) return m.why;
+  return nullptr;
 }
+
+}  // namespace
+
+bool may_be_undefined(const std::string& name) { return meaning(name) != nullptr; }
 
 std::optional<double> metric_value(const nlohmann::json& m, const std::string& name) {
   if (!m.is_object()) return std::nullopt;
@@ -42,6 +63,25 @@ std::optional<std::string> undefined_reason(const nlohmann::json& m, const std::
   const auto it = reasons->find(name);
   if (it == reasons->end() || !it->is_string()) return std::nullopt;
   return it->get<std::string>();
+}
+
+nlohmann::json undefined_as_null(nlohmann::json m) {
+  if (!m.is_object()) return m;
+  nlohmann::json reasons = m.value(kUndefinedReasons, nlohmann::json::object());
+  if (!reasons.is_object()) reasons = nlohmann::json::object();
+  for (const std::string& name : metric_names()) {
+    const auto it = m.find(name);
+    if (it == m.end() || !it->is_number()) continue;
+    const double v = it->get<double>();
+    const char* why = !std::isfinite(v)                            ? "not a finite number"
+                      : v == kUndefined && may_be_undefined(name) ? meaning(name)
+                                                                  : nullptr;
+    if (!why) continue;
+    *it = nullptr;
+    if (!reasons.contains(name)) reasons[name] = why;
+  }
+  if (!reasons.empty() || m.contains(kUndefinedReasons)) m[kUndefinedReasons] = reasons;
+  return m;
 }
 
 }  // namespace talus::common

@@ -409,7 +409,7 @@ paths:
         "409": { $ref: "#/components/responses/Error" }
   /v1/campaigns/{id}/cases/{case}/locations:
     get:
-      summary: Per-location rows of a case - coordinates, state, local verdict, t', min window force, W, metrics, undefined (metric -> why the run could not know it; such a metric is null), validity (schema Validity; CSV validity_flags, the flag names ';'-separated).
+      summary: Per-location rows of a case - coordinates, state, local verdict, t', min window force, W, metrics, undefined (metric -> why it has no value: the run could not know it, or its physics did not produce it; such a metric is null), validity (schema Validity; CSV validity_flags, the flag names ';'-separated).
       parameters:
         - $ref: "#/components/parameters/CampaignId"
         - $ref: "#/components/parameters/CaseIndex"

@@ -17,7 +17,7 @@ using nlohmann::json;
 json metrics_json(const ImpactMetrics& m) {
   json undefined = json::object();
   for (const auto& [name, why] : m.undefined) undefined[name] = why;
-  return {{"max_f_boul", m.max_f_boul},
+  json out = {{"max_f_boul", m.max_f_boul},
           {"t_max_f_boul", m.t_max_f_boul},
           {"t_first_contact", m.t_first_contact},
           {"impact_duration", m.impact_duration},
@@ -41,6 +41,7 @@ json metrics_json(const ImpactMetrics& m) {
           {"r_e", m.r_e},
           {common::kUndefinedReasons, undefined},
           {"validity", common::validity_json(m.validity)}};
+  return common::undefined_as_null(std::move(out));  // a kUndefined time or speed: null, and why
 }
 
 json quality_json(const BedQuality& q) {

@@ -327,6 +327,7 @@ TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
               {"validity", {{"ok", true}, {"flags", json::array()}}}};
     if (cl->job == "c1-0-1") {
       m["undefined"]["final_penetration"] = "the run stopped at t = 0.05 s once the bounce verdict was final";
+      m["impact_duration"] = -1.0;  // as engines before undefined_as_null stored a T_imp there was none of
       m["validity"] = {{"ok", false}, {"flags", {{{"name", "lateral_walls"}, {"reason", lateral_reason}}}}};
     } else {
       m["final_penetration"] = 0.1;
@@ -343,6 +344,8 @@ TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
   EXPECT_EQ(j["validity"]["flags"][0]["name"], "lateral_walls");
   EXPECT_EQ(j["metrics"]["undefined"]["final_penetration"],
             "the run stopped at t = 0.05 s once the bounce verdict was final");
+  EXPECT_TRUE(j["metrics"]["impact_duration"].is_null());  // never shown as the number -1
+  EXPECT_TRUE(j["metrics"]["undefined"]["impact_duration"].is_string());
   j = body(c.Get("/v1/jobs/c1-0-2"));
   EXPECT_EQ(j["validity"], json({{"ok", true}, {"flags", json::array()}}));
 
@@ -354,6 +357,8 @@ TEST(Api, ShowsValidityPerJobAndOnTheDiagram) {
   EXPECT_TRUE(locs[1]["final_penetration"].is_null());
   EXPECT_EQ(locs[1]["undefined"]["final_penetration"],
             "the run stopped at t = 0.05 s once the bounce verdict was final");
+  EXPECT_TRUE(locs[1]["impact_duration"].is_null());
+  EXPECT_TRUE(locs[1]["undefined"]["impact_duration"].is_string());
   EXPECT_EQ(locs[2]["validity"]["ok"], true);
   const std::string table = c.Get("/v1/campaigns/c1/cases/0/locations?format=csv")->body;
   const std::string header = table.substr(0, table.find('\n'));

@@ -58,9 +58,45 @@ TEST(ResultJson, UnknownMetricsAndValidityFlags) {
   EXPECT_EQ(m["validity"], json::parse(R"({"ok": false, "flags": [{"name": "lateral_walls",
                                           "reason": "(L / H) t_a = 0.01 s <= T_imp = 0.011 s"}]})"));
   // A run with nothing to hide says so with empty members.
-  const json clean = metrics_json(ImpactMetrics{});
+  ImpactMetrics whole;
+  whole.t_first_contact = 0.001, whole.impact_duration = 0.02, whole.wave_arrival = 0.005, whole.wave_speed = 300;
+  whole.t_prime = 0.021;
+  const json clean = metrics_json(whole);
   EXPECT_EQ(clean["undefined"], json::object());
   EXPECT_EQ(clean["validity"], json::parse(R"({"ok": true, "flags": []})"));
+}
+
+// A time or speed the run's physics did not produce is no number either: a boulder that never
+// touched the layer has no first contact, no T_imp, no wave and no t'. Each is null, and each null
+// metric says why; the message still matches the schema.
+TEST(ResultJson, MetricsThePhysicsDidNotProduceAreNullWithTheirReason) {
+  ImpactResult r;  // nothing recorded: no contact
+  r.metrics.final_penetration.reset();
+  r.metrics.undefined["final_penetration"] = "the run stopped before the boulder came to rest";
+  const json m = metrics_json(r.metrics);
+  for (const char* name : {"t_first_contact", "impact_duration", "wave_arrival", "wave_speed", "t_prime"}) {
+    EXPECT_TRUE(m[name].is_null()) << name;
+    EXPECT_TRUE(undefined_reason(m, name).has_value()) << name;
+  }
+  for (const std::string& name : metric_names()) {
+    if (m.contains(name) && m[name].is_null()) {
+      EXPECT_TRUE(undefined_reason(m, name).has_value()) << name;
+    }
+  }
+  EXPECT_EQ(undefined_reason(m, "final_penetration"), "the run stopped before the boulder came to rest");
+  const json msg = {{"type", "result"}, {"job", "j"}, {"kind", "impact"}, {"metrics", m},
+                    {"series", series_json(r.series.rows)}, {"run", run_info_json(r)}};
+  const auto v = message_schema("result")->validate(json::parse(msg.dump()));
+  EXPECT_TRUE(v.empty()) << violations_text(v);
+  // A result stored with -1 (an older engine) reads the same once its undefined values are null.
+  json stored = m;
+  for (const char* name : {"t_first_contact", "impact_duration", "wave_arrival", "wave_speed", "t_prime"})
+    stored[name] = -1.0;
+  stored["undefined"] = {{"final_penetration", "the run stopped before the boulder came to rest"}};
+  EXPECT_EQ(undefined_as_null(stored), m);
+  // A value that is defined stays as it is, -1 included where -1 is a value (a speed may be).
+  stored["rebound_velocity"] = -1.0;
+  EXPECT_EQ(undefined_as_null(stored)["rebound_velocity"], -1.0);
 }
 
 // Contacts 200 times softer than the default under a 20 m/s boulder: its contact with a grain,
