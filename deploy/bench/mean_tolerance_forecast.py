@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""What holding each cell's mean max F_boul within a tolerance would add to a run of an adaptive
+diagram, from the run's own store.
+
+    python3 deploy/bench/mean_tolerance_forecast.py DATA_DIR [CAMPAIGN] [--tolerance 0.05]
+                                                    [--confidence 0.95] [--workers 2]
+
+An adaptive case without locations.mean_tolerance stops on its verdict alone; with it, it also
+waits until the t interval of its mean max F_boul (finite-population corrected: the mean over all
+N locations is the target) is within the tolerance of the mean, as the daemon's queue does
+(orchestrator/queue.cpp). For each cell of CAMPAIGN (default the newest) this takes the forces of
+the locations its run did, their mean and s, and the relative half-width now; then the fewest
+locations n at which that half-width, with the same s / mean, falls within the tolerance (at
+most N), the extra jobs n - done, and their wall at the cell's mean job wall. The sum over the
+cells, over --workers slots, is what the tolerance would add to the run's wall (a forecast: the
+spread of the locations to come is taken as that of those done). Cells still running are
+counted apart (--as-of-now: as if they stopped at what they have done). Reads DATA_DIR/talus.db read-only (safe beside a running talusd). No assertion:
+it prints figures. Only the Python standard library.
+"""
+import argparse
+import collections
+import math
+import os
+import sqlite3
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from diagram_forecast import mean_half_width, t_quantile  # noqa: E402
+
+
+def locations_needed(cv, done, population, tolerance, confidence):
+    """The fewest n >= done at which a mean over n of the N = population locations, their s / mean
+    `cv`, has its relative half-width within `tolerance` (mean_half_width's formula); N when none
+    below does."""
+    for n in range(max(done, 2), population):
+        w = t_quantile((1 + confidence) / 2, n - 1) * cv / math.sqrt(n) * math.sqrt((population - n) / (population - 1))
+        if w <= tolerance:
+            return n
+    return population
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("data_dir")
+    ap.add_argument("campaign", nargs="?")
+    ap.add_argument("--tolerance", type=float, default=0.05)
+    ap.add_argument("--confidence", type=float, default=0.95)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--as-of-now", action="store_true",
+                    help="count the cells still running too, as if they stopped at what they have done")
+    a = ap.parse_args()
+    path = os.path.join(a.data_dir, "talus.db")
+    if not os.path.exists(path):
+        sys.exit(f"no store at {path}")
+    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    row = (db.execute("SELECT id FROM campaigns WHERE id = ?", (a.campaign,)) if a.campaign else
+           db.execute("SELECT id FROM campaigns WHERE kind = 'campaign' ORDER BY seq DESC LIMIT 1")).fetchone()
+    if not row:
+        sys.exit(f"no campaign {a.campaign!r}" if a.campaign else "no campaign in the store")
+    cid = row[0]
+    cells = {}
+    for idx, rb, h in db.execute("SELECT idx, radius_rm, thickness_rm FROM cases WHERE campaign = ?", (cid,)):
+        cells[idx] = {"key": (rb, h), "forces": [], "walls": [], "pending": 0, "total": 0}
+    for idx, state, f, w in db.execute(
+            "SELECT j.case_idx, j.state, json_extract(r.metrics, '$.max_f_boul'), j.wall FROM jobs j "
+            "LEFT JOIN results r ON r.job = j.id WHERE j.campaign = ?", (cid,)):
+        c = cells[idx]
+        c["total"] += 1
+        if state == "done" and f is not None:
+            c["forces"].append(f)
+            c["walls"].append(w or 0.0)
+        c["pending"] += state in ("queued", "running")
+    states = collections.Counter()
+    extra_jobs = extra_wall = 0.0
+    print(f"campaign {cid}: mean max F_boul within {100 * a.tolerance:g} % at {a.confidence:g} "
+          "(t interval, finite-population corrected)")
+    print(f"{'R_b/R_m':>7} {'H/R_m':>5} {'done':>4} {'N':>3} {'s/mean':>7} {'half-width':>10} {'needs':>5} "
+          f"{'extra':>5} {'extra wall':>10}")
+    for idx in sorted(cells):
+        c = cells[idx]
+        n, N = len(c["forces"]), c["total"]  # a case has a job for each of its locations, run or not
+        if n == 0:
+            states["no done location"] += 1
+            continue
+        m = sum(c["forces"]) / n
+        cv = math.sqrt(sum((v - m) ** 2 for v in c["forces"]) / (n - 1)) / m if n > 1 and m else math.nan
+        w = mean_half_width(c["forces"], N, a.confidence)
+        if c["pending"] and not a.as_of_now:
+            states["still running (not counted)"] += 1
+            continue
+        need = n if w <= a.tolerance else locations_needed(cv, n, N, a.tolerance, a.confidence)
+        states["within now" if need == n else "needs more"] += 1
+        extra = need - n
+        wall = extra * (sum(c["walls"]) / n)
+        extra_jobs += extra
+        extra_wall += wall
+        print(f"{c['key'][0]:>7g} {c['key'][1]:>5g} {n:>4} {N:>3} {cv:>7.3f} {100 * w:>9.2f}% {need:>5} {extra:>5} "
+              f"{wall:>9.0f}s")
+    print("cells: " + ", ".join(f"{k} {v}" for k, v in sorted(states.items())))
+    print(f"extra jobs {extra_jobs:.0f}, {extra_wall / 3600:.2f} h of job wall, about "
+          f"{extra_wall / a.workers / 3600:.2f} h of wall on {a.workers} slots")
+
+
+if __name__ == "__main__":
+    main()
