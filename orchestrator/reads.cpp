@@ -238,9 +238,10 @@ std::vector<StudyRun> Reads::study_runs(const std::string& study) {
 std::vector<JobRow> Reads::jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics) {
   auto db = db_.read();
   sql::Transaction t(*db, false);
+  // The metrics alone: a campaign's views and its ETA read every done job's, the run info is
+  // job()'s (parsing it too doubled the cost of each poll of a campaign of thousands of jobs).
   const std::string sql = std::string("SELECT ") + kJobColumns + kBatchTaskColumns +
-                          (with_metrics ? std::string(", r.metrics, r.run") + kJobFrom +
-                                              " LEFT JOIN results r ON r.job = j.id"
+                          (with_metrics ? std::string(", r.metrics") + kJobFrom + " LEFT JOIN results r ON r.job = j.id"
                                         : std::string(kJobFrom)) +
                           " WHERE j.campaign = ?" + (case_index ? " AND j.case_idx = ?" : "") +
                           " ORDER BY j.case_idx, j.location";
@@ -250,7 +251,7 @@ std::vector<JobRow> Reads::jobs(const std::string& campaign, std::optional<int> 
   std::vector<JobRow> out;
   while (q.step()) {
     JobRow j = read_job(q);
-    if (with_metrics) read_result(q, j);
+    if (with_metrics && !q.is_null(kAfterJobColumns)) j.metrics = json::parse(q.text(kAfterJobColumns));
     out.push_back(std::move(j));
   }
   return out;

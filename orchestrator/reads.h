@@ -47,7 +47,7 @@ class Reads {
   // queued or running run left: ready to choose their fidelity (pilot_store.h).
   std::vector<std::string> pilots_over();
   // Jobs of a campaign (optionally one case), in case/location order; with_metrics loads the
-  // metrics and run info of the done ones.
+  // metrics of the done ones (their run info: job()).
   std::vector<JobRow> jobs(const std::string& campaign, std::optional<int> case_index, bool with_metrics);
   std::optional<JobRow> job(const std::string& id);  // with scene, metrics and run
   std::vector<Attempt> attempts(const std::string& job);

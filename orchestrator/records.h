@@ -57,7 +57,7 @@ struct JobRow {
   std::optional<std::string> worker, error_code, error_message;
   double wall = 0, particle_steps = 0;
   json metrics;  // null unless done (and asked for)
-  json run;
+  json run;      // job() only
   json scene;    // job() only
   std::optional<BatchTask> batch;  // the batch-scheduler task of the current attempt, if any
 };
