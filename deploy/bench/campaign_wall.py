@@ -33,6 +33,21 @@ def merged_spans(spans):
     return out
 
 
+def read_store(data_dir, campaign, columns="id"):
+    """(a read-only connection to DATA_DIR/talus.db, the campaign's `columns`): CAMPAIGN, or the
+    newest impact campaign when None; exits saying why when there is no such store or campaign."""
+    path = os.path.join(data_dir, "talus.db")
+    if not os.path.exists(path):
+        sys.exit(f"no store at {path}")
+    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    query = f"SELECT {columns} FROM campaigns WHERE "
+    row = (db.execute(query + "id = ?", (campaign,)) if campaign else
+           db.execute(query + "kind = 'campaign' ORDER BY seq DESC LIMIT 1")).fetchone()
+    if not row:
+        sys.exit(f"no campaign {campaign!r}" if campaign else "no campaign in the store")
+    return db, row
+
+
 def stamp(t):
     return time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(t))
 
@@ -43,16 +58,7 @@ def main():
     ap.add_argument("campaign", nargs="?")
     ap.add_argument("--gap", type=float, default=120, help="[s] the idle stretches printed")
     a = ap.parse_args()
-    path = os.path.join(a.data_dir, "talus.db")
-    if not os.path.exists(path):
-        sys.exit(f"no store at {path}")
-    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    query = "SELECT id, name, created FROM campaigns WHERE "
-    row = (db.execute(query + "id = ?", (a.campaign,)) if a.campaign else
-           db.execute(query + "kind = 'campaign' ORDER BY seq DESC LIMIT 1")).fetchone()
-    if not row:
-        sys.exit(f"no campaign {a.campaign!r}" if a.campaign else "no campaign in the store")
-    cid, name, created = row
+    db, (cid, name, created) = read_store(a.data_dir, a.campaign, "id, name, created")
     pilots = [r[0] for r in db.execute("SELECT study FROM pilots WHERE campaign = ?", (cid,))]
     states = dict(db.execute("SELECT state, count(*) FROM jobs WHERE campaign = ? GROUP BY state", (cid,)).fetchall())
     stopped = db.execute("SELECT count(DISTINCT case_idx) FROM jobs WHERE campaign = ? AND state = 'cancelled'",

@@ -21,8 +21,10 @@ import argparse
 import collections
 import json
 import os
-import sqlite3
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from campaign_wall import read_store  # noqa: E402
 
 
 def main():
@@ -30,15 +32,7 @@ def main():
     ap.add_argument("data_dir")
     ap.add_argument("campaign", nargs="?")
     a = ap.parse_args()
-    path = os.path.join(a.data_dir, "talus.db")
-    if not os.path.exists(path):
-        sys.exit(f"no store at {path}")
-    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    row = (db.execute("SELECT id, normalized FROM campaigns WHERE id = ?", (a.campaign,)) if a.campaign else
-           db.execute("SELECT id, normalized FROM campaigns WHERE kind = 'campaign' ORDER BY seq DESC LIMIT 1")).fetchone()
-    if not row:
-        sys.exit(f"no campaign {a.campaign!r}" if a.campaign else "no campaign in the store")
-    cid, normalized = row
+    db, (cid, normalized) = read_store(a.data_dir, a.campaign, "id, normalized")
     medium = json.loads(normalized)["medium"]
     side = min(medium["length"], medium["width"])
     runs = db.execute(

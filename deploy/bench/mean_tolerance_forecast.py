@@ -21,10 +21,10 @@ import argparse
 import collections
 import math
 import os
-import sqlite3
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from campaign_wall import read_store  # noqa: E402
 from diagram_forecast import mean_half_width, t_quantile  # noqa: E402
 
 
@@ -49,15 +49,7 @@ def main():
     ap.add_argument("--as-of-now", action="store_true",
                     help="count the cells still running too, as if they stopped at what they have done")
     a = ap.parse_args()
-    path = os.path.join(a.data_dir, "talus.db")
-    if not os.path.exists(path):
-        sys.exit(f"no store at {path}")
-    db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
-    row = (db.execute("SELECT id FROM campaigns WHERE id = ?", (a.campaign,)) if a.campaign else
-           db.execute("SELECT id FROM campaigns WHERE kind = 'campaign' ORDER BY seq DESC LIMIT 1")).fetchone()
-    if not row:
-        sys.exit(f"no campaign {a.campaign!r}" if a.campaign else "no campaign in the store")
-    cid = row[0]
+    db, (cid,) = read_store(a.data_dir, a.campaign)
     cells = {}
     for idx, rb, h in db.execute("SELECT idx, radius_rm, thickness_rm FROM cases WHERE campaign = ?", (cid,)):
         cells[idx] = {"key": (rb, h), "forces": [], "walls": [], "pending": 0, "total": 0}
