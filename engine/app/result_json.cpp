@@ -75,6 +75,14 @@ json sample_json(const Sample& s, bool reused) {
 }
 
 json run_info_json(const ImpactResult& r) {
+  json boxes = json::array();
+  for (const DomainBox& b : r.domain_boxes)
+    boxes.push_back({{"side", b.side},
+                     {"grains", b.grains},
+                     {"lateral_ok", b.lateral_ok},
+                     {"wave_arrival", b.wave_arrival > 0 ? json(b.wave_arrival) : json(nullptr)},
+                     {"impact_duration", b.impact_duration > 0 ? json(b.impact_duration) : json(nullptr)},
+                     {"energy_drift", b.energy_drift}});
   return {{"dt", r.dt},
           {"time_step_factor", r.time_step_factor},
           {"simulated", r.simulated},
@@ -89,6 +97,7 @@ json run_info_json(const ImpactResult& r) {
           {"early_stop_rule", r.early_stop_rule},
           {"auto_domain", r.auto_domain},
           {"domain_attempts", r.domain_attempts},
+          {"domain_boxes", boxes},
           {"sample", sample_json(r.sample_info, r.sample_reused)}};
 }
 

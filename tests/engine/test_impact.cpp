@@ -217,4 +217,15 @@ TEST(Impact, AutoDomainIsSmallerAndAgrees) {
     EXPECT_EQ(common::local_bounce(a.metrics.t_prime, a.metrics.window_forces, a.metrics.weight, alpha),
               common::local_bounce(f.metrics.t_prime, f.metrics.window_forces, f.metrics.weight, alpha));
   EXPECT_NEAR(a.metrics.max_f_boul / f.metrics.max_f_boul, 1.0, 0.1);
+  // Each box tried is listed, the run's own last: every earlier one failed the check, and the
+  // boxes grow.
+  ASSERT_EQ(a.domain_boxes.size(), std::size_t(a.domain_attempts));
+  EXPECT_DOUBLE_EQ(a.domain_boxes.back().side, a.length);
+  EXPECT_EQ(a.domain_boxes.back().grains, a.grains);
+  EXPECT_TRUE(a.domain_boxes.back().lateral_ok);
+  for (std::size_t i = 0; i + 1 < a.domain_boxes.size(); ++i) {
+    EXPECT_FALSE(a.domain_boxes[i].lateral_ok) << i;
+    EXPECT_GT(a.domain_boxes[i + 1].side, a.domain_boxes[i].side) << i;
+  }
+  EXPECT_TRUE(f.domain_boxes.empty());
 }

@@ -67,6 +67,7 @@ ImpactResult run_in_auto_domain(const ImpactSpec& spec, const Sample& sample, co
   const double room =
       2 * std::min({cx, m.length - cx, planar ? full : cy, planar ? full : m.width - cy});
   double L = first_guess(spec);
+  std::vector<DomainBox> boxes;
   for (int attempt = 1;; ++attempt) {
     const bool whole = L >= room;
     ImpactSpec local = spec;
@@ -77,7 +78,12 @@ ImpactResult run_in_auto_domain(const ImpactSpec& spec, const Sample& sample, co
     ImpactResult r = whole ? run(spec, sample) : run(local, crop(sample, cx, cy, L));
     r.auto_domain = true;
     r.domain_attempts = attempt;
-    if (whole || r.metrics.lateral_ok) return r;
+    const ImpactMetrics& m = r.metrics;
+    boxes.push_back({whole ? full : L, r.grains, m.lateral_ok, m.wave_arrival, m.impact_duration, m.energy_drift});
+    if (whole || m.lateral_ok) {
+      r.domain_boxes = std::move(boxes);
+      return r;
+    }
     L = next_side(L, r, spec.domain_margin);
   }
 }

@@ -83,6 +83,15 @@ struct AnalysisResult {
   std::optional<FramesWritten> frames;
 };
 
+// One box the automatic domain ran (auto_domain.h), and why it grew past it or kept it.
+struct DomainBox {
+  double side = 0;                       // [m]
+  std::size_t grains = 0;
+  bool lateral_ok = false;               // MODEL.md 5.2's (L / H) t_a > T_imp
+  double wave_arrival = -1, impact_duration = -1;  // t_a, T_imp [s]; -1: not measured
+  double energy_drift = 0;               // of the box's run, as ImpactMetrics
+};
+
 struct ImpactResult {
   ImpactMetrics metrics;
   Series series;
@@ -97,6 +106,7 @@ struct ImpactResult {
   double length = 0, width = 0;             // the box used (auto domain may cut it)
   bool early_stopped = false, auto_domain = false;
   int domain_attempts = 0;                  // auto domain: boxes tried (the last one is this run)
+  std::vector<DomainBox> domain_boxes;      // auto domain: each box tried, in order
   StopRule stop_rule = StopRule::none;      // the early-stop rule that ended the run
   std::string early_stop_rule;              // its text (stop_rule.h rule_text), "" for none
   Sample sample_info;                       // porosity, H, ... (positions dropped)
