@@ -17,6 +17,13 @@ inline constexpr double kImpactTimeFactor = 1.6;
 // of the boulder, so a tiny T guess still leaves grains under its whole footprint.
 inline constexpr double kMinSideRadii = 10;
 
+// The crop of a box (engine/src/scenes/auto_domain.h crop) keeps, around the free region of side L,
+// a band this many largest-grain radii wide whose grains stay fixed where the bed had them: the
+// neighbours that confined the free grains' column (every neighbour of a free grain lies wholly
+// within one largest diameter of the region). The box's walls stand at the band's outer edge, so
+// a box of free side L is L + 2 kFixedBandRadii R_max wide.
+inline constexpr double kFixedBandRadii = 2;
+
 // What the first box depends on: the medium's E_n and grain density, R_m, the boulder's radius
 // and density, k_n of a boulder-grain contact of R_m (the caller's contact law) and the margin.
 struct BoxGuess {

@@ -128,10 +128,12 @@ double auto_domain_share(const json& s, double radius_rm) {
   g.boulder_density = number(s, "/boulder/density");
   g.kn = pair_kn(en, rm, rb);
   g.margin = number(s, "/fidelity/domain_margin");
-  const double L = common::first_box_side(g);
+  // The box: the first free side and the fixed bands along its walls (common/domain_guess.h).
+  const double rmax = rm * (1 + number(s, "/medium/radius_spread"));
+  const double L = common::first_box_side(g) + 2 * common::kFixedBandRadii * rmax;
   if (!std::isfinite(L)) return kNaN;
   // The crop keeps the grains wholly inside the box (engine/src/scenes/auto_domain.h): their
-  // centres at least a radius, R_m on average, from its sides.
+  // centres at least a radius, R_m on average, from its sides. The fixed ones are stepped too.
   const double inside = std::max(0.0, L - 2 * rm);
   if (dimension_of(s) == 2) return L >= length ? 1.0 : inside / length;
   return L >= std::min(length, width) ? 1.0 : inside * inside / (length * width);

@@ -3,10 +3,12 @@
 // hand-made series and an analytic wave front: test_impact_metrics.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "helpers.h"
 #include "common/bouncing.h"
+#include "scenes/auto_domain.h"
 #include "scenes/impact.h"
 #include "scenes/sample_io.h"
 
@@ -184,6 +186,45 @@ INSTANTIATE_TEST_SUITE_P(Boulders, EarlyStop,
                            return "Rb" + std::to_string(int(info.param.rb)) + "H" + std::to_string(int(info.param.h)) +
                                   "L" + std::to_string(int(info.param.length));
                          });
+
+// A crop keeps the bed's confinement: a narrow column cut from a deep bed, its edge band held
+// where the bed had it (crop), stays at rest under gravity alone. The kinetic energy its free
+// grains ever reach stays a tiny fraction of M g R_m (their weight through one mean radius), as
+// for a bed at rest (9e-5 measured); a column whose edges lost their neighbours slumps into the
+// cut (the same crop with no grain held: 0.04).
+TEST(Impact, ACropOfADeepBedStaysAtRest) {
+  SampleStore store(cache_dir());
+  ImpactSpec spec = small_case(3, 4.0, 1.0, 0.05);
+  spec.deposition.thickness = 25 * spec.medium.mean_radius;  // 5 m deep, a 1.2 m wide column
+  const Sample& bed = store.get(spec.medium, spec.deposition);
+  Sample cut = crop(bed, 2.0, 2.0, 1.2);
+  ASSERT_EQ(cut.fixed.size(), cut.size());
+  const auto held = std::size_t(std::count(cut.fixed.begin(), cut.fixed.end(), 1));
+  ASSERT_GT(held, 0u);
+  ASSERT_LT(held, cut.size());
+  Settings settings;
+  settings.threads = 2;
+  World w(settings);
+  Material grains = spec.contact;
+  grains.density = spec.medium.density;
+  w.add_material(grains);
+  add_sample(w, cut, 0);
+  const Bodies& B = w.bodies();
+  double free_mass = 0;
+  for (std::size_t i = 0; i < w.grain_count(); ++i)
+    if (B.motion[i] == Motion::dynamic) free_mass += B.m[i];
+  double most = 0;  // the free grains' largest kinetic energy over the run [J]
+  while (w.time() < 0.05) {
+    w.step();
+    double ek = 0;
+    for (std::size_t i = 0; i < w.grain_count(); ++i) ek += 0.5 * B.m[i] * B.v[i].squaredNorm();
+    most = std::max(most, ek);
+  }
+  const double scale = free_mass * 9.81 * spec.medium.mean_radius;
+  std::printf("crop of a 5 m deep bed: %zu grains, %zu held; free grains' kinetic energy at most %.3g J, "
+              "%.3g of M g R_m\n", cut.size(), held, most, most / scale);
+  EXPECT_LT(most, 1e-3 * scale);
+}
 
 TEST(Impact, GrainOnBoulderCollisionTime) {
   for (double rb : {0.2, 2.2}) {

@@ -38,22 +38,31 @@ double next_side(double L, const ImpactResult& r, double margin) {
 
 }  // namespace
 
+double fixed_band(const Medium& m) { return common::kFixedBandRadii * m.max_radius(); }
+
 Sample crop(const Sample& s, double cx, double cy, double L) {
   Sample c = s;
   c.x.clear();
   c.r.clear();
+  c.fixed.clear();
   const bool planar = s.medium.dimension == 2;
-  const double x0 = cx - L / 2, y0 = planar ? 0.0 : cy - L / 2;
+  const double band = fixed_band(s.medium), side = L + 2 * band;
+  const double x0 = cx - side / 2, y0 = planar ? 0.0 : cy - side / 2;
+  const auto within = [&](const Vec3& p, double r, double lo, double width) {
+    const bool x = p.x() - r >= x0 + lo && p.x() + r <= x0 + lo + width;
+    return x && (planar || (p.y() - r >= y0 + lo && p.y() + r <= y0 + lo + width));
+  };
   for (std::size_t i = 0; i < s.size(); ++i) {
     const Vec3& p = s.x[i];
     const double r = s.r[i];
-    if (p.x() - r < x0 || p.x() + r > x0 + L) continue;
-    if (!planar && (p.y() - r < y0 || p.y() + r > y0 + L)) continue;
+    if (!within(p, r, 0, side)) continue;  // beyond the walls, or cut by them
     c.x.push_back(p - Vec3(x0, y0, 0));
     c.r.push_back(r);
+    c.fixed.push_back(within(p, r, band, L) ? 0 : 1);
   }
-  c.medium.length = L;
-  if (!planar) c.medium.width = L;
+  c.medium.length = side;
+  if (!planar) c.medium.width = side;
+  c.fixed_band = band;
   return c;
 }
 
@@ -69,18 +78,19 @@ ImpactResult run_in_auto_domain(const ImpactSpec& spec, const Sample& sample, co
   double L = first_guess(spec);
   std::vector<DomainBox> boxes;
   for (int attempt = 1;; ++attempt) {
-    const bool whole = L >= room;
+    const double side = L + 2 * fixed_band(m);  // the free region and its fixed bands
+    const bool whole = side >= room;
     ImpactSpec local = spec;
     if (!whole) {
-      local.boulder.x = L / 2;
-      local.boulder.y = planar ? -1 : L / 2;
+      local.boulder.x = side / 2;
+      local.boulder.y = planar ? -1 : side / 2;
     }
     ImpactResult r = whole ? run(spec, sample) : run(local, crop(sample, cx, cy, L));
     r.auto_domain = true;
     r.domain_attempts = attempt;
-    const ImpactMetrics& m = r.metrics;
-    boxes.push_back({whole ? full : L, r.grains, m.lateral_ok, m.wave_arrival, m.impact_duration, m.energy_drift});
-    if (whole || m.lateral_ok) {
+    const ImpactMetrics& mt = r.metrics;
+    boxes.push_back({r.length, r.grains, mt.lateral_ok, mt.wave_arrival, mt.impact_duration, mt.energy_drift});
+    if (whole || mt.lateral_ok) {
       r.domain_boxes = std::move(boxes);
       return r;
     }

@@ -6,7 +6,8 @@
 //  - A run that fails the check is redone in the box its own t_a and T_imp call for, and at
 //    least kGrowth times wider; the whole sample's box is the upper bound (then the run is the
 //    fixed-box one).
-// The box is a crop of the prepared sample, centred on the location (crop()).
+// The box is a crop of the prepared sample, centred on the location (crop()); L is its free
+// side, inside the fixed bands along its walls.
 #pragma once
 #include <functional>
 
@@ -25,8 +26,12 @@ using ImpactInBox = std::function<ImpactResult(const ImpactSpec& spec, const Sam
 // sample); the result says auto_domain and how many boxes were tried.
 ImpactResult run_in_auto_domain(const ImpactSpec& spec, const Sample& sample, const ImpactInBox& run);
 
-// The part of a sample inside a square (2D: a segment) of side L centred on (cx, cy): grains
-// lying wholly inside, shifted so the new box starts at 0; its walls stand at the cut.
+// The part of a sample around a square (2D: a segment) of free side L centred on (cx, cy): the
+// grains lying wholly inside it, free, and those of a band common::kFixedBandRadii largest radii
+// wide around it, fixed where they lay (Sample::fixed, fixed_band), so the free column keeps the
+// neighbours that confined it in the bed; shifted so the new box starts at 0, its walls at the
+// band's outer edge (side L + 2 band). A crop with its edge grains simply gone is not at rest:
+// on a 10 m deep bed the column unloads and flows into the gaps (README "Automatic fidelity").
 Sample crop(const Sample& sample, double cx, double cy, double L);
 
 }  // namespace talus

@@ -151,7 +151,10 @@ void add_sample(World& world, const Sample& s, std::uint16_t material) {
     order[i] = {morton(c(s.x[i].x()), c(s.x[i].y()), c(s.x[i].z())), std::uint32_t(i)};
   }
   std::sort(order.begin(), order.end());
-  for (const auto& [code, i] : order) world.add_grain(s.x[i], s.r[i], material);
+  for (const auto& [code, i] : order) {
+    const std::size_t b = world.add_grain(s.x[i], s.r[i], material);
+    if (!s.fixed.empty() && s.fixed[i]) world.bodies().motion[b] = Motion::fixed;
+  }
   world.add_box(s.medium.length, s.medium.width, material);
 }
 

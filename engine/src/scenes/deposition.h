@@ -61,6 +61,10 @@ struct Sample {
   std::uint64_t steps = 0;
   std::string criterion;      // how "settled" was decided
   BedQuality quality;         // of x, r (bed_quality.h): computed when prepared and when loaded
+  // A crop's (auto_domain.h crop; empty for a prepared sample, never cached): 1 for each grain
+  // of the band along the walls that stays fixed, and the band's width [m].
+  std::vector<std::uint8_t> fixed;
+  double fixed_band = 0;
 
   std::size_t size() const { return x.size(); }
 };

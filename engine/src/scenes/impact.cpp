@@ -123,7 +123,8 @@ ImpactFacts impact_facts(const ImpactSpec& spec, const Sample& sample, const Wor
   f.v0 = boulder.v0;
   f.ekb0 = boulder.ekb0;
   f.height = sample.height;
-  f.lateral = m.dimension == 2 ? m.length : std::min(m.length, m.width);
+  // Between the walls, or, in a crop, between the fixed bands that reflect the wave as walls do.
+  f.lateral = (m.dimension == 2 ? m.length : std::min(m.length, m.width)) - 2 * sample.fixed_band;
   f.window = spec.window;
   f.alpha_cri = spec.alpha_cri;
   return f;
