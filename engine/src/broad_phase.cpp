@@ -102,16 +102,20 @@ void BroadPhase::list_fast_pairs(const Bodies& B, std::size_t n_grid) {
   for (const auto& ab : found) fast_pair_.push_back(ab.second);
 }
 
-// Calls visit(j) for every body j > i within r_i + r_j + h_i + h_j of body i, j ascending.
+// Calls visit(j) for every body j > i within r_i + r_j + h_i + h_j of body i, j ascending (not two
+// fixed bodies).
 template <class Visit>
 void BroadPhase::for_each_candidate(const Bodies& B, std::size_t n_grid, std::size_t i,
                                     Visit&& visit) const {
   const std::size_t n = B.size();
   const Vec3 xi = B.x[i];
   const double ri = B.r[i], hi = margin_[i];
+  // Two bodies that both stay where they are (a crop's fixed band, auto_domain.h) exchange forces
+  // that move nothing: no contact between them.
+  const bool held = B.motion[i] == Motion::fixed;
   auto near = [&](std::size_t j) {
     const double reach = ri + B.r[j] + hi + margin_[j];
-    return (B.x[j] - xi).squaredNorm() < reach * reach;
+    return !(held && B.motion[j] == Motion::fixed) && (B.x[j] - xi).squaredNorm() < reach * reach;
   };
   if (i < n_grid) {
     // Grid neighbours, gathered then visited in ascending order (at most a few dozen): a slow

@@ -77,7 +77,8 @@ TEST(RadiusGrowth, MassInertiaAndOverlapFollowTheRadius) {
   const double r = 0.2;
   world.add_grain(Vec3(0, 0, 0), r);
   world.add_grain(Vec3(2 * r, 0, 0), r);  // just touching
-  for (std::size_t i = 0; i < 2; ++i) world.bodies().motion[i] = Motion::fixed;
+  // Held in place (kinematic at rest: two fixed bodies have no contact, broad_phase.cpp).
+  for (std::size_t i = 0; i < 2; ++i) world.bodies().motion[i] = Motion::kinematic;
   const double m0 = world.bodies().m[0], i0 = world.bodies().inertia(0);
   world.set_time_step(1e-5);
   world.step();
