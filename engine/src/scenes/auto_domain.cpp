@@ -36,9 +36,10 @@ double next_side(double L, const ImpactResult& r, double margin) {
   return need;
 }
 
-}  // namespace
-
+// [m] the width of a crop's fixed band along each wall (common/domain_guess.h).
 double fixed_band(const Medium& m) { return common::kFixedBandRadii * m.max_radius(); }
+
+}  // namespace
 
 Sample crop(const Sample& s, double cx, double cy, double L) {
   Sample c = s;
