@@ -6,7 +6,7 @@ would cost, from its store.
 
 MODEL.md's lateral check holds when (L / H) t_a > T_imp: the wave reflected by the side walls
 comes back after the impact. A run of layer thickness H with a wave arrival t_a and an impact
-duration T_imp therefore needs a box side of at least T_imp H / t_a. For each cell (R_b, H) this
+duration T_imp therefore needs a box side of at least T_imp H / t_a (H the bed's measured height). For each cell (R_b, H) this
 prints the largest such side over its done runs that have both times, and how many runs have no
 T_imp (F_boul never came back to zero after its peak: no box passes the check); then the job wall
 the campaign's runs would take on boxes grown to what each asks (the engine's work scales with the
@@ -37,7 +37,8 @@ def main():
     side = min(medium["length"], medium["width"])
     runs = db.execute(
         "SELECT c.radius_rm, c.thickness_rm, json_extract(r.metrics, '$.impact_duration'), "
-        "json_extract(r.metrics, '$.wave_arrival'), j.wall FROM results r JOIN jobs j ON j.id = r.job "
+        "json_extract(r.metrics, '$.wave_arrival'), j.wall, json_extract(r.run, '$.sample.height') "
+        "FROM results r JOIN jobs j ON j.id = r.job "
         "JOIN cases c ON c.campaign = j.campaign AND c.idx = j.case_idx WHERE j.campaign = ? AND j.state = 'done'",
         (cid,)).fetchall()
     if not runs:
@@ -45,8 +46,8 @@ def main():
     asked = collections.defaultdict(list)
     without = collections.Counter()
     wall = grown = 0.0
-    for r_b, h_rm, t_imp, t_a, w in runs:
-        h = h_rm * medium["mean_radius"]
+    for r_b, h_rm, t_imp, t_a, w, height in runs:
+        h = height or h_rm * medium["mean_radius"]  # the bed's measured H, as the engine's check takes it
         w = w or 0.0
         wall += w
         if t_imp is None or t_a is None or t_imp <= 0 or t_a <= 0:
