@@ -106,6 +106,7 @@ ImpactResult describe_run(const ImpactSpec& spec, const Sample& sample, bool reu
   res.sample_info = sample;
   res.sample_info.x.clear();
   res.sample_info.r.clear();
+  res.sample_info.fixed.clear();  // a crop's per-grain flags go with its positions
   res.dt = w.time_step();
   res.time_step_factor = spec.time_step_factor;
   res.grains = w.grain_count();
