@@ -76,13 +76,14 @@ json sample_json(const Sample& s, bool reused) {
 
 json run_info_json(const ImpactResult& r) {
   json boxes = json::array();
+  // A box's t_a and T_imp are metrics of its run: null with the reason as the run's own are.
   for (const DomainBox& b : r.domain_boxes)
-    boxes.push_back({{"side", b.side},
-                     {"grains", b.grains},
-                     {"lateral_ok", b.lateral_ok},
-                     {"wave_arrival", b.wave_arrival > 0 ? json(b.wave_arrival) : json(nullptr)},
-                     {"impact_duration", b.impact_duration > 0 ? json(b.impact_duration) : json(nullptr)},
-                     {"energy_drift", b.energy_drift}});
+    boxes.push_back(common::undefined_as_null({{"side", b.side},
+                                               {"grains", b.grains},
+                                               {"lateral_ok", b.lateral_ok},
+                                               {"wave_arrival", b.wave_arrival},
+                                               {"impact_duration", b.impact_duration},
+                                               {"energy_drift", b.energy_drift}}));
   return {{"dt", r.dt},
           {"time_step_factor", r.time_step_factor},
           {"simulated", r.simulated},

@@ -84,8 +84,18 @@ TEST(ResultJson, MetricsThePhysicsDidNotProduceAreNullWithTheirReason) {
     }
   }
   EXPECT_EQ(undefined_reason(m, "final_penetration"), "the run stopped before the boulder came to rest");
+  // An auto-domain box whose run measured no wave says so the same way; a measured T_imp stays.
+  r.auto_domain = true;
+  r.domain_boxes.push_back({.side = 4.2, .grains = 900, .lateral_ok = false, .wave_arrival = -1,
+                            .impact_duration = 0.031, .energy_drift = 0.002});
+  const json run = run_info_json(r);
+  const json& box = run["domain_boxes"].at(0);
+  EXPECT_TRUE(box["wave_arrival"].is_null());
+  EXPECT_EQ(undefined_reason(box, "wave_arrival"), undefined_reason(m, "wave_arrival"));
+  EXPECT_DOUBLE_EQ(box["impact_duration"].get<double>(), 0.031);
+  EXPECT_FALSE(undefined_reason(box, "impact_duration").has_value());
   const json msg = {{"type", "result"}, {"job", "j"}, {"kind", "impact"}, {"metrics", m},
-                    {"series", series_json(r.series.rows)}, {"run", run_info_json(r)}};
+                    {"series", series_json(r.series.rows)}, {"run", run}};
   const auto v = message_schema("result")->validate(json::parse(msg.dump()));
   EXPECT_TRUE(v.empty()) << violations_text(v);
   // A result stored with -1 (an older engine) reads the same once its undefined values are null.

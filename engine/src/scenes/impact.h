@@ -88,7 +88,7 @@ struct DomainBox {
   double side = 0;                       // [m]
   std::size_t grains = 0;
   bool lateral_ok = false;               // MODEL.md 5.2's (L / H) t_a > T_imp
-  double wave_arrival = -1, impact_duration = -1;  // t_a, T_imp [s]; -1: not measured
+  double wave_arrival = -1, impact_duration = -1;  // t_a, T_imp [s]; common::kUndefined: not measured
   double energy_drift = 0;               // of the box's run, as ImpactMetrics
 };
 
