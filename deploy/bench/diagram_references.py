@@ -47,7 +47,10 @@ def reference_spec(bundled, suffix, grid):
 
 def wait_over(url, cid):
     while True:
-        code, body = call(f"{url}/v1/campaigns/{cid}")
+        try:
+            code, body = call(f"{url}/v1/campaigns/{cid}")
+        except OSError:  # talusd stopped for a while (a build, a test run): wait on
+            code, body = None, {}
         if code == 200 and body.get("state") not in ("queued", "piloting", "running"):
             return body.get("state")
         time.sleep(60)
