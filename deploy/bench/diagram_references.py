@@ -28,10 +28,10 @@ from eta_accuracy import ROOT, call
 # name suffix -> grid: 24 distinct cells.
 REFERENCES = {
     "d": {"boulder_radius_rm": [1, 2], "thickness_rm": [10, 15, 20, 25, 30, 35, 40, 45, 50]},
-    "a": {"boulder_radius_rm": [1, 8], "thickness_rm": [10, 25]},
     "b": {"boulder_radius_rm": [8], "thickness_rm": [15]},
     "c": {"boulder_radius_rm": [5, 6, 7], "thickness_rm": [20]},
-}
+    "a": {"boulder_radius_rm": [1, 8], "thickness_rm": [10, 25]},
+}  # submitted in this order: the most cells an hour first, then the mixed cells
 # MODEL.md's full fidelity as the pilot's reference runs it.
 REFERENCE_FIDELITY = {"time_step_factor": 0.2, "early_stop": True, "domain": "fixed"}
 
