@@ -4,7 +4,7 @@ diagram, from the run's own store.
 
     python3 deploy/bench/mean_tolerance_forecast.py DATA_DIR [CAMPAIGN] [--tolerance 0.05]
                                                     [--confidence 0.95] [--workers 2]
-                                                    [--reference REF]
+                                                    [--reference REF [--off 0.05]]
 
 An adaptive case without locations.mean_tolerance stops on its verdict alone; with it, it also
 waits until the t interval of its mean max F_boul (finite-population corrected: the mean over all
@@ -23,7 +23,8 @@ for each cell done in both, the reference's forces on CAMPAIGN's done locations 
 reference's mean over all N (what the verdict's stop moved the mean), then the same locations
 plus the next ones in CAMPAIGN's space-filling order (the queue's rank) until the half-width of
 the reference's forces on them is within the tolerance (where the tolerance's stop would have
-been, taken on the reference's runs), and what that moves. It measures the stop, not the
+been, taken on the reference's runs), and what that moves; it counts the cells whose mean moved
+more than --off (default the tolerance) at each stop. It measures the stop, not the
 fidelity: fidelity_compare.py's "same locs" column is the rest of a cell's error.
 Reads DATA_DIR/talus.db read-only (safe beside a running talusd). No assertion: it prints
 figures. Only the Python standard library.
@@ -69,7 +70,7 @@ def cells_of(db, campaign):
     return {c["key"]: c for c in out.values()}
 
 
-def replay(db, cid, ref, tolerance, confidence, workers):
+def replay(db, cid, ref, tolerance, confidence, workers, off):
     """The --reference mode (module docstring)."""
     cand, reference = cells_of(db, cid), cells_of(db, ref)
     print(f"campaign {cid} against reference {ref}: each cell's mean max F_boul over locations, the "
@@ -95,13 +96,13 @@ def replay(db, cid, ref, tolerance, confidence, workers):
         w = mean_half_width([r["forces"][loc] for loc in held], N, confidence)
         wall = (len(held) - len(run)) * sum(c["walls"]) / len(c["walls"])
         compared += 1
-        beyond_verdict += abs(at_verdict) > tolerance
-        beyond_tolerance += abs(at_tolerance) > tolerance
+        beyond_verdict += abs(at_verdict) > off
+        beyond_tolerance += abs(at_tolerance) > off
         extra_jobs += len(held) - len(run)
         extra_wall += wall
         print(f"{key[0]:>7g} {key[1]:>5g} {N:>3} {len(run):>4} {100 * at_verdict:>+6.2f}% {len(held):>9} "
               f"{100 * at_tolerance:>+6.2f}% {100 * w:>9.2f}% {wall:>9.0f}s")
-    print(f"cells {compared}: beyond {100 * tolerance:g} % at the verdict's stop {beyond_verdict}, at the "
+    print(f"cells {compared}: beyond {100 * off:g} % at the verdict's stop {beyond_verdict}, at the "
           f"tolerance's stop {beyond_tolerance}; the tolerance adds {extra_jobs} jobs, {extra_wall / 3600:.2f} h of "
           f"job wall (the candidate's mean job wall per cell), about {extra_wall / workers / 3600:.2f} h on {workers} slots")
 
@@ -116,10 +117,12 @@ def main():
     ap.add_argument("--as-of-now", action="store_true",
                     help="count the cells still running too, as if they stopped at what they have done")
     ap.add_argument("--reference", help="replay the stop on this campaign's runs of every location")
+    ap.add_argument("--off", type=float, help="with --reference: the error counted beyond (default --tolerance)")
     a = ap.parse_args()
     db, (cid,) = read_store(a.data_dir, a.campaign)
     if a.reference:
-        return replay(db, cid, a.reference, a.tolerance, a.confidence, a.workers)
+        return replay(db, cid, a.reference, a.tolerance, a.confidence, a.workers,
+                      a.tolerance if a.off is None else a.off)
     cells = cells_of(db, cid)
     for c in cells.values():
         c["forces"] = list(c["forces"].values())
