@@ -5,7 +5,8 @@ does the candidate give the same diagram? Reads both from a running talusd and p
 agree, and the relative difference of the cell's mean max F_boul; then the summary the 3D
 diagram issue asks for (cells with the same verdict, cells with the mean max F_boul within the
 tolerance), the locations done in both whose local verdict differs at some alpha_cri of
-0, 0.01, ... up to the reference's criteria.alpha_max, and the job wall of each campaign.
+0, 0.01, ... up to the reference's criteria.alpha_max, and the job wall of each campaign on the
+cells in both.
 Where the reference ran every location the candidate did and more (a candidate with adaptive
 locations stops early), the cell's dF/F is split in two: "subset", the reference's mean over the locations done in both
 against its mean over all its own (what running fewer locations moves), and "same locs", the
@@ -82,9 +83,10 @@ def split(ref_url, ref_id, ref_case, url, cand_id, cand_case):
     return (common - whole) / whole, (cand - common) / common
 
 
-def job_wall(url, cid):
+def job_wall(url, cid, cases=None):
+    """Sum of the campaign's job walls [s], over `cases` (case indices) only when given."""
     jobs = get(f"{url}/v1/campaigns/{cid}/jobs")["jobs"]
-    return sum(j.get("wall") or 0.0 for j in jobs)
+    return sum(j.get("wall") or 0.0 for j in jobs if cases is None or j["case"] in cases)
 
 
 def main():
@@ -145,8 +147,12 @@ def main():
                                              sorted((ref[k]["case"], cand[k]["case"]) for k in ref if k in cand))
     print(f"locations done in both with a local verdict changed at some alpha_cri in [0, {alpha_max:g}]: "
           f"{changed} of {n}")
-    wr, wc = job_wall(ref_url, a.ref), job_wall(a.url, a.candidate)
-    print(f"job wall: reference {wr:.0f} s, candidate {wc:.0f} s" + (f" ({wc / wr:.2f} of it)" if wr else ""))
+    # On the cells in both: a reference of a few cells against a whole grid compares like with like.
+    shared = [k for k in ref if k in cand]
+    wr = job_wall(ref_url, a.ref, {ref[k]["case"] for k in shared})
+    wc = job_wall(a.url, a.candidate, {cand[k]["case"] for k in shared})
+    print(f"job wall on the {len(shared)} cells in both: reference {wr:.0f} s, candidate {wc:.0f} s"
+          + (f" ({wc / wr:.2f} of it)" if wr else ""))
     return 0
 
 
