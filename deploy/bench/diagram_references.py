@@ -23,6 +23,7 @@ import os
 import sys
 import time
 
+from campaign_sequence import merged
 from eta_accuracy import ROOT, call
 
 # name suffix -> grid: 24 distinct cells.
@@ -37,10 +38,9 @@ REFERENCE_FIDELITY = {"time_step_factor": 0.2, "early_stop": True, "domain": "fi
 
 
 def reference_spec(bundled, suffix, grid):
-    spec = json.loads(json.dumps(bundled))
-    spec["name"] = f"{bundled['name']}-reference-{suffix}"
-    spec["grid"] = grid
-    spec["locations"] = dict(bundled.get("locations", {}), adaptive=False)
+    # fidelity replaced whole: merged in, the bundled mode auto would stay.
+    spec = merged(bundled, {"name": f"{bundled['name']}-reference-{suffix}", "grid": grid,
+                            "locations": {"adaptive": False}})
     spec["fidelity"] = dict(REFERENCE_FIDELITY)
     return spec
 
