@@ -190,7 +190,11 @@ json campaign_json(const orch::CampaignRow& c, const CampaignActivity& a, bool f
 json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const orch::CostModel& model, int workers,
                     int threads) {
   json cases = json::array();
-  for (const orch::CaseCost& c : cost.cases) cases.push_back(case_cost_json(c, threads));
+  for (std::size_t i = 0; i < cost.cases.size(); ++i) {
+    cases.push_back(case_cost_json(cost.cases[i], threads));
+    if (cost.adaptive && i < cost.adaptive->case_expected.size())
+      cases.back()["expected_locations"] = json_number(cost.adaptive->case_expected[i]);
+  }
   const orch::Estimate rate = model.throughput("", plan.normalized);
   return {{"dry_run", true},
           {"name", plan.normalized.value("name", "")},
@@ -218,8 +222,10 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
                                                              : json(nullptr)},
                                             {"note", "lowest: every case decided at its fewest locations; expected: "
                                                      "every case at the locations it is expected to run before any "
-                                                     "result (a Jeffreys prior on its bounce probability; null with "
-                                                     "mean_tolerance), as the ETA starts; total: every location run"}}
+                                                     "result (a Jeffreys prior on its bounce probability; with "
+                                                     "mean_tolerance at least what its mean needs at the spread "
+                                                     "prior of its radius, per case in per_case), as the ETA "
+                                                     "starts; total: every location run"}}
                                       : json(nullptr)},
           {"per_case", cases},
           {"model",

@@ -16,6 +16,7 @@ add_library(talus_orchestrator STATIC
   database.cpp
   job_state.cpp
   location_order.cpp
+  mean_stop.cpp
   pilot.cpp
   pilot_store.cpp
   queue.cpp

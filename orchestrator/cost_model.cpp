@@ -11,7 +11,9 @@
 #include <queue>
 
 #include "calibration.h"
+#include "mean_stop.h"
 #include "pilot.h"
+#include "stats.h"
 #include "common/adaptive_walk.h"
 #include "common/bouncing.h"
 #include "common/domain_guess.h"
@@ -391,6 +393,25 @@ const common::AdaptiveStop& stop_rule(int locations, double p_cri) {
   return at->second;
 }
 
+// The locations an adaptive case is expected to run, from `verdict` (what its verdict's walk
+// expects: common::expected_locations) and, with locations.mean_tolerance, at least as many as its
+// mean needs: none more once the rule's own half-width over its done `forces` meets the tolerance
+// (queue.cpp), else the count of mean_stop.h at their spread pooled with the prior of its radius,
+// and more than it has done.
+double case_locations(const json& normalized, double verdict, double radius_rm, const std::vector<double>& forces,
+                      int locations) {
+  const json& l = normalized["locations"];
+  if (!l.contains("mean_tolerance") || l["mean_tolerance"].is_null()) return verdict;
+  const double tolerance = l["mean_tolerance"].get<double>();
+  const int done = int(forces.size());
+  if (done >= locations ||
+      mean_relative_half_width(summarize(forces), std::size_t(locations), common::kVerdictConfidence) <= tolerance)
+    return verdict;
+  const int n = mean_stop_locations(case_spread(forces, spread_prior(radius_rm)), locations, tolerance,
+                                    common::kVerdictConfidence);
+  return std::max(verdict, double(std::max(n, done + 1)));
+}
+
 }  // namespace
 
 PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& campaign, int workers, int threads) {
@@ -427,15 +448,21 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
     const double p_cri = plan.normalized["criteria"]["p_cri"].get<double>();
     b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);
     b.fewest_no_bounce = common::fewest_decisive(int(per_case), p_cri, false);
-    if (expected_locations_priced(plan.normalized) && per_case > 0)
-      b.expected_locations = common::expected_locations(stop_rule(int(per_case), p_cri), 0, 0);
-    // The cases at `locations` each (the last one in part), with the depositions.
-    auto totals = [&](double locations) {
+    if (per_case > 0) {
+      const double verdict = common::expected_locations(stop_rule(int(per_case), p_cri), 0, 0);
+      for (const CaseCost& cc : p.cases)
+        b.case_expected.push_back(case_locations(plan.normalized, verdict, cc.spec.radius_rm, {}, int(per_case)));
+      for (double e : b.case_expected) b.expected_locations += e / double(b.case_expected.size());
+    }
+    // The cases at their `locations` each (the last one in part), with the depositions.
+    auto totals = [&](const std::vector<double>& per) {
       AdaptiveBound::Totals t;
       std::vector<double> jobs;
       for (const auto& [sample, seconds] : p.depositions.samples) jobs.push_back(seconds);
       t.slot_seconds = p.depositions.slot_seconds;
-      for (const CaseCost& cc : p.cases) {
+      for (std::size_t i = 0; i < p.cases.size(); ++i) {
+        const CaseCost& cc = p.cases[i];
+        const double locations = per[i];
         t.particle_steps += locations * cc.job.particle_steps;
         t.slot_seconds += locations * cc.job.wall;
         for (double left = locations; left > 0; left -= 1) jobs.push_back(std::min(left, 1.0) * cc.job.wall);
@@ -444,8 +471,8 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
       t.wall = schedule_wall(jobs, workers);
       return t;
     };
-    b.lowest = totals(double(std::min(b.fewest_bounce, b.fewest_no_bounce)));
-    if (b.expected_locations > 0) b.expected = totals(b.expected_locations);
+    b.lowest = totals(std::vector<double>(p.cases.size(), double(std::min(b.fewest_bounce, b.fewest_no_bounce))));
+    if (b.expected_locations > 0) b.expected = totals(b.case_expected);
     p.adaptive = b;
   }
   return p;
@@ -453,17 +480,20 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
 
 bool expected_locations_priced(const json& normalized) {
   if (!normalized.contains("locations") || !normalized.contains("criteria")) return false;
-  const json& l = normalized["locations"];
-  return l.value("adaptive", false) && (!l.contains("mean_tolerance") || l["mean_tolerance"].is_null());
+  return normalized["locations"].value("adaptive", false);
 }
 
-std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<JobRow>& jobs) {
+std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<CaseSpec>& cases,
+                                      const std::vector<JobRow>& jobs) {
   std::map<int, double> claims;
   if (!expected_locations_priced(c.normalized) || c.locations < 1) return claims;
+  std::map<int, double> radius;
+  for (const CaseSpec& cs : cases) radius[cs.index] = cs.radius_rm;
   const double alpha_cri = c.normalized["criteria"]["alpha_cri"].get<double>();
   const common::AdaptiveStop& rule = stop_rule(int(c.locations), c.normalized["criteria"]["p_cri"].get<double>());
   struct State {
     int done = 0, bounced = 0, running = 0, queued = 0;
+    std::vector<double> forces;  // max F_boul of the done ones
   };
   std::map<int, State> states;
   for (const JobRow& j : jobs) {
@@ -472,6 +502,8 @@ std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<Jo
       if (j.metrics.is_null()) return {};  // read without metrics: every queued job counts
       ++s.done;
       s.bounced += common::local_bounce(j.metrics, alpha_cri);
+      const auto f = j.metrics.find("max_f_boul");
+      if (f != j.metrics.end() && f->is_number()) s.forces.push_back(f->get<double>());
     }
     s.running += j.state == JobState::running;
     s.queued += j.state == JobState::queued;
@@ -481,7 +513,10 @@ std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<Jo
     if (s.queued == 0 || s.done > rule.locations()) continue;
     const auto [at, fresh] = walked.try_emplace({s.done, s.bounced}, 0.0);
     if (fresh) at->second = common::expected_locations(rule, s.done, s.bounced);
-    const double expected = at->second;
+    const auto r = radius.find(index);
+    const double expected = r == radius.end() ? double(c.locations)
+                                              : case_locations(c.normalized, at->second, r->second, s.forces,
+                                                               int(c.locations));
     claims[index] = std::max(0.0, expected - double(s.done + s.running));
   }
   return claims;
@@ -510,7 +545,7 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const json& 
         depositor.emplace(cs->second->sample, &j);
       }
   }
-  const std::map<int, double> claims = adaptive_claims(c, jobs);
+  const std::map<int, double> claims = adaptive_claims(c, cases, jobs);
   std::map<int, double> claimed;  // case -> its queued jobs priced so far
   // The running jobs hold their slots first; the queued ones follow about in claim order
   // (queue.cpp: a location of every case before the next location of any).

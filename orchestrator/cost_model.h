@@ -213,8 +213,10 @@ struct AdaptiveBound {
   };
   Totals lowest;  // every case decided at the fewer of its fewest locations
   // Every case at the locations it is expected to run before any result (common::
-  // expected_locations from no location done: its prior), as the ETA prices it at the start; not
-  // with locations.mean_tolerance (then 0 and expected_locations 0).
+  // expected_locations from no location done: its prior; with locations.mean_tolerance at least
+  // what its mean needs at the spread prior of its radius, mean_stop.h), as the ETA prices it at
+  // the start: per case (the plan's order) and their mean.
+  std::vector<double> case_expected;
   double expected_locations = 0;
   Totals expected;
 };
@@ -238,24 +240,24 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
 // one first) on a sample no done job has run on also carries its deposition. `jobs` are the
 // campaign's (Reads::jobs).
 //
-// An adaptive campaign (locations.adaptive without mean_tolerance, whose stop also waits on the
-// forces; `jobs` read with their metrics) prices each case's queued jobs by adaptive_claims: as
-// many as it is expected to claim still, not all of them.
+// An adaptive campaign (locations.adaptive; `jobs` read with their metrics) prices each case's
+// queued jobs by adaptive_claims: as many as it is expected to claim still, not all of them.
 double remaining_wall(const CostModel& model, const CampaignRow& c, const std::vector<CaseSpec>& cases,
                       const std::vector<JobRow>& jobs, int workers, double now);
 // The same with the spec its jobs run at given (jobs_spec(c), when the caller has it already).
 double remaining_wall(const CostModel& model, const CampaignRow& c, const nlohmann::json& spec,
                       const std::vector<CaseSpec>& cases, const std::vector<JobRow>& jobs, int workers, double now);
 
-// Whether a campaign's ETA prices its cases' queued jobs by their expected locations: adaptive
-// without mean_tolerance.
+// Whether a campaign's ETA prices its cases' queued jobs by their expected locations: adaptive.
 bool expected_locations_priced(const nlohmann::json& normalized);
 // Per case with queued jobs of such a campaign: the queued jobs it is expected to claim still,
 // common::expected_locations (the exact walk of its stop, its bouncing count's posterior from its
-// done locations' verdicts at the campaign's alpha_cri, a Jeffreys prior) less its done and
-// running ones, at least 0. Empty for another campaign, or when a done job of `jobs` was read
-// without its metrics.
-std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<JobRow>& jobs);
+// done locations' verdicts at the campaign's alpha_cri, a Jeffreys prior; with
+// locations.mean_tolerance at least what its mean needs at the spread of its done forces, mean_stop.h)
+// less its done and running ones, at least 0. Empty for another campaign, or when a done job of
+// `jobs` was read without its metrics.
+std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<CaseSpec>& cases,
+                                      const std::vector<JobRow>& jobs);
 
 // [s] a job still has after running `ran`, if it takes one of `times` (the mean residual time:
 // the mean of t - ran over the times t longer than ran); `predicted` - ran (at least 0) when

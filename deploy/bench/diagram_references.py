@@ -5,6 +5,7 @@ wall; then compared with it by fidelity_compare.py.
 
     python3 deploy/bench/diagram_references.py --url http://127.0.0.1:8093 [--after c1]
                                                [--spec FILE] [--dry-run] [--only NAME ...]
+                                               [--candidate MEAN_TOLERANCE]
 
 Each reference is the bundled spec (--spec, default schemas/examples/campaigns/
 campaign-3d-diagram.json) on a few of its cells with every location run (locations.adaptive
@@ -15,6 +16,10 @@ cells of the README's table of cells run both ways (a-c). --after waits for that
 to leave queued, piloting and running (polling every minute) before submitting; --dry-run
 prints each reference's dry run (jobs, core-hours, its hash) and submits nothing. Prints each
 submitted campaign's id and the fidelity_compare.py command to run once it is over.
+--candidate T also queues, after each reference, the bundled spec on the same cells as the
+whole diagram runs them (adaptive, the fidelity its pilot chose pinned: f 0.4, early stop, fixed
+box) with locations.mean_tolerance T (0: none): a few cells at both fidelities without the whole
+diagram (e: the small boulders on the three thinnest beds, whose beds deposit fastest).
 No assertion: it prints figures. Only the Python standard library.
 """
 import argparse
@@ -32,9 +37,12 @@ REFERENCES = {
     "b": {"boulder_radius_rm": [8], "thickness_rm": [15]},
     "c": {"boulder_radius_rm": [5, 6, 7], "thickness_rm": [20]},
     "a": {"boulder_radius_rm": [1, 8], "thickness_rm": [10, 25]},
+    "e": {"boulder_radius_rm": [1, 2], "thickness_rm": [10, 15, 20]},
 }  # submitted in this order: the most cells an hour first, then the mixed cells
 # MODEL.md's full fidelity as the pilot's reference runs it.
 REFERENCE_FIDELITY = {"time_step_factor": 0.2, "early_stop": True, "domain": "fixed"}
+# What the whole diagram's pilot chose (README "The second run, to its end").
+CHOSEN_FIDELITY = {"time_step_factor": 0.4, "early_stop": True, "domain": "fixed"}
 
 
 def reference_spec(bundled, suffix, grid):
@@ -42,6 +50,18 @@ def reference_spec(bundled, suffix, grid):
     spec = merged(bundled, {"name": f"{bundled['name']}-reference-{suffix}", "grid": grid,
                             "locations": {"adaptive": False}})
     spec["fidelity"] = dict(REFERENCE_FIDELITY)
+    return spec
+
+
+def candidate_spec(bundled, suffix, grid, tolerance):
+    locations = {"adaptive": True}
+    if tolerance > 0:
+        locations["mean_tolerance"] = tolerance
+    spec = merged(bundled, {"name": f"{bundled['name']}-candidate-{suffix}-mt{tolerance:g}", "grid": grid,
+                            "locations": locations})
+    if tolerance <= 0:
+        spec["locations"].pop("mean_tolerance", None)
+    spec["fidelity"] = dict(CHOSEN_FIDELITY)
     return spec
 
 
@@ -63,14 +83,21 @@ def main():
     ap.add_argument("--spec", default=os.path.join(ROOT, "schemas/examples/campaigns/campaign-3d-diagram.json"))
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--only", nargs="*", choices=sorted(REFERENCES))
+    ap.add_argument("--candidate", type=float, metavar="MEAN_TOLERANCE",
+                    help="also queue the bundled spec on each reference's cells at the pilot's choice")
     a = ap.parse_args()
     with open(a.spec) as f:
         bundled = json.load(f)
     names = a.only or list(REFERENCES)
     if a.after and not a.dry_run:
         print(f"{a.after}: {wait_over(a.url, a.after)}", flush=True)
+    specs = []
     for suffix in names:
-        spec = reference_spec(bundled, suffix, REFERENCES[suffix])
+        specs.append(reference_spec(bundled, suffix, REFERENCES[suffix]))
+        if a.candidate is not None:
+            specs.append(candidate_spec(bundled, suffix, REFERENCES[suffix], a.candidate))
+    references = {}
+    for spec in specs:
         if a.dry_run:
             code, d = call(f"{a.url}/v1/campaigns?dry_run=true", spec)
             if code != 200:
@@ -82,8 +109,15 @@ def main():
         if code not in (200, 201, 202):
             sys.exit(f"{spec['name']}: {code} {d}")
         cid = d["id"]
-        against = a.after or "CANDIDATE"
-        print(f"{spec['name']}: {cid}; then python3 deploy/bench/fidelity_compare.py --url {a.url} {cid} {against}",
+        if "-reference-" in spec["name"]:
+            references[spec["name"].split("-reference-")[1]] = cid
+            if a.candidate is not None:  # compared with its candidate, submitted next
+                print(f"{spec['name']}: {cid}", flush=True)
+                continue
+            ref, against = cid, a.after or "CANDIDATE"
+        else:
+            ref, against = references[spec["name"].split("-candidate-")[1].split("-mt")[0]], cid
+        print(f"{spec['name']}: {cid}; then python3 deploy/bench/fidelity_compare.py --url {a.url} {ref} {against}",
               flush=True)
 
 

@@ -4,11 +4,13 @@
 // interval the rule reads (orch::mean_relative_half_width) on samples drawn without replacement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
 #include <vector>
 
+#include "mean_stop.h"
 #include "stats.h"
 #include "store.h"
 #include "temp_store.h"
@@ -118,4 +120,41 @@ TEST(AdaptiveMean, TheHalfWidthCoversThePopulationMeanAtItsConfidence) {
   }
   EXPECT_EQ(mean_relative_half_width(summarize(population), population.size(), 0.95), 0.0);
   EXPECT_TRUE(std::isinf(mean_relative_half_width(summarize({1.0}), 49, 0.95)));
+}
+
+// What the cost model expects such a case to run (mean_stop.h, the ETA's and the dry run's count)
+// against what the rule runs: 24 seeded cases of 49 normal forces at each spread, every location
+// bouncing (the verdict alone would stop them at 9). The count is of the fewest n whose
+// half-width at the law's own spread meets the tolerance; the rule reads each sample's spread, so
+// it stops some cases sooner and some later: the mean of the runs within 15 % of the count.
+TEST(AdaptiveMean, TheExpectedLocationsAreThoseTheRuleRunsOnAverage) {
+  std::mt19937 rng(5);
+  for (double spread : {0.1, 0.2, 0.3}) {
+    std::normal_distribution<double> law(1.0e6, spread * 1.0e6);
+    const int cases = 24;
+    double ran = 0;
+    for (int k = 0; k < cases; ++k) {
+      std::vector<double> forces(49);
+      for (double& f : forces) f = law(rng);
+      ran += run_case("expect" + std::to_string(int(spread * 10)) + "-" + std::to_string(k), forces, 0.05);
+    }
+    const double expected = std::max(9, mean_stop_locations(spread, 49, 0.05, 0.95));
+    EXPECT_NEAR(ran / cases, expected, 0.15 * expected) << "s / mean " << spread;
+  }
+  // A spread no sample needs more than two locations for, and one no sample short of all meets.
+  EXPECT_EQ(mean_stop_locations(0.0, 49, 0.05, 0.95), 2);
+  EXPECT_EQ(mean_stop_locations(10.0, 49, 0.05, 0.95), 49);
+}
+
+// The spread the ETA prices a case at: the prior alone before two forces are done, the forces'
+// own spread once they are many, a pooled value between.
+TEST(AdaptiveMean, ACaseSpreadMovesFromThePriorToItsOwnForces) {
+  EXPECT_EQ(case_spread({}, 0.2), 0.2);
+  EXPECT_EQ(case_spread({1.0}, 0.2), 0.2);
+  std::vector<double> many;
+  for (int i = 0; i < 4000; ++i) many.push_back(i % 2 ? 0.9 : 1.1);  // s / mean 0.1 (to 1e-4)
+  EXPECT_NEAR(case_spread(many, 0.3), 0.1, 1e-3);
+  const double few = case_spread({0.9, 1.1, 0.9, 1.1}, 0.3);
+  EXPECT_GT(few, 0.1 * std::sqrt(4.0 / 3.0));
+  EXPECT_LT(few, 0.3);
 }

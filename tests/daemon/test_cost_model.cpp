@@ -262,10 +262,20 @@ TEST(CostModel, AdaptiveDryRunGivesTheFewestLocationsBound) {
   EXPECT_NEAR(dry["adaptive"]["expected"]["particle_steps"].get<double>(),
               dry["total"]["particle_steps"].get<double>() * expected / 49,
               1e-9 * dry["total"]["particle_steps"].get<double>());
-  // With a mean_tolerance the stop also waits on the forces: no expectation.
+  // With a mean_tolerance the stop also waits on the forces: each case is expected to run at
+  // least as many, and more where its forces are expected to spread more (the smaller boulder).
   json tolerant = spec;
   tolerant["locations"]["mean_tolerance"] = 0.05;
-  EXPECT_TRUE(d.post("/v1/campaigns?dry_run=true", tolerant.dump()).doc()["adaptive"]["expected"].is_null());
+  tolerant["grid"] = {{"boulder_radius_rm", {1, 4}}, {"thickness_rm", {8}}};
+  tolerant["medium"]["length"] = 8;
+  const json t = d.post("/v1/campaigns?dry_run=true", tolerant.dump()).doc();
+  ASSERT_EQ(t["per_case"].size(), 2u) << t.dump();
+  const double small = t["per_case"][0]["expected_locations"].get<double>();
+  const double large = t["per_case"][1]["expected_locations"].get<double>();
+  EXPECT_GE(large, expected);
+  EXPECT_GT(small, large);
+  EXPECT_LE(small, 49);
+  EXPECT_NEAR(t["adaptive"]["expected_locations"].get<double>(), (small + large) / 2, 1e-9);
   spec["locations"]["adaptive"] = false;
   EXPECT_TRUE(d.post("/v1/campaigns?dry_run=true", spec.dump()).doc()["adaptive"].is_null());
 }

@@ -251,9 +251,10 @@ TEST(CostSlot, AStartedAutoCampaignIsPricedAtItsPilotsChoice) {
 // An adaptive case of 49 locations whose 8 done ones all bounced stops at its 9th if that one
 // bounces too (9 bouncing make the verdict significant: test_verdict_confidence.cpp), which the
 // 8 make very likely: about 1-2 of its 41 queued jobs are still to run, not 41. The same with 4
-// done that did not bounce (5 make a no-bounce verdict significant). Without adaptive, with a
-// mean_tolerance (its stop waits on the forces too) or with jobs read without their metrics,
-// every queued job counts.
+// done that did not bounce (5 make a no-bounce verdict significant). With a mean_tolerance its
+// stop waits on the forces too: 8 equal forces leave the verdict's count, forces that spread as
+// much as the prior of R_b 1 R_m (0.3) a count its mean needs, more than the verdict's and fewer
+// than all. Without adaptive or with jobs read without their metrics, every queued job counts.
 TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
   json sp = spec();
   sp["locations"] = {{"area", 1.0}, {"per_side", 7}, {"adaptive", true}};
@@ -265,7 +266,7 @@ TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
   c.normalized = plan.normalized;
   c.locations = 49;
   const double wall = model.job(plan.normalized, small, "c1").wall;
-  auto jobs_of = [&](int done, bool bounced, bool with_metrics) {
+  auto jobs_of = [&](int done, bool bounced, bool with_metrics, double spread = -1) {
     std::vector<JobRow> jobs(49);
     for (int i = 0; i < 49; ++i) {
       jobs[i].case_index = small.index;
@@ -274,6 +275,7 @@ TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
       jobs[i].wall = i < done ? wall : 0;
       if (i < done && with_metrics)
         jobs[i].metrics = {{"t_prime", 0.02}, {"window_forces", {5.0, bounced ? 1.0 : 3.0}}, {"weight", 10.0}};
+      if (i < done && with_metrics && spread >= 0) jobs[i].metrics["max_f_boul"] = 1e6 * (1 + (i % 2 ? spread : -spread));
     }
     return jobs;
   };
@@ -286,7 +288,10 @@ TEST(CostSlot, AnAdaptiveCaseIsPricedAtTheLocationsItIsExpectedToRun) {
   EXPECT_NEAR(remaining_wall(model, c, plan.cases, jobs_of(8, true, false), 1, 0), 41 * wall, 1e-6);
   CampaignRow with_tolerance = c;
   with_tolerance.normalized["locations"]["mean_tolerance"] = 0.05;
-  EXPECT_NEAR(remaining_wall(model, with_tolerance, plan.cases, jobs_of(8, true, true), 1, 0), 41 * wall, 1e-6);
+  EXPECT_NEAR(remaining_wall(model, with_tolerance, plan.cases, jobs_of(8, true, true, 0.0), 1, 0), bouncing, 1e-6);
+  const double spread = remaining_wall(model, with_tolerance, plan.cases, jobs_of(8, true, true, 0.3), 1, 0);
+  EXPECT_GT(spread, bouncing + 10 * wall);
+  EXPECT_LT(spread, 41 * wall);
   CampaignRow fixed = c;
   fixed.normalized["locations"]["adaptive"] = false;
   EXPECT_NEAR(remaining_wall(model, fixed, plan.cases, jobs_of(8, true, true), 1, 0), 41 * wall, 1e-6);
