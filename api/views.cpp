@@ -220,9 +220,15 @@ json plan_cost_json(const orch::Plan& plan, const orch::PlanCost& cost, const or
                                             {"expected", cost.adaptive->expected_locations > 0
                                                              ? totals_json(cost.adaptive->expected)
                                                              : json(nullptr)},
+                                            {"bounce_prior",
+                                             {{"a", cost.adaptive->prior.a},
+                                              {"b", cost.adaptive->prior.b},
+                                              {"cases", cost.adaptive->prior.cases},
+                                              {"source", cost.adaptive->prior.cases > 0 ? "store" : "jeffreys"}}},
                                             {"note", "lowest: every case decided at its fewest locations; expected: "
                                                      "every case at the locations it is expected to run before any "
-                                                     "result (a Jeffreys prior on its bounce probability; with "
+                                                     "result (bounce_prior: a Beta law of its bounce probability, "
+                                                     "fitted to the store's cases of the dimension or Jeffreys's; with "
                                                      "mean_tolerance at least what its mean needs at the spread "
                                                      "prior of its radius, per case in per_case), as the ETA "
                                                      "starts; total: every location run"}}

@@ -48,6 +48,7 @@ add_library(talus_common STATIC
   validity.cpp
   verdict_confidence.cpp
   adaptive_walk.cpp
+  bounce_prior.cpp
   study.cpp study_errors.cpp study_knobs.cpp study_report.cpp study_scene.cpp pareto.cpp axis_boundary.cpp
 )
 talus_precompile(talus_common <nlohmann/json.hpp>)

@@ -50,12 +50,12 @@ double expected_locations(const AdaptiveStop& rule, int bouncing, int done, int 
   return expected;
 }
 
-double expected_locations(const AdaptiveStop& rule, int done, int bounced) {
+double expected_locations(const AdaptiveStop& rule, int done, int bounced, const BetaPrior& prior) {
   const int n = rule.locations();
   // Posterior of the bouncing count m over m = bounced .. bounced + (n - done): the remaining
-  // n - done locations' bouncing count is beta-binomial(n - done, bounced + 1/2, done - bounced + 1/2).
+  // n - done locations' bouncing count is beta-binomial(n - done, bounced + a0, done - bounced + b0).
   const int rest = n - done;
-  const double a = bounced + 0.5, b = done - bounced + 0.5;
+  const double a = bounced + prior.a, b = done - bounced + prior.b;
   std::vector<double> w(std::size_t(rest + 1));
   double total = 0;
   for (int j = 0; j <= rest; ++j) {

@@ -6,6 +6,8 @@
 #pragma once
 #include <vector>
 
+#include "bounce_prior.h"
+
 namespace talus::common {
 
 // Why a case with `bounced` of `done` locations bouncing and `to_come` more still to give
@@ -34,9 +36,10 @@ class AdaptiveStop {
 double expected_locations(const AdaptiveStop& rule, int bouncing, int done, int bounced);
 
 // The same when how many of its locations bounce is unknown: averaged over the count's posterior
-// given `bounced` of `done`, from a Jeffreys prior on the bounce probability (Beta(1/2, 1/2), the
-// bouncing count beta-binomial: it weighs the cells that all bounce or none, as most of a
-// diagram's are, more than a flat prior does).
-double expected_locations(const AdaptiveStop& rule, int done, int bounced);
+// given `bounced` of `done`, from a Beta prior on the bounce probability (the bouncing count
+// beta-binomial; Jeffreys's Beta(1/2, 1/2) by default, which weighs the cells that all bounce or
+// none, as most of a diagram's are, more than a flat prior does; bounce_prior.h fits one to a
+// store's cases).
+double expected_locations(const AdaptiveStop& rule, int done, int bounced, const BetaPrior& prior = {});
 
 }  // namespace talus::common

@@ -191,6 +191,12 @@ CostModel::CostModel(const std::vector<DoneRun>& runs) {
 void CostModel::learn(const DoneRun& r) {
   ++done_jobs_;
   if (!r.sample.empty()) samples_.insert(r.sample);
+  if (r.bounced) {
+    auto& [bounced, done] = verdicts_[{r.campaign, r.case_index}];
+    bounced += *r.bounced;
+    ++done;
+    case_dimension_[{r.campaign, r.case_index}] = dimension_of(r.scene);
+  }
   const double grains = number(r.run, "/grains"), steps = number(r.run, "/steps");
   // An impact's run says its grains, a triaxial test's its particle-steps (common/triaxial.h).
   const double work = positive(grains) && positive(steps) ? grains * steps : number(r.run, "/particle_steps");
@@ -238,6 +244,15 @@ void CostModel::learn(const DoneRun& r) {
     campaign_fraction_[r.campaign][{radius_rm, number(r.scene, "/medium/thickness_rm")}].add(f);
     if (early_stop(r.scene) && positive(radius_rm)) store_fraction_[{dimension_of(r.scene), radius_rm}].add(f);
   }
+}
+
+common::BetaPrior CostModel::bounce_prior(int dimension) const {
+  const auto known = bounce_priors_.find(dimension);
+  if (known != bounce_priors_.end()) return known->second;
+  std::vector<std::pair<int, int>> cases;
+  for (const auto& [key, counts] : verdicts_)
+    if (case_dimension_.at(key) == dimension) cases.push_back(counts);
+  return bounce_priors_[dimension] = common::fit_bounce_prior(cases);
 }
 
 Estimate CostModel::throughput(const std::string& campaign, const json& spec) const {
@@ -449,7 +464,8 @@ PlanCost plan_cost(const CostModel& model, const Plan& plan, const std::string& 
     b.fewest_bounce = common::fewest_decisive(int(per_case), p_cri, true);
     b.fewest_no_bounce = common::fewest_decisive(int(per_case), p_cri, false);
     if (per_case > 0) {
-      const double verdict = common::expected_locations(stop_rule(int(per_case), p_cri), 0, 0);
+      b.prior = model.bounce_prior(plan.dimension);
+      const double verdict = common::expected_locations(stop_rule(int(per_case), p_cri), 0, 0, b.prior);
       for (const CaseCost& cc : p.cases)
         b.case_expected.push_back(case_locations(plan.normalized, verdict, cc.spec.radius_rm, {}, int(per_case)));
       for (double e : b.case_expected) b.expected_locations += e / double(b.case_expected.size());
@@ -484,7 +500,7 @@ bool expected_locations_priced(const json& normalized) {
 }
 
 std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<CaseSpec>& cases,
-                                      const std::vector<JobRow>& jobs) {
+                                      const std::vector<JobRow>& jobs, const common::BetaPrior& prior) {
   std::map<int, double> claims;
   if (!expected_locations_priced(c.normalized) || c.locations < 1) return claims;
   std::map<int, double> radius;
@@ -512,7 +528,7 @@ std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<Ca
   for (const auto& [index, s] : states) {
     if (s.queued == 0 || s.done > rule.locations()) continue;
     const auto [at, fresh] = walked.try_emplace({s.done, s.bounced}, 0.0);
-    if (fresh) at->second = common::expected_locations(rule, s.done, s.bounced);
+    if (fresh) at->second = common::expected_locations(rule, s.done, s.bounced, prior);
     const auto r = radius.find(index);
     const double expected = r == radius.end() ? double(c.locations)
                                               : case_locations(c.normalized, at->second, r->second, s.forces,
@@ -545,7 +561,8 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const json& 
         depositor.emplace(cs->second->sample, &j);
       }
   }
-  const std::map<int, double> claims = adaptive_claims(c, cases, jobs);
+  const std::map<int, double> claims =
+      adaptive_claims(c, cases, jobs, model.bounce_prior(dimension_of(c.normalized)));
   std::map<int, double> claimed;  // case -> its queued jobs priced so far
   // The running jobs hold their slots first; the queued ones follow about in claim order
   // (queue.cpp: a location of every case before the next location of any).

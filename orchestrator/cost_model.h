@@ -54,6 +54,7 @@
 #include <vector>
 
 #include "campaign.h"
+#include "common/bounce_prior.h"
 #include "reads.h"
 #include "records.h"
 
@@ -150,6 +151,10 @@ class CostModel {
   // Whether a done job of the store ran on this sample (its deposition is behind).
   bool deposited(const std::string& sample) const { return samples_.count(sample) > 0; }
   std::size_t done_jobs() const { return done_jobs_; }  // calibrated on
+  // The prior of a case's bounce probability in a campaign of this dimension: fitted to the
+  // store's impact cases of that dimension with a done job (their bouncing and done counts at
+  // their campaigns' alpha_cri; common/bounce_prior.h), Jeffreys's with fewer than ten.
+  common::BetaPrior bounce_prior(int dimension) const;
 
  private:
   struct Mean {
@@ -183,6 +188,9 @@ class CostModel {
   Slot store_slot_;
   std::map<int, Depositions> depositions_;  // by dimension
   std::set<std::string> samples_;           // of done jobs
+  std::map<std::pair<std::string, int>, std::pair<int, int>> verdicts_;  // (campaign, case) -> bounced, done
+  std::map<std::pair<std::string, int>, int> case_dimension_;
+  mutable std::map<int, common::BetaPrior> bounce_priors_;  // by dimension, fitted once asked
   std::size_t done_jobs_ = 0;
 };
 
@@ -218,6 +226,7 @@ struct AdaptiveBound {
   // the start: per case (the plan's order) and their mean.
   std::vector<double> case_expected;
   double expected_locations = 0;
+  common::BetaPrior prior;  // of the bounce probability it was expected under (CostModel::bounce_prior)
   Totals expected;
 };
 struct PlanCost {
@@ -252,12 +261,12 @@ double remaining_wall(const CostModel& model, const CampaignRow& c, const nlohma
 bool expected_locations_priced(const nlohmann::json& normalized);
 // Per case with queued jobs of such a campaign: the queued jobs it is expected to claim still,
 // common::expected_locations (the exact walk of its stop, its bouncing count's posterior from its
-// done locations' verdicts at the campaign's alpha_cri, a Jeffreys prior; with
+// done locations' verdicts at the campaign's alpha_cri, from `prior` (CostModel::bounce_prior); with
 // locations.mean_tolerance at least what its mean needs at the spread of its done forces, mean_stop.h)
 // less its done and running ones, at least 0. Empty for another campaign, or when a done job of
 // `jobs` was read without its metrics.
 std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<CaseSpec>& cases,
-                                      const std::vector<JobRow>& jobs);
+                                      const std::vector<JobRow>& jobs, const common::BetaPrior& prior);
 
 // [s] a job still has after running `ran`, if it takes one of `times` (the mean residual time:
 // the mean of t - ran over the times t longer than ran); `predicted` - ran (at least 0) when

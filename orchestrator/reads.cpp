@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/bouncing.h"
 #include "compression.h"
 #include "database.h"
 
@@ -156,6 +157,8 @@ const char* const kSceneFields[] = {"kind",
                                     "triaxial.strain_rate",
                                     "triaxial.max_axial_strain"};
 const char* const kRunFields[] = {"dt", "steps", "grains", "simulated", "wall", "particle_steps", "sample.reused"};
+// ... and of its metrics, the local verdict's inputs (common/bouncing.h).
+const char* const kVerdictFields[] = {"t_prime", "window_forces", "weight"};
 
 // SQL that rebuilds the JSON text in `column` with only these fields (nested as they were), so
 // SQLite does the reading of the large stored documents and C++ parses a few numbers.
@@ -357,9 +360,13 @@ double Reads::recent_mean_wall(int n) {
 }
 
 std::vector<DoneRun> Reads::done_runs(const std::string& campaign, int recent) {
-  static const std::string fields_sql = "SELECT " + json_subset("j.scene", kSceneFields) + ", " +
-                                        json_subset("r.run", kRunFields) +
-                                        " FROM jobs j JOIN results r ON r.job = j.id WHERE j.id = ?";
+  // With the inputs of its local verdict, in an impact campaign only (a pilot's or a
+  // calibration's runs are no cell of a diagram).
+  static const std::string fields_sql =
+      "SELECT " + json_subset("j.scene", kSceneFields) + ", " + json_subset("r.run", kRunFields) + ", " +
+      "CASE WHEN c.kind = '" + std::string(kKindCampaign) + "' THEN " + json_subset("r.metrics", kVerdictFields) +
+      " END, json_extract(c.normalized, '$.criteria.alpha_cri')"
+      " FROM jobs j JOIN results r ON r.job = j.id JOIN campaigns c ON c.id = j.campaign WHERE j.id = ?";
   auto db = db_.read();
   sql::Transaction t(*db, false);  // the jobs and their results from one snapshot
   auto q = db->prepare(
@@ -379,11 +386,14 @@ std::vector<DoneRun> Reads::done_runs(const std::string& campaign, int recent) {
       fields.reset();
       fields.bind_all(id);
       if (!fields.step()) continue;  // done without a result: not possible (queue.h), skipped
-      m = done_memo_.emplace(id, std::make_pair(fields.text(0), fields.text(1))).first;
+      DoneFields f{fields.text(0), fields.text(1), std::nullopt};
+      if (!fields.is_null(2) && !fields.is_null(3))
+        f.bounced = common::local_bounce(json::parse(fields.text(2)), fields.real(3));
+      m = done_memo_.emplace(id, std::move(f)).first;
     }
     out.push_back({id, q.text(1), q.text(3), int(q.integer(2)), q.real(4),
-                   q.is_null(5) ? std::numeric_limits<double>::quiet_NaN() : q.real(5), json::parse(m->second.first),
-                   json::parse(m->second.second)});
+                   q.is_null(5) ? std::numeric_limits<double>::quiet_NaN() : q.real(5), json::parse(m->second.scene),
+                   json::parse(m->second.run), m->second.bounced});
   }
   return out;
 }

@@ -30,6 +30,7 @@ struct DoneRun {
   double gap = 0;        // [s] from its result to its slot's next claim of a done job; NaN: none
   json scene;            // its scene's kind, dimension, medium, contact, boulder, run, fidelity, triaxial
   json run;              // its result's run.dt, steps, grains, simulated, wall, particle_steps, sample.reused
+  std::optional<bool> bounced;  // its local verdict at its campaign's alpha_cri; none outside an impact campaign
 };
 
 class Reads {
@@ -73,12 +74,16 @@ class Reads {
 
  private:
   // done_runs' memo, the only state here (nothing is written): job id -> its scene and run
-  // subsets as SQLite wrote them (JSON text, ~300 bytes). A done job's row never changes (queue.h:
+  // subsets as SQLite wrote them (JSON text, ~300 bytes) and its local verdict. A done job's row never changes (queue.h:
   // done is final, its one result inserted with it), so an entry never goes stale; the memo is
   // emptied when it grows beyond kDoneMemo entries (a few MB).
   static constexpr std::size_t kDoneMemo = 20000;
   std::mutex memo_mutex_;
-  std::unordered_map<std::string, std::pair<std::string, std::string>> done_memo_;
+  struct DoneFields {
+    std::string scene, run;
+    std::optional<bool> bounced;
+  };
+  std::unordered_map<std::string, DoneFields> done_memo_;
 
   Database& db_;
 };

@@ -5,7 +5,7 @@ wall; then compared with it by fidelity_compare.py.
 
     python3 deploy/bench/diagram_references.py --url http://127.0.0.1:8093 [--after c1]
                                                [--spec FILE] [--dry-run] [--only NAME ...]
-                                               [--candidate MEAN_TOLERANCE]
+                                               [--candidate MEAN_TOLERANCE ...]
 
 Each reference is the bundled spec (--spec, default schemas/examples/campaigns/
 campaign-3d-diagram.json) on a few of its cells with every location run (locations.adaptive
@@ -16,9 +16,9 @@ cells of the README's table of cells run both ways (a-c). --after waits for that
 to leave queued, piloting and running (polling every minute) before submitting; --dry-run
 prints each reference's dry run (jobs, core-hours, its hash) and submits nothing. Prints each
 submitted campaign's id and the fidelity_compare.py command to run once it is over.
---candidate T also queues, after each reference, the bundled spec on the same cells as the
+--candidate T ... also queues, after each reference, the bundled spec on the same cells as the
 whole diagram runs them (adaptive, the fidelity its pilot chose pinned: f 0.4, early stop, fixed
-box) with locations.mean_tolerance T (0: none): a few cells at both fidelities without the whole
+box) with locations.mean_tolerance T (0: none), one campaign per T: a few cells at both fidelities without the whole
 diagram (e: the small boulders on the three thinnest beds, whose beds deposit fastest).
 No assertion: it prints figures. Only the Python standard library.
 """
@@ -49,6 +49,7 @@ def reference_spec(bundled, suffix, grid):
     # fidelity replaced whole: merged in, the bundled mode auto would stay.
     spec = merged(bundled, {"name": f"{bundled['name']}-reference-{suffix}", "grid": grid,
                             "locations": {"adaptive": False}})
+    spec["locations"].pop("mean_tolerance", None)  # every location runs: no stop to hold
     spec["fidelity"] = dict(REFERENCE_FIDELITY)
     return spec
 
@@ -83,7 +84,7 @@ def main():
     ap.add_argument("--spec", default=os.path.join(ROOT, "schemas/examples/campaigns/campaign-3d-diagram.json"))
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--only", nargs="*", choices=sorted(REFERENCES))
-    ap.add_argument("--candidate", type=float, metavar="MEAN_TOLERANCE",
+    ap.add_argument("--candidate", type=float, nargs="+", metavar="MEAN_TOLERANCE",
                     help="also queue the bundled spec on each reference's cells at the pilot's choice")
     a = ap.parse_args()
     with open(a.spec) as f:
@@ -94,8 +95,8 @@ def main():
     specs = []
     for suffix in names:
         specs.append(reference_spec(bundled, suffix, REFERENCES[suffix]))
-        if a.candidate is not None:
-            specs.append(candidate_spec(bundled, suffix, REFERENCES[suffix], a.candidate))
+        for tolerance in a.candidate or []:
+            specs.append(candidate_spec(bundled, suffix, REFERENCES[suffix], tolerance))
     references = {}
     for spec in specs:
         if a.dry_run:

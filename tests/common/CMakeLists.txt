@@ -10,6 +10,7 @@ add_executable(common_tests
   test_study.cpp
   test_verdict_confidence.cpp
   test_adaptive_walk.cpp
+  test_bounce_prior.cpp
 )
 target_link_libraries(common_tests PRIVATE talus_common GTest::gtest_main)
 talus_precompile(common_tests <gtest/gtest.h> <nlohmann/json.hpp>)

@@ -64,34 +64,40 @@ TEST(AdaptiveWalk, TheQueuesVerdictCountsTheLocationsStillToCome) {
   EXPECT_EQ(adaptive_verdict(8, 8, 41, 49, 0.6), AdaptiveVerdict::open);
 }
 
-// Unknown count: cases drawn as the prior says (bounce probability from Beta(1/2, 1/2), each of 49
-// locations bouncing with it, taken in a random order and stopped by the rule) run on average
-// what the posterior average says, from the start and after a first bouncing location.
+// Unknown count: cases drawn as the prior says (bounce probability from the Beta prior, each of
+// 49 locations bouncing with it, taken in a random order and stopped by the rule) run on average
+// what the posterior average says, from the start and after a first bouncing location: with
+// Jeffreys's Beta(1/2, 1/2) and with a law of a diagram's cells, mostly all bouncing or none
+// (Beta(0.1, 0.15)).
 TEST(AdaptiveWalk, TheUnknownCountAveragesOverItsPrior) {
   const AdaptiveStop rule(49, 0.6);
   std::mt19937_64 rng(11);
-  std::gamma_distribution<double> half(0.5, 1.0);
-  auto simulate = [&](bool first_bounces) {
-    double sum = 0, sum2 = 0;
-    int cases = 0;
-    while (cases < 40000) {
-      const double x = half(rng), y = half(rng), p = x / (x + y);
-      std::bernoulli_distribution b(p);
-      std::vector<int> outcomes(49);
-      for (int& o : outcomes) o = b(rng);
-      std::shuffle(outcomes.begin(), outcomes.end(), rng);
-      if (first_bounces && outcomes[0] != 1) continue;  // condition on the first result
-      int done = 0, bounced = 0;
-      while (!rule.stop(done, bounced)) bounced += outcomes[std::size_t(done++)];
-      sum += done;
-      sum2 += double(done) * done;
-      ++cases;
-    }
-    const double mean = sum / cases, se = std::sqrt((sum2 / cases - mean * mean) / cases);
-    return std::pair(mean, se);
-  };
-  const auto [start, se0] = simulate(false);
-  EXPECT_NEAR(expected_locations(rule, 0, 0), start, 4 * se0) << start << " +- " << se0;
-  const auto [after, se1] = simulate(true);
-  EXPECT_NEAR(expected_locations(rule, 1, 1), after, 4 * se1) << after << " +- " << se1;
+  for (const BetaPrior prior : {BetaPrior{}, BetaPrior{0.1, 0.15, 0}}) {
+    std::gamma_distribution<double> ga(prior.a, 1.0), gb(prior.b, 1.0);
+    auto simulate = [&](bool first_bounces) {
+      double sum = 0, sum2 = 0;
+      int cases = 0;
+      while (cases < 40000) {
+        const double x = ga(rng), y = gb(rng);
+        if (!(x + y > 0)) continue;  // both draws underflowed: no probability drawn
+        std::bernoulli_distribution b(x / (x + y));
+        std::vector<int> outcomes(49);
+        for (int& o : outcomes) o = b(rng);
+        std::shuffle(outcomes.begin(), outcomes.end(), rng);
+        if (first_bounces && outcomes[0] != 1) continue;  // condition on the first result
+        int done = 0, bounced = 0;
+        while (!rule.stop(done, bounced)) bounced += outcomes[std::size_t(done++)];
+        sum += done;
+        sum2 += double(done) * done;
+        ++cases;
+      }
+      const double mean = sum / cases, se = std::sqrt((sum2 / cases - mean * mean) / cases);
+      return std::pair(mean, se);
+    };
+    const auto [start, se0] = simulate(false);
+    EXPECT_NEAR(expected_locations(rule, 0, 0, prior), start, 4 * se0) << start << " +- " << se0 << ", a " << prior.a;
+    const auto [after, se1] = simulate(true);
+    EXPECT_NEAR(expected_locations(rule, 1, 1, prior), after, 4 * se1) << after << " +- " << se1 << ", a " << prior.a;
+  }
+  EXPECT_EQ(expected_locations(rule, 0, 0), expected_locations(rule, 0, 0, BetaPrior{0.5, 0.5, 0}));
 }

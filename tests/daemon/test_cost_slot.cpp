@@ -324,3 +324,34 @@ TEST(CostSlot, ANewCaseTakesTheCampaignsNearestRadiusThenThickness) {
   const CostModel far({run_of(plan, plan.cases[2], 0, 0.5, true), run_of(plan, plan.cases[3], 0, 0.7, true)});
   EXPECT_NEAR(far.job(plan.normalized, plan.cases[1], "c1").fraction.value, 0.7, 1e-12);
 }
+
+// The bounce prior is the store's once it holds ten impact cases: 12 cases of 9 locations each,
+// all bouncing, make an adaptive campaign of 49 expected to stop near 9 (every case of such a
+// store decided by its first 9), where Jeffreys's law, with 9 such cases only, expects 18.1; a
+// run outside an impact campaign (no verdict) counts for none.
+TEST(CostSlot, TheStoresDecidedCasesMakeAnAdaptiveCampaignExpectedToStopSooner) {
+  json sp = spec();
+  sp["grid"] = {{"boulder_radius_rm", {1, 2, 3, 4}}, {"thickness_rm", {10, 15, 20}}};
+  sp["locations"] = {{"area", 1.0}, {"per_side", 49}, {"adaptive", true}};
+  sp["criteria"] = {{"alpha_cri", 0.2}, {"p_cri", 0.6}};
+  const Plan plan = plan_campaign(sp, {});
+  ASSERT_EQ(plan.cases.size(), 12u);
+  auto store_of = [&](std::size_t cases) {
+    std::vector<DoneRun> runs;
+    for (std::size_t i = 0; i < plan.cases.size(); ++i)
+      for (int k = 0; k < 9; ++k) {
+        DoneRun r = run_of(plan, plan.cases[i], k, 0.1, k == 0);
+        if (i < cases) r.bounced = true;
+        runs.push_back(r);
+      }
+    return runs;
+  };
+  const CostModel fitted(store_of(12)), jeffreys(store_of(9));
+  EXPECT_EQ(fitted.bounce_prior(2).cases, 12);
+  EXPECT_EQ(fitted.bounce_prior(3).cases, 0);  // no 3D case in the store
+  EXPECT_EQ(jeffreys.bounce_prior(2).cases, 0);
+  const PlanCost decided = plan_cost(fitted, plan, "", 2, 1), unknown = plan_cost(jeffreys, plan, "", 2, 1);
+  ASSERT_TRUE(decided.adaptive && unknown.adaptive);
+  EXPECT_NEAR(decided.adaptive->expected_locations, 9, 0.5);
+  EXPECT_NEAR(unknown.adaptive->expected_locations, 18.1, 0.05);
+}
