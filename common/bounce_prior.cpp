@@ -19,7 +19,8 @@ BetaPrior fit_bounce_prior(const std::vector<std::pair<int, int>>& cases) {
     for (int k = -10; k <= 14; ++k) {  // a + b = 2^(k / 2)
       const double sum = std::exp2(k / 2.0), a = mean * sum, b = (1 - mean) * sum;
       const double beta_ab = std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b);
-      double log_likelihood = 0;  // without the binomial coefficients, the same at every (a, b)
+      double log_likelihood = -double(k * k) / 32;  // the prior on log2(a + b) = k / 2: N(0, 2^2)
+      // ... and the counts' likelihood, without the binomial coefficients (the same at every (a, b))
       for (const auto& [count, n] : counts) {
         const auto [bounced, done] = count;
         log_likelihood += n * (std::lgamma(bounced + a) + std::lgamma(done - bounced + b) - std::lgamma(done + a + b) -

@@ -20,7 +20,9 @@ inline constexpr int kBouncePriorCases = 10;
 // The Beta(a, b) that makes these cases' counts, (bounced, done) each, most likely, each count
 // beta-binomial(done, a, b) (a case's locations stopped adaptively or not: the likelihood of its
 // count is the same whatever rule stopped it), searched on a grid of the mean a / (a + b) in
-// 0.02..0.98 and a + b in 2^-5..2^7; Jeffreys's with fewer than kBouncePriorCases cases.
+// 0.02..0.98 and a + b in 2^-5..2^7, with a weak log-normal prior on a + b about Jeffreys's 1
+// (sd 2 in log2): counts that cannot tell a + b (one location a case) leave it there; Jeffreys's
+// with fewer than kBouncePriorCases cases.
 BetaPrior fit_bounce_prior(const std::vector<std::pair<int, int>>& cases);
 
 }  // namespace talus::common

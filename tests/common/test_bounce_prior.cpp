@@ -55,3 +55,13 @@ TEST(BouncePrior, FewerThanTenCasesKeepJeffreys) {
   EXPECT_EQ(fit.b, 0.5);
   EXPECT_EQ(fit.cases, 0);
 }
+
+// Counts of one location a case tell the mean, not how far the cases spread about it: 30 cases
+// of 1 location, 20 bouncing, leave a + b at Jeffreys's 1 with the mean near 2/3.
+TEST(BouncePrior, OneLocationACaseLeavesTheSpreadAtJeffreys) {
+  std::vector<std::pair<int, int>> cases(30, {0, 1});
+  for (int i = 0; i < 20; ++i) cases[std::size_t(i)] = {1, 1};
+  const BetaPrior fit = fit_bounce_prior(cases);
+  EXPECT_NEAR(fit.a + fit.b, 1.0, 1e-9);
+  EXPECT_NEAR(fit.a / (fit.a + fit.b), 2.0 / 3.0, 0.02);
+}

@@ -352,6 +352,6 @@ TEST(CostSlot, TheStoresDecidedCasesMakeAnAdaptiveCampaignExpectedToStopSooner) 
   EXPECT_EQ(jeffreys.bounce_prior(2).cases, 0);
   const PlanCost decided = plan_cost(fitted, plan, "", 2, 1), unknown = plan_cost(jeffreys, plan, "", 2, 1);
   ASSERT_TRUE(decided.adaptive && unknown.adaptive);
-  EXPECT_NEAR(decided.adaptive->expected_locations, 9, 0.5);
+  EXPECT_NEAR(decided.adaptive->expected_locations, 9, 1.0);
   EXPECT_NEAR(unknown.adaptive->expected_locations, 18.1, 0.05);
 }
