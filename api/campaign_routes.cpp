@@ -67,7 +67,7 @@ json Api::campaign_json(const orch::CampaignRow& c, bool full) {
   if (c.counts.done == 0) a.mean_job_wall = store_.recent_mean_wall(kRecentJobs);
   if (model && c.counts.pending() > 0) {
     a.model_jobs = model->done_jobs();
-    // An adaptive campaign's ETA reads its results' verdicts (orch::adaptive_claims).
+    // An adaptive campaign's ETA reads its results' verdicts and forces (orch::adaptive_claims).
     a.expected_locations = orch::expected_locations_priced(c.normalized);
     a.remaining_wall = orch::remaining_wall(*model, c, spec, store_.cases(c.id),
                                             store_.jobs(c.id, std::nullopt, a.expected_locations), int(a.workers),
