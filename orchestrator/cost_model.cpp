@@ -518,8 +518,7 @@ std::map<int, double> adaptive_claims(const CampaignRow& c, const std::vector<Ca
       if (j.metrics.is_null()) return {};  // read without metrics: every queued job counts
       ++s.done;
       s.bounced += common::local_bounce(j.metrics, alpha_cri);
-      const auto f = j.metrics.find("max_f_boul");
-      if (f != j.metrics.end() && f->is_number()) s.forces.push_back(f->get<double>());
+      if (const auto f = stop_force(j.metrics)) s.forces.push_back(*f);
     }
     s.running += j.state == JobState::running;
     s.queued += j.state == JobState::queued;

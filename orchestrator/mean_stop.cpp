@@ -8,6 +8,12 @@
 
 namespace talus::orch {
 
+std::optional<double> stop_force(const nlohmann::json& metrics) {
+  const auto f = metrics.find("max_f_boul");
+  if (f == metrics.end() || !f->is_number()) return std::nullopt;
+  return f->get<double>();
+}
+
 double spread_prior(double radius_rm) { return 0.3 / std::sqrt(std::max(radius_rm, 1e-3)); }
 
 double case_spread(const std::vector<double>& forces, double prior) {

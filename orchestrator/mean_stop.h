@@ -4,9 +4,14 @@
 // tolerance, so a case whose forces spread with s / mean `spread` stops there at about the
 // fewest n that meets it; before a result the spread is a prior, then the case's own.
 #pragma once
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 namespace talus::orch {
+
+// What the mean stop averages: a result's max F_boul, when its metrics have it.
+std::optional<double> stop_force(const nlohmann::json& metrics);
 
 // [-] s / mean of a cell's max F_boul over its locations before any result: 0.3 / sqrt(R_b / R_m),
 // a fit to the spreads measured over the 3D bed's locations (README "Adaptive locations").

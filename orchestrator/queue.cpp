@@ -14,6 +14,7 @@
 #include "common/verdict_confidence.h"
 #include "compression.h"
 #include "database.h"
+#include "mean_stop.h"
 #include "stats.h"
 
 namespace talus::orch {
@@ -97,8 +98,7 @@ void stop_when_decided(sql::Connection& db, const std::string& campaign, const s
       ++done;
       const json metrics = json::parse(q.text(0));
       if (common::local_bounce(metrics, alpha_cri)) ++bounced;
-      const auto f = metrics.find("max_f_boul");
-      if (f != metrics.end() && f->is_number()) forces.push_back(f->get<double>());
+      if (const auto f = stop_force(metrics)) forces.push_back(*f);
     }
   }
   {
