@@ -19,8 +19,8 @@ submitted campaign's id and the fidelity_compare.py command to run once it is ov
 --candidate T ... also queues, after each reference, the bundled spec on the same cells as the
 whole diagram runs them (adaptive, the fidelity its pilot chose pinned: f 0.4, early stop, fixed
 box) with locations.mean_tolerance T (0: none), one campaign per T: a few cells at both fidelities without the whole
-diagram (e: the small boulders on the three thinnest beds, whose beds deposit fastest; f: on the
-next two).
+diagram (e: the small boulders on the three thinnest beds, whose beds deposit fastest; f, g: on
+the next two, and two more).
 No assertion: it prints figures. Only the Python standard library.
 """
 import argparse
@@ -40,6 +40,7 @@ REFERENCES = {
     "a": {"boulder_radius_rm": [1, 8], "thickness_rm": [10, 25]},
     "e": {"boulder_radius_rm": [1, 2], "thickness_rm": [10, 15, 20]},
     "f": {"boulder_radius_rm": [1, 2], "thickness_rm": [25, 30]},
+    "g": {"boulder_radius_rm": [1, 2], "thickness_rm": [35, 40]},
 }  # submitted in this order: the most cells an hour first, then the mixed cells
 # MODEL.md's full fidelity as the pilot's reference runs it.
 REFERENCE_FIDELITY = {"time_step_factor": 0.2, "early_stop": True, "domain": "fixed"}
