@@ -192,10 +192,10 @@ void CostModel::learn(const DoneRun& r) {
   ++done_jobs_;
   if (!r.sample.empty()) samples_.insert(r.sample);
   if (r.bounced) {
-    auto& [bounced, done] = verdicts_[{r.campaign, r.case_index}];
-    bounced += *r.bounced;
-    ++done;
-    case_dimension_[{r.campaign, r.case_index}] = dimension_of(r.scene);
+    Verdicts& v = verdicts_[{r.campaign, r.case_index}];
+    v.dimension = dimension_of(r.scene);
+    v.bounced += *r.bounced;
+    ++v.done;
   }
   const double grains = number(r.run, "/grains"), steps = number(r.run, "/steps");
   // An impact's run says its grains, a triaxial test's its particle-steps (common/triaxial.h).
@@ -250,8 +250,8 @@ common::BetaPrior CostModel::bounce_prior(int dimension) const {
   const auto known = bounce_priors_.find(dimension);
   if (known != bounce_priors_.end()) return known->second;
   std::vector<std::pair<int, int>> cases;
-  for (const auto& [key, counts] : verdicts_)
-    if (case_dimension_.at(key) == dimension) cases.push_back(counts);
+  for (const auto& [key, v] : verdicts_)
+    if (v.dimension == dimension) cases.emplace_back(v.bounced, v.done);
   return bounce_priors_[dimension] = common::fit_bounce_prior(cases);
 }
 

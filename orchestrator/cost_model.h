@@ -188,8 +188,10 @@ class CostModel {
   Slot store_slot_;
   std::map<int, Depositions> depositions_;  // by dimension
   std::set<std::string> samples_;           // of done jobs
-  std::map<std::pair<std::string, int>, std::pair<int, int>> verdicts_;  // (campaign, case) -> bounced, done
-  std::map<std::pair<std::string, int>, int> case_dimension_;
+  struct Verdicts {
+    int dimension = 3, bounced = 0, done = 0;
+  };
+  std::map<std::pair<std::string, int>, Verdicts> verdicts_;  // (campaign, case)
   mutable std::map<int, common::BetaPrior> bounce_priors_;  // by dimension, fitted once asked
   std::size_t done_jobs_ = 0;
 };

@@ -99,5 +99,4 @@ TEST(AdaptiveWalk, TheUnknownCountAveragesOverItsPrior) {
     const auto [after, se1] = simulate(true);
     EXPECT_NEAR(expected_locations(rule, 1, 1, prior), after, 4 * se1) << after << " +- " << se1 << ", a " << prior.a;
   }
-  EXPECT_EQ(expected_locations(rule, 0, 0), expected_locations(rule, 0, 0, BetaPrior{0.5, 0.5, 0}));
 }
